@@ -1,0 +1,1 @@
+"""Command-line interface: thin typer wrappers over the library; no logic of its own."""
