@@ -14,13 +14,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
-
 import numpy as np
 
 from equigait.anatomy import names
 
-WALK_LIMB_PHASES: Mapping[str, float] = MappingProxyType({"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75})
+# A plain dict (read-only by convention) so gaits pickle for process pools and Ray.
+WALK_LIMB_PHASES: Mapping[str, float] = {"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75}
 
 
 @dataclass(frozen=True)
@@ -59,8 +58,9 @@ class Gait:
     def __post_init__(self) -> None:
         if not self.period_s > 0:
             raise ValueError(f"gait period must be > 0 s, got {self.period_s}")
-        object.__setattr__(self, "curves", MappingProxyType(dict(self.curves)))
-        object.__setattr__(self, "limb_phases", MappingProxyType(dict(self.limb_phases)))
+        # Defensive copies: the caller's dicts may change later; plain dicts keep gaits picklable.
+        object.__setattr__(self, "curves", dict(self.curves))
+        object.__setattr__(self, "limb_phases", dict(self.limb_phases))
 
     def curve(self, channel: str) -> Curve:
         """A channel the gait does not define holds its standing angle."""

@@ -1,0 +1,1 @@
+"""Physics: HorseSpec -> MuJoCo model, batched rollouts, gait metrics."""

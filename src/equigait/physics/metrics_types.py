@@ -1,0 +1,61 @@
+"""The per-candidate outcome of a batch of simulations: a struct of arrays, batch dimension first.
+
+Fitness functions, the CLI and exports read these fields by name; the JSON keys of
+`equigait simulate --json` are the field names.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from equigait.anatomy.names import HOOVES
+
+
+@dataclass(frozen=True)
+class Metrics:
+    distance_m: np.ndarray  # (B,) forward (+x) displacement of the trunk over the measured window
+    speed_mps: np.ndarray  # (B,) distance_m / measured duration
+    energy_j: np.ndarray  # (B,) sum |tau * qdot| dt over the measured window, all actuators
+    cost_of_transport: np.ndarray  # (B,) energy_j / (m g distance); inf where distance <= 0
+    stride_length_m: np.ndarray  # (B,) speed * gait period
+    relative_stride_length: np.ndarray  # (B,) stride_length_m / hip height
+    duty_factor: np.ndarray  # (B,) mean of duty_factors
+    duty_factors: np.ndarray  # (B, 4) fraction of the cycle each hoof is loaded, order HOOVES (LF, RF, LH, RH)
+    footfall_phases: np.ndarray  # (B, 4) touchdown phase of each hoof relative to LH, in [0, 1), order HOOVES
+    footfall_order: tuple[str, ...]  # (B,) e.g. "LH,LF,RH,RF": hooves in order of touchdown phase from LH
+    support_fraction: np.ndarray  # (B,) fraction of time with at least 2 hooves loaded
+    tracking_rms_deg: np.ndarray  # (B,) RMS of q - q_target over all driven joints
+    tracking_rms_per_joint_deg: np.ndarray  # (B, n_joints), joints in anatomy.names.joint_names() order
+    fallen: np.ndarray  # (B,) bool: trunk too low or tipped at any time
+    diverged: np.ndarray  # (B,) bool: NaN, MuJoCo warning, or exploding velocities
+    period_s: np.ndarray  # (B,) gait period used
+    hip_height_m: float
+    mass_kg: float
+
+    @property
+    def batch_size(self) -> int:
+        return int(self.distance_m.shape[0])
+
+    def candidate(self, i: int) -> dict[str, Any]:
+        """JSON-ready dict of candidate i (the `equigait simulate --json` payload)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "duty_factors" or f.name == "footfall_phases":
+                out[f.name] = {h: float(v) for h, v in zip(HOOVES, value[i], strict=True)}
+            elif f.name == "tracking_rms_per_joint_deg":
+                from equigait.anatomy.names import joint_names
+
+                out[f.name] = {j: float(v) for j, v in zip(joint_names(), value[i], strict=True)}
+            elif f.name == "footfall_order":
+                out[f.name] = value[i].split(",") if value[i] else []
+            elif isinstance(value, float):
+                out[f.name] = value
+            elif value.dtype == bool:
+                out[f.name] = bool(value[i])
+            else:
+                out[f.name] = float(value[i])
+        return out
