@@ -49,31 +49,48 @@ def _register_all() -> None:
 _register_all()
 
 
+def _click_exception_types() -> tuple[tuple[type, ...], tuple[type, ...]]:
+    """(usage errors, other click errors): typer >= 0.20 vendors its own click, older ones use click."""
+    usage: list[type] = []
+    other: list[type] = []
+    for mod_name in ("typer._click.exceptions", "click.exceptions"):
+        try:
+            mod = importlib.import_module(mod_name)
+        except ImportError:
+            continue
+        usage.append(mod.UsageError)
+        other.append(mod.ClickException)
+    return tuple(usage), tuple(other)
+
+
+_USAGE_ERRORS, _CLICK_ERRORS = _click_exception_types()
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
-        app(args=argv, standalone_mode=False)
+        result = app(args=argv, standalone_mode=False)
     except InputError as exc:
         print(f"equigait: error: {exc}", file=sys.stderr)
         return 2
-    except typer.Exit as exc:
-        return int(exc.exit_code or 0)
-    except typer.Abort:
-        print("equigait: aborted", file=sys.stderr)
-        return 130
+    except _USAGE_ERRORS as exc:
+        print(f"equigait: error: {exc.format_message()}", file=sys.stderr)  # type: ignore[attr-defined]
+        return 2
+    except _CLICK_ERRORS as exc:
+        print(f"equigait: error: {exc.format_message()}", file=sys.stderr)  # type: ignore[attr-defined]
+        return int(exc.exit_code)  # type: ignore[attr-defined]
     except KeyboardInterrupt:
         print("equigait: interrupted; run the same command again to resume", file=sys.stderr)
         return 130
-    except Exception as exc:  # click usage errors come through here
-        import click
-
-        if isinstance(exc, click.exceptions.UsageError):
-            print(f"equigait: error: {exc.format_message()}", file=sys.stderr)
-            return 2
-        if isinstance(exc, click.exceptions.ClickException):
-            print(f"equigait: error: {exc.format_message()}", file=sys.stderr)
-            return exc.exit_code
+    except Exception as exc:
+        # typer.Exit / Abort (their classes differ between typer versions): honour the exit code.
+        if type(exc).__name__ == "Exit":
+            return int(getattr(exc, "exit_code", 0) or 0)
+        if type(exc).__name__ == "Abort":
+            print("equigait: aborted", file=sys.stderr)
+            return 130
         raise
-    return 0
+    # standalone_mode=False returns a command's exit code when it calls ctx.exit(n) / typer.Exit(n)
+    return int(result) if isinstance(result, int) else 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,75 @@
+"""Does a 2 ms timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
+
+Simulates the same perturbed seed walks (default gains) at both timesteps and compares a simple
+score: distance walked, with fallen or diverged candidates ranked last. Prints the Spearman rank
+correlation of the scores and of the distances, the top-5 overlap and the fall agreement.
+
+    python bench/timestep_check.py [--age 300] [--candidates 24] [--cycles 4] [--spread 0.15]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import spearmanr
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from equigait.anatomy import build_spec  # noqa: E402
+from equigait.physics.model import default_gains  # noqa: E402
+from equigait.physics.rollout import BatchSimulator  # noqa: E402
+from equigait.physics.sim_config import SimConfig  # noqa: E402
+from simulation import perturbed_seeds  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--age", type=float, default=300.0)
+    ap.add_argument("--candidates", type=int, default=24)
+    ap.add_argument("--cycles", type=float, default=4.0)
+    ap.add_argument("--spread", type=float, default=0.15)
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+
+    spec = build_spec(args.age)
+    kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+    gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread)
+    results = {}
+    for dt in (0.002, 0.0005):
+        start = time.perf_counter()
+        with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt)) as sim:
+            results[dt] = sim.run(gaits, kp, kv).metrics
+        print(f"dt {dt * 1e3:g} ms: {time.perf_counter() - start:.1f} s")
+    coarse, fine = results[0.002], results[0.0005]
+
+    def score(m):  # fallen/diverged last, then by distance
+        bad = m.fallen | m.diverged
+        return np.where(bad, -1e3, 0.0) + np.where(bad, 0.0, m.distance_m)
+
+    rho_score = spearmanr(score(coarse), score(fine)).statistic
+    rho_dist = spearmanr(coarse.distance_m, fine.distance_m).statistic
+    rho_cot = spearmanr(
+        np.minimum(coarse.cost_of_transport, 1e6), np.minimum(fine.cost_of_transport, 1e6)
+    ).statistic
+    falls_c, falls_f = coarse.fallen | coarse.diverged, fine.fallen | fine.diverged
+    top_c, top_f = set(np.argsort(-score(coarse))[:5]), set(np.argsort(-score(fine))[:5])
+    print(" i  dist2ms  dist0.5ms  duty2ms duty0.5ms fall2 fall0.5")
+    for i in range(len(gaits)):
+        print(
+            f"{i:2d} {coarse.distance_m[i]:8.3f} {fine.distance_m[i]:9.3f} {coarse.duty_factor[i]:8.3f} "
+            f"{fine.duty_factor[i]:8.3f} {int(falls_c[i]):5d} {int(falls_f[i]):5d}"
+        )
+    print(f"mean |duty 2ms - duty 0.5ms| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
+    print(
+        f"candidates={len(gaits)} spearman_score={rho_score:.3f} spearman_distance={rho_dist:.3f} "
+        f"spearman_cot={rho_cot:.3f} top5_overlap={len(top_c & top_f)} "
+        f"fall_agreement={int((falls_c == falls_f).sum())}/{len(gaits)} "
+        f"falls_2ms={int(falls_c.sum())} falls_0.5ms={int(falls_f.sum())}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,95 @@
+"""`equigait export`, `equigait view`, `equigait render`: deliver a walk as files, a web page, a video.
+
+A run folder holds `model.xml` and `motion.npz` (see `equigait.export.motion_io`); a herd folder
+holds run folders, and `export` writes its `herd.json` for the viewer.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equigait.errors import InputError
+
+
+def export(
+    run_or_herd_dir: Annotated[
+        Path, typer.Argument(help="A run folder (model.xml + motion.npz) or a folder of them.")
+    ],
+    formats: Annotated[
+        str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
+    ] = "glb,bvh,csv",
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Write files here (default: each run's own folder).")
+    ] = None,
+) -> None:
+    """Export every run's walk cycle (glTF .glb, BVH, CSV, MP4) and write herd.json for `equigait view`."""
+    from equigait.export import export_all, parse_formats
+    from equigait.export.manifest_entry import manifest_entry
+    from equigait.export.motion_io import find_runs, load_run
+    from equigait.viewer.manifest import MANIFEST_NAME
+
+    wanted = parse_formats(formats)
+    runs = find_runs(run_or_herd_dir)
+    if not runs:
+        raise InputError("no run folders (model.xml + motion.npz) found", source=str(run_or_herd_dir))
+    manifest_dir = out if out is not None else run_or_herd_dir
+    entries = []
+    for run in runs:
+        model, motion = load_run(run)
+        target = run if out is None else out / run.relative_to(run_or_herd_dir)
+        files = export_all(model, motion, target, wanted)
+        for fmt, path in files.items():
+            typer.echo(f"{fmt}\t{path}")
+        if "glb" in files:
+            entries.append(manifest_entry(motion, files, manifest_dir))
+    if entries:
+        manifest_dir.mkdir(parents=True, exist_ok=True)
+        (manifest_dir / MANIFEST_NAME).write_text(json.dumps({"horses": entries}, indent=1) + "\n")
+        typer.echo(f"manifest\t{manifest_dir / MANIFEST_NAME}")
+
+
+def view(
+    herd_dir: Annotated[Path, typer.Argument(help="A herd folder (herd.json) or a folder with .glb files.")],
+    port: Annotated[int, typer.Option("--port", help="Port on 127.0.0.1 (0: any free port).")] = 0,
+) -> None:
+    """Serve the browser viewer of a herd on 127.0.0.1 and print its URL; Ctrl-C stops it."""
+    from equigait.viewer import serve_viewer
+
+    url, server = serve_viewer(herd_dir, port=port)
+    typer.echo(url)
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def render(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder (model.xml + motion.npz).")],
+    out: Annotated[Path, typer.Option("--out", help="MP4 file to write.")] = Path("walk.mp4"),
+    width: Annotated[int, typer.Option("--width", help="Frame width in pixels (even).")] = 640,
+    height: Annotated[int, typer.Option("--height", help="Frame height in pixels (even).")] = 480,
+    seconds: Annotated[
+        float | None, typer.Option("--seconds", help="Length in seconds (default: two gait cycles).")
+    ] = None,
+    fps: Annotated[float, typer.Option("--fps", help="Frames per second.")] = 30.0,
+) -> None:
+    """Render the run's horse walking (camera tracking the trunk) to an MP4 video."""
+    from equigait.export.motion_io import load_run
+    from equigait.export.video import render_video
+
+    model, motion = load_run(run_dir)
+    typer.echo(render_video(model, motion, out, width=width, height=height, seconds=seconds, fps=fps))
+
+
+def register(app: typer.Typer) -> None:
+    app.command("export")(export)
+    app.command("view")(view)
+    app.command("render")(render)

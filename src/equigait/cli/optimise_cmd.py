@@ -1,0 +1,134 @@
+"""`equigait optimise`: the paper's Fig. 2 pipeline for one horse, with progress bars; resumable."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equigait.cli.model_cmd import parse_age, parse_conformation
+from equigait.errors import InputError
+
+
+def load_run_params(params: Path | None, generations: int | None, population: int | None):  # type: ignore[no-untyped-def]
+    from equigait.ge import load_params
+    from equigait.optimise.calibration_data import data_path
+
+    p = load_params(params or data_path("table1.toml"))
+    if generations is not None:
+        if generations < 1:
+            raise InputError(f"must be >= 1, got {generations}", source="--generations")
+        p = replace(p, generations=generations)
+    if population is not None:
+        if population < 2:
+            raise InputError(f"must be >= 2, got {population}", source="--population")
+        p = replace(p, population_size=population, elite_size=min(p.elite_size, population - 1))
+    return p
+
+
+class RichProgress:
+    """One bar per phase: generation, best and mean fitness, evaluations per second, ETA."""
+
+    def __init__(self) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.bars = Progress(
+            TextColumn("[bold]{task.description:<9}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("best {task.fields[best]:.4g}  mean {task.fields[mean]:.4g}  {task.fields[rate]:.1f} eval/s"),
+            TimeRemainingColumn(),
+        )
+        self.tasks: dict[str, int] = {}
+
+    def __enter__(self) -> RichProgress:
+        self.bars.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.bars.stop()
+
+    def __call__(self, p) -> None:  # type: ignore[no-untyped-def]
+        key = f"{p.phase_index}_{p.phase}"
+        if key not in self.tasks:
+            self.tasks[key] = self.bars.add_task(p.phase, total=p.generations + 1, best=p.best, mean=p.mean, rate=0.0)
+        self.bars.update(
+            self.tasks[key], completed=p.generation + 1, best=p.best, mean=p.mean, rate=p.evaluations_per_s
+        )
+
+
+def optimise_command(
+    age: Annotated[str, typer.Option("--age", help="Age of the horse in days.")],
+    out: Annotated[Path, typer.Option("--out", help="Run directory (created; rerun the same command to resume).")],
+    approach: Annotated[
+        str, typer.Option("--approach", help="sequential (s-d then gait), parallel (both at once) or hybrid.")
+    ] = "sequential",
+    optimiser: Annotated[str, typer.Option("--optimiser", help="ge (Grammatical Evolution) or cmaes (baseline).")] = "ge",
+    params: Annotated[
+        Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed of the run.")] = 1,
+    generations: Annotated[int | None, typer.Option("--generations", help="Override the params file.")] = None,
+    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
+    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
+    executor: Annotated[str, typer.Option("--executor", help="inprocess, local (process pool) or ray.")] = "inprocess",
+    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
+    address: Annotated[str | None, typer.Option("--address", help="Address of an existing Ray cluster.")] = None,
+    conformation: Annotated[
+        str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
+    ] = None,
+    growth: Annotated[Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")] = None,
+) -> None:
+    """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
+    from rich.console import Console
+
+    from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
+
+    cfg = OptimiseConfig(
+        age_days=parse_age(age),
+        params=load_run_params(params, generations, population),
+        approach=approach,
+        optimiser=optimiser,
+        seed=seed,
+        cycles=cycles,
+        conformation=tuple(sorted(parse_conformation(conformation).items())),
+        breed_file=str(growth) if growth else None,
+    )
+    ex, nthread = open_executor(executor, workers=workers, address=address)
+    console = Console(stderr=True)
+    try:
+        with RichProgress() as bars:
+            pipe = Pipeline(cfg, out, executor=ex, nthread=nthread, progress=bars)
+            result = pipe.run()
+    finally:
+        if ex is not None:
+            ex.close()
+    print_result(console, result, out)
+
+
+def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-untyped-def]
+    from rich.table import Table
+
+    m, v = result["metrics"], result["validation"]
+    t = Table("", "optimised run", f"{result['validation_cycles']:g}-cycle check", "Froude target")
+    target = result["froude_target"]
+    t.add_row("speed (m/s)", f"{m['speed_mps']:.2f}", f"{v['speed_mps']:.2f}", f"{target['speed_mps']:.2f}")
+    t.add_row("duty factor", f"{m['duty_factor']:.2f}", f"{v['duty_factor']:.2f}", f"{target['duty_factor']:.2f}")
+    t.add_row("relative stride", f"{m['relative_stride_length']:.2f}", f"{v['relative_stride_length']:.2f}",
+              f"{target['relative_stride_length']:.2f}")
+    t.add_row("footfall", ",".join(m["footfall_order"]), ",".join(v["footfall_order"]), "LH,LF,RH,RF")
+    t.add_row("cost of transport", f"{m['cost_of_transport']:.3f}", f"{v['cost_of_transport']:.3f}", "")
+    t.add_row("fallen", str(m["fallen"]), str(v["fallen"]), "False")
+    console.print(t)
+    console.print(
+        f"best fitness {result['best_fitness']:.4g} (gait fitness {result['gait_fitness']:.4g}; "
+        f"unoptimised base gait {result['base_gait_fitness']:.4g}); {result['evaluations']} evaluations, "
+        f"{result['cache_hits']} saved by the cache, {result['wall_s']:.0f} s"
+    )
+    console.print(f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("optimise")(optimise_command)

@@ -1,0 +1,160 @@
+"""Gait fitness (paper §5.1): weighted errors from the dynamic-similarity prediction; lower is better.
+
+    score = w_distance  * |d - d*| / d*              d* = v(Fr, h) * cycles * period
+          + w_stride    * |lambda/h - 2.3 Fr^0.3| / (2.3 Fr^0.3)
+          + w_duty      * mean over hooves |beta_i - beta*| / beta*
+          + w_energy    * COT / reference_cot         always > 0 for a moving horse: no zero score
+          + w_footfall  * mean over hooves circular |phase_i - target_i| / 0.5     (off by default)
+          + w_support   * (1 - fraction of time on >= 2 hooves)                     (off by default)
+
+Every component is capped at `error_cap`; NaN (nothing measured) counts as the cap. Fallen and
+diverged candidates score above every walker (see `failure`).
+
+Defaults, all [ESTIMATE]s (the paper gives no weights):
+- w_distance = w_stride = w_duty = 1: the paper's three kinematic components, equally weighted
+  relative errors (10 % off on one costs 0.1).
+- w_energy 0.1, reference_cot 0.137: the dimensionless COT (energy / (m g d)) of Heglund et al.
+  1982 total mechanical power, 2.15 W/kg at 1.6 m/s (equine-data.md §5.2, [DERIVED]). Simulated
+  servos count |tau qdot| and reach ~5x that (walking-notes: COT 0.63 -> 0.46 here), so energy
+  steers between gaits of similar kinematic error without swamping it.
+- duty_factor None: the Froude table value (LOW confidence, 0.65 at Fr 0.20); set 0.62 to use the
+  warmblood walk estimate instead.
+- w_footfall 0: the open-loop gait commands the limb phases, so the footfall order mostly follows
+  from the gait; the paper's fitness has no such term. Turn it on against shuffling gaits.
+- w_support 0: walking-notes found bouncing gaits that pass the duty-factor band; a small weight
+  (e.g. 0.5) catches them.
+- error_cap 10 (1000 % error): large enough never to bind for a gait that walks at all.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from equigait.anatomy.names import HOOVES
+from equigait.errors import InputError
+from equigait.fitness.config_table import Rule, check_number, from_table
+from equigait.fitness.failure import MAX_CAP, MAX_WEIGHT, apply_failures, capped, walking_bound
+from equigait.fitness.froude import DEFAULT_FROUDE, predict
+from equigait.physics.metrics_types import Metrics
+
+REFERENCE_COT = 0.137  # see module docstring
+WALK_FOOTFALL = (0.25, 0.75, 0.0, 0.5)  # LF, RF, LH, RH touchdown phase relative to LH
+
+_WEIGHT = Rule(high=MAX_WEIGHT)
+_PHASE = Rule(high=1.0, high_open=True)
+_RULES: Mapping[str, Rule] = {
+    "froude": Rule(low_open=True, high=10.0),
+    "w_distance": _WEIGHT,
+    "w_stride": _WEIGHT,
+    "w_duty": _WEIGHT,
+    "w_energy": _WEIGHT,
+    "w_footfall": _WEIGHT,
+    "w_support": _WEIGHT,
+    "reference_cot": Rule(low_open=True, high=1e6),
+    "duty_factor": Rule(low_open=True, high=1.0, high_open=True, optional=True),
+    "error_cap": Rule(low_open=True, high=MAX_CAP),
+}
+_WEIGHTS = ("w_distance", "w_stride", "w_duty", "w_energy", "w_footfall", "w_support")
+
+
+@dataclass(frozen=True)
+class GaitFitnessConfig:
+    froude: float = DEFAULT_FROUDE
+    w_distance: float = 1.0
+    w_stride: float = 1.0
+    w_duty: float = 1.0
+    w_energy: float = 0.1
+    w_footfall: float = 0.0
+    w_support: float = 0.0
+    reference_cot: float = REFERENCE_COT
+    duty_factor: float | None = None  # None: the Froude-table prediction
+    error_cap: float = 10.0
+    footfall_phases: tuple[float, ...] = field(default=WALK_FOOTFALL)  # order HOOVES
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "footfall_phases":
+                if not (isinstance(value, tuple) and len(value) == len(HOOVES)):
+                    raise InputError(
+                        f"footfall_phases: expected 4 phases (order {', '.join(HOOVES)}), got {value!r}"
+                    )
+                for h, v in zip(HOOVES, value, strict=True):
+                    check_number(v, _PHASE, f"footfall_phases.{h}", "GaitFitnessConfig")
+            elif not (value is None and _RULES[f.name].optional):
+                check_number(value, _RULES[f.name], f.name, "GaitFitnessConfig")
+
+    @property
+    def walking_bound(self) -> float:
+        """No walking candidate scores above this; every fallen one scores above it + 1."""
+        return walking_bound(tuple(getattr(self, w) for w in _WEIGHTS), self.error_cap)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], *, source: str, prefix: str = "") -> GaitFitnessConfig:
+        """From a TOML table, e.g. `[fitness.gait]`; `footfall_phases` is a table {LF = 0.25, ...}."""
+        return from_table(
+            cls,
+            table,
+            _RULES,
+            source=source,
+            prefix=prefix,
+            special={"footfall_phases": _footfall},
+        )
+
+    def to_table(self) -> dict[str, Any]:
+        out = {k: v for k, v in asdict(self).items() if v is not None}
+        out["footfall_phases"] = dict(zip(HOOVES, self.footfall_phases, strict=True))
+        return out
+
+
+def _footfall(value: Any, key: str, source: str) -> tuple[float, ...]:
+    if not isinstance(value, Mapping) or set(value) != set(HOOVES):
+        raise InputError(
+            f"{key}: expected a table with keys {', '.join(HOOVES)}, got {value!r}", source=source
+        )
+    return tuple(check_number(value[h], _PHASE, f"{key}.{h}", source) for h in HOOVES)
+
+
+def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: int) -> dict[str, np.ndarray]:
+    """Each weighted, capped component, shape (B,), before the fallen/diverged rule."""
+    if isinstance(cycles, bool) or not isinstance(cycles, int | np.integer) or cycles < 1:
+        raise InputError(f"cycles: expected a whole number >= 1, got {cycles!r}")
+    cap = config.error_cap
+    pred = predict(metrics.hip_height_m, config.froude)
+    duty_target = pred.duty_factor if config.duty_factor is None else config.duty_factor
+
+    period = np.asarray(metrics.period_s, dtype=np.float64)
+    # inf/NaN from odd inputs are expected here; `capped` turns them into the cap
+    with np.errstate(all="ignore"):
+        d_target = pred.speed_mps * cycles * period
+        # a non-positive or missing period makes the distance target meaningless: full error
+        d_err = np.where(d_target > 0, np.abs(metrics.distance_m - d_target) / d_target, np.nan)
+        stride_err = (
+            np.abs(metrics.relative_stride_length - pred.relative_stride_length) / pred.relative_stride_length
+        )
+        duty_err = np.mean(capped(np.abs(metrics.duty_factors - duty_target) / duty_target, cap), axis=1)
+        energy_err = np.asarray(metrics.cost_of_transport, dtype=np.float64) / config.reference_cot
+        target_phase = np.asarray(config.footfall_phases, dtype=np.float64)
+        circ = np.abs(np.mod(metrics.footfall_phases - target_phase + 0.5, 1.0) - 0.5) / 0.5
+        footfall_err = np.mean(capped(circ, cap), axis=1)
+        support_err = 1.0 - np.asarray(metrics.support_fraction, dtype=np.float64)
+
+    return {
+        "distance": config.w_distance * capped(d_err, cap),
+        "stride": config.w_stride * capped(stride_err, cap),
+        "duty": config.w_duty * capped(duty_err, cap),
+        "energy": config.w_energy * capped(energy_err, cap),
+        "footfall": config.w_footfall * capped(footfall_err, cap),
+        "support": config.w_support * capped(support_err, cap),
+    }
+
+
+def gait_fitness(metrics: Metrics, config: GaitFitnessConfig, *, cycles: int) -> np.ndarray:
+    """Score of each candidate, float64 (B,), lower is better, never NaN."""
+    terms = gait_fitness_terms(metrics, config, cycles=cycles)
+    total = np.sum(np.stack(list(terms.values()), axis=0), axis=0)
+    return apply_failures(total, metrics, config.walking_bound)

@@ -1,0 +1,80 @@
+"""A grammar precompiled into flat tables for the iterative mapper.
+
+Rules are numbered by their position in the grammar. A "leaf" rule is one whose every
+production is terminals only (numeric ranges, operator sets): the mapper expands it with one
+table lookup and never touches the stack. For the other rules each production becomes a plan,
+executed left to right: terminal strings are written, leaf rules are expanded in place, and at
+the first non-leaf non-terminal the rest of the production is pushed (reversed) and the mapper
+descends. That keeps the per-codon work to a few Python operations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from equigait.ge.grammar import Grammar
+
+# Plan step kinds.
+TERMINAL = 0  # (TERMINAL, text, None)
+LEAF = 1  # (LEAF, n_choices, tuple of strings)
+DESCEND = 2  # (DESCEND, rule index, reversed rest: tuple of str | int)
+
+Step = tuple[int, object, object]
+
+
+@dataclass(frozen=True)
+class CompiledGrammar:
+    n_choices: tuple[int, ...]
+    # leaf[i]: the production strings of a leaf rule, else None
+    leaf: tuple[tuple[str, ...] | None, ...]
+    # plans[i][c]: the steps of production c of a non-leaf rule, else None
+    plans: tuple[tuple[tuple[Step, ...], ...] | None, ...]
+
+
+def _merge_terminals(items: list[str | int]) -> list[str | int]:
+    out: list[str | int] = []
+    for x in items:
+        if isinstance(x, str):
+            if not x:
+                continue
+            if out and isinstance(out[-1], str):
+                out[-1] = out[-1] + x
+                continue
+        out.append(x)
+    return out
+
+
+def compile_grammar(g: Grammar) -> CompiledGrammar:
+    idx = g.index
+    n_choices = tuple(len(r.productions) for r in g.rules)
+    leaf: list[tuple[str, ...] | None] = []
+    for r in g.rules:
+        if all(not s.is_nt for p in r.productions for s in p.symbols):
+            leaf.append(tuple(p.text for p in r.productions))
+        else:
+            leaf.append(None)
+    plans: list[tuple[tuple[Step, ...], ...] | None] = []
+    for r in g.rules:
+        if leaf[idx[r.name]] is not None:
+            plans.append(None)
+            continue
+        rplans = []
+        for p in r.productions:
+            items: list[str | int] = [idx[s.text] if s.is_nt else s.text for s in p.symbols]
+            steps: list[Step] = []
+            for j, x in enumerate(items):
+                if isinstance(x, str):
+                    if x:
+                        if steps and steps[-1][0] == TERMINAL:
+                            steps[-1] = (TERMINAL, str(steps[-1][1]) + x, None)
+                        else:
+                            steps.append((TERMINAL, x, None))
+                elif leaf[x] is not None:
+                    steps.append((LEAF, n_choices[x], leaf[x]))
+                else:
+                    rest = _merge_terminals(items[j + 1 :])
+                    steps.append((DESCEND, x, tuple(reversed(rest))))
+                    break
+            rplans.append(tuple(steps))
+        plans.append(tuple(rplans))
+    return CompiledGrammar(n_choices, tuple(leaf), tuple(plans))

@@ -1,0 +1,96 @@
+"""Scoring phenotypes: text -> simulator parameters -> one batch of simulations -> fitness.
+
+`PhenotypeFitness` is the batch fitness callable GE and CMA-ES call. It is a frozen, picklable
+description (horse, simulation, search mode, fixed parts); the simulator itself is built once per
+process and reused, so a process pool or Ray worker pays for the model only on its first batch.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from equigait.anatomy.names import gait_channels, joint_names
+from equigait.fitness import GaitFitnessConfig, SDFitnessConfig, gait_fitness, sd_fitness
+from equigait.gait import Gait
+from equigait.optimise.horse import HorseRef
+from equigait.optimise.phenotype import gait_of, parse_phenotype, sd_of
+from equigait.optimise.space import channel_gains_to_joints
+from equigait.physics.metrics_types import Metrics
+from equigait.physics.rollout import BatchResult, BatchSimulator
+from equigait.physics.sim_config import SimConfig
+
+MODES = ("sd", "gait", "combined")
+
+
+@functools.lru_cache(maxsize=4)
+def simulator(horse: HorseRef, config: SimConfig) -> BatchSimulator:
+    """One simulator per (horse, config) per process, kept alive between generations."""
+    return BatchSimulator(horse.spec(), config)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    gait: Gait
+    k: np.ndarray  # per gait channel
+    b: np.ndarray
+
+
+@dataclass(frozen=True)
+class PhenotypeFitness:
+    """mode "sd": phenotypes hold k and b, the gait is `gait`; "gait": phenotypes hold the gait, k and
+    b are fixed; "combined": phenotypes hold both and the score is gait fitness + s-d fitness."""
+
+    horse: HorseRef
+    sim: SimConfig
+    mode: str
+    gait: Gait  # the fixed gait (mode "sd"), or the fallback for channels a phenotype omits
+    k: tuple[float, ...]  # fixed per-channel k (mode "gait")
+    b: tuple[float, ...]
+    gait_config: GaitFitnessConfig
+    sd_config: SDFitnessConfig
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+
+    @property
+    def measured_cycles(self) -> int:
+        return int(round(self.sim.cycles - self.sim.warmup_cycles))
+
+    def candidate(self, phenotype: str) -> Candidate:
+        ph = parse_phenotype(phenotype)
+        channels = gait_channels()
+        if self.mode == "sd":
+            k, b = sd_of(ph, channels)
+            return Candidate(self.gait, k, b)
+        gait = gait_of(ph, limb_phases=self.gait.limb_phases, fallback=self.gait)
+        if self.mode == "gait":
+            return Candidate(gait, np.asarray(self.k), np.asarray(self.b))
+        k, b = sd_of(ph, channels)
+        return Candidate(gait, k, b)
+
+    def simulate(self, candidates: Sequence[Candidate], *, record_qpos: bool = False) -> BatchResult:
+        sim = simulator(self.horse, self.sim)
+        kp = np.empty((len(candidates), len(joint_names())))
+        kv = np.empty_like(kp)
+        for i, c in enumerate(candidates):
+            kp[i], kv[i] = channel_gains_to_joints(c.k, c.b)
+        return sim.run([c.gait for c in candidates], kp, kv, record_qpos=record_qpos)
+
+    def score(self, metrics: Metrics) -> np.ndarray:
+        if self.mode == "sd":
+            return sd_fitness(metrics, self.sd_config)
+        g = gait_fitness(metrics, self.gait_config, cycles=self.measured_cycles)
+        if self.mode == "gait":
+            return g
+        return g + sd_fitness(metrics, self.sd_config)
+
+    def __call__(self, phenotypes: Sequence[str]) -> list[float]:
+        if not phenotypes:
+            return []
+        result = self.simulate([self.candidate(p) for p in phenotypes])
+        return [float(v) for v in self.score(result.metrics)]

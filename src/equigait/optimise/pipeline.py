@@ -1,0 +1,385 @@
+"""The Fig. 2 pipeline for one generated horse, resumable from its run directory.
+
+    base-model calibration (shipped)  ->  horse of the requested age
+      -> s-d range sweep  -> GrammarWriter  -> phases of the chosen approach:
+           sequential: s-d search (base gait, s-d fitness), then gait search (best s-d, gait fitness)
+           parallel:   one search on the combined grammar (gait fitness + s-d fitness)
+           hybrid:     s-d, gait, s-d, gait phases of half the generations each, every phase
+                       re-centred on the best so far (the paper's proposed future work)
+      -> best_sd.toml, best_gait.toml, result.json, stats.csv, fitness.png
+
+Each phase runs in its own sub-directory with its own checkpoint and writes `phase.json` when it is
+done, so a killed run, started again with the same command, skips finished phases and resumes the
+unfinished one from its last generation. Seeds: phase i of a run with seed s uses s * 100 + i.
+
+The base gait is transferred to the horse by dynamic similarity: at equal Froude number the stride
+period scales with sqrt(hip height), so the base gait's period is scaled by sqrt(h / h_base).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equigait.anatomy import build_spec
+from equigait.anatomy.names import gait_channels
+from equigait.errors import InputError
+from equigait.fitness import GaitFitnessConfig, SDFitnessConfig, gait_fitness, predict, sd_fitness
+from equigait.gait import Gait
+from equigait.gait.io import save_gait
+from equigait.gait.seed import seed_gait
+from equigait.ge import Engine, GEParams, parse_grammar
+from equigait.ge.executors import Executor, make_executor
+from equigait.ge.stats import STATS_COLUMNS, GenerationStats
+from equigait.optimise import grammar_writer
+from equigait.optimise.calibration_data import load_base_gait, load_base_range
+from equigait.optimise.cmaes_search import run_cmaes
+from equigait.optimise.encoding import Box
+from equigait.optimise.evaluate import Candidate, PhenotypeFitness
+from equigait.optimise.horse import HorseRef
+from equigait.optimise.phenotype import format_gait, format_sd, gait_of, parse_phenotype, sd_of
+from equigait.optimise.space import (
+    channel_gains_to_joints,
+    gait_space,
+    sd_space,
+)
+from equigait.optimise.sweep import SweepResult, sweep
+from equigait.physics.model import default_gains
+from equigait.physics.sd_io import save_sd
+from equigait.physics.sim_config import SimConfig
+
+APPROACHES = ("sequential", "parallel", "hybrid")
+OPTIMISERS = ("ge", "cmaes")
+EXECUTORS = ("inprocess", "local", "ray")
+ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
+
+
+@dataclass(frozen=True)
+class OptimiseConfig:
+    age_days: float
+    params: GEParams
+    approach: str = "sequential"
+    optimiser: str = "ge"
+    seed: int = 1
+    cycles: float = 4.0
+    validation_cycles: float = 10.0
+    conformation: tuple[tuple[str, float], ...] = ()
+    breed_file: str | None = None
+    sweep_k_steps: int = 8
+    sweep_b_steps: int = 4
+    gait_fitness: GaitFitnessConfig = field(default_factory=GaitFitnessConfig)
+    sd_fitness: SDFitnessConfig = field(default_factory=SDFitnessConfig)
+    base_gait_file: str | None = None
+    base_range_file: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.approach not in APPROACHES:
+            raise InputError(f"--approach: expected one of {', '.join(APPROACHES)}, got {self.approach!r}")
+        if self.optimiser not in OPTIMISERS:
+            raise InputError(f"--optimiser: expected one of {', '.join(OPTIMISERS)}, got {self.optimiser!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
+
+    @property
+    def horse(self) -> HorseRef:
+        return HorseRef(float(self.age_days), self.conformation, self.breed_file)
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["params"] = asdict(self.params)
+        d["conformation"] = dict(self.conformation)
+        return d
+
+
+@dataclass(frozen=True)
+class PhaseOutcome:
+    name: str
+    mode: str
+    best_phenotype: str
+    best_fitness: float
+    evaluations: int
+    cache_hits: int
+    wall_s: float
+
+
+@dataclass(frozen=True)
+class Progress:
+    phase: str
+    phase_index: int
+    phases: int
+    generation: int
+    generations: int
+    best: float
+    mean: float
+    evaluations_per_s: float
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _json_default(o: object) -> object:
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def write_json(path: Path, payload: object) -> None:
+    _atomic_write(path, json.dumps(payload, indent=2, default=_json_default, allow_nan=False) + "\n")
+
+
+def scaled_gait(gait: Gait, hip_height_m: float, base_hip_height_m: float) -> Gait:
+    """Dynamic similarity: the same Froude number means period proportional to sqrt(hip height)."""
+    return replace(gait, period_s=gait.period_s * math.sqrt(hip_height_m / base_hip_height_m), name="seed")
+
+
+def phase_plan(approach: str, generations: int) -> list[tuple[str, str, int]]:
+    """(phase name, mode, generations) in order."""
+    if approach == "sequential":
+        return [("sd", "sd", generations), ("gait", "gait", generations)]
+    if approach == "parallel":
+        return [("combined", "combined", generations)]
+    half = max(1, generations // 2)
+    return [("sd_1", "sd", half), ("gait_1", "gait", half), ("sd_2", "sd", half), ("gait_2", "gait", half)]
+
+
+class Pipeline:
+    """One optimisation run. `run()` does (or finishes) it; the run directory is the state."""
+
+    def __init__(
+        self,
+        config: OptimiseConfig,
+        out_dir: str | Path,
+        *,
+        executor: Executor | None = None,
+        nthread: int = 0,
+        progress: Callable[[Progress], None] | None = None,
+    ) -> None:
+        self.config = config
+        self.out = Path(out_dir)
+        self.executor = executor
+        self.progress = progress
+        self.sim = SimConfig(cycles=config.cycles, nthread=nthread)
+        self.sim_validation = SimConfig(cycles=config.validation_cycles, nthread=nthread)
+        # Validate everything before any simulation starts.
+        self.spec = config.horse.spec()
+        self.base_spec = build_spec(ADULT_AGE_DAYS)
+        self.base_range = load_base_range(Path(config.base_range_file) if config.base_range_file else None)
+        base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
+        self.seed_gait = scaled_gait(base_gait, self.spec.hip_height_m, self.base_spec.hip_height_m)
+        self.walk_seed = scaled_gait(seed_gait(), self.spec.hip_height_m, self.base_spec.hip_height_m)
+        self.base_kp, self.base_kv = default_gains(self.base_spec)
+        self._prepare_dir()
+
+    # ------------------------------------------------------------------ run directory
+    def _prepare_dir(self) -> None:
+        cfg = self.config.to_json()
+        path = self.out / "config.json"
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+            probe = self.out / ".write-test"
+            probe.write_text("")
+            probe.unlink()
+        except OSError as exc:
+            raise InputError(f"output directory is not writable: {exc.strerror}", source=str(self.out)) from None
+        if path.exists():
+            old = json.loads(path.read_text())
+            if old != json.loads(json.dumps(cfg, default=_json_default)):
+                raise InputError(
+                    "holds a run with another configuration; resume it with the same options or use another --out",
+                    source=str(self.out),
+                )
+        else:
+            write_json(path, cfg)
+
+    def evaluator(self, mode: str, gait: Gait, k: Sequence[float], b: Sequence[float], *, sim: SimConfig | None = None) -> PhenotypeFitness:
+        return PhenotypeFitness(
+            horse=self.config.horse,
+            sim=sim or self.sim,
+            mode=mode,
+            gait=gait,
+            k=tuple(float(x) for x in k),
+            b=tuple(float(x) for x in b),
+            gait_config=self.config.gait_fitness,
+            sd_config=self.config.sd_fitness,
+        )
+
+    # ------------------------------------------------------------------ steps
+    def run_sweep(self) -> SweepResult:
+        path = self.out / "sweep.json"
+        if path.exists():
+            return SweepResult.from_json(json.loads(path.read_text()))
+        ev = self.evaluator("sd", self.seed_gait, [0.0] * 12, [0.0] * 12)
+        result = sweep(
+            ev,
+            self.seed_gait,
+            self.base_kp,
+            self.base_kv,
+            self.base_range,
+            k_steps=self.config.sweep_k_steps,
+            b_steps=self.config.sweep_b_steps,
+        )
+        write_json(path, result.to_json())
+        return result
+
+    def _run_phase(
+        self, index: int, name: str, mode: str, generations: int, gait: Gait, k: np.ndarray, b: np.ndarray
+    ) -> PhaseOutcome:
+        phase_dir = self.out / "phases" / f"{index}_{name}"
+        done = phase_dir / "phase.json"
+        if done.exists():
+            return PhaseOutcome(**json.loads(done.read_text()))
+        gs = gait_space(gait)
+        ss = sd_space(k, b)
+        grammars = self.out / "grammars"
+        grammars.mkdir(exist_ok=True)
+        if mode == "sd":
+            text = grammar_writer.sd_grammar(ss)
+            box = Box(gait=None, sd=ss)
+        elif mode == "gait":
+            text = grammar_writer.gait_grammar(gs)
+            box = Box(gait=gs, sd=None)
+        else:
+            text = grammar_writer.combined_grammar(ss, gs)
+            box = Box(gait=gs, sd=ss)
+        grammar_file = grammars / (f"{name}.bnf" if self.config.approach != "parallel" else "combined.bnf")
+        _atomic_write(grammar_file, text)
+        fitness = self.evaluator(mode, gait, k, b)
+        params = replace(self.config.params, generations=generations)
+        seed = self.config.seed * 100 + index
+        t0 = time.perf_counter()
+        n_phases = len(phase_plan(self.config.approach, self.config.params.generations))
+
+        def report(row: GenerationStats) -> None:
+            if self.progress is not None:
+                rate = row.evaluations / row.wall_s if row.wall_s > 0 else 0.0
+                self.progress(Progress(name, index, n_phases, row.generation, generations, row.best, row.mean, rate))
+
+        if self.config.optimiser == "ge":
+            engine = Engine(parse_grammar(text, source=str(grammar_file)), params, seed=seed, out_dir=phase_dir, resume=True)
+            for row in engine.stats:
+                report(row)
+            res = engine.run(fitness, self.executor, callbacks=[lambda _e, row: report(row)])
+            outcome = PhaseOutcome(
+                name, mode, res.best_phenotype, res.best_fitness, res.total_evaluations,
+                int(sum(s.cache_hits for s in res.stats)), time.perf_counter() - t0,
+            )
+        else:
+            cres = run_cmaes(
+                box, fitness, population=params.population_size, generations=generations, seed=seed,
+                out_dir=phase_dir, evaluate=self.executor.evaluate if self.executor else None, on_generation=report,
+            )
+            outcome = PhaseOutcome(name, mode, cres.best_phenotype, cres.best_fitness, cres.total_evaluations, 0,
+                                   time.perf_counter() - t0)
+        write_json(done, asdict(outcome))
+        return outcome
+
+    def run(self) -> dict[str, Any]:
+        sw = self.run_sweep()
+        gait, k, b = self.seed_gait, np.array(sw.k), np.array(sw.b)
+        outcomes: list[PhaseOutcome] = []
+        for index, (name, mode, gens) in enumerate(phase_plan(self.config.approach, self.config.params.generations)):
+            o = self._run_phase(index, name, mode, gens, gait, k, b)
+            outcomes.append(o)
+            ph = parse_phenotype(o.best_phenotype, source=f"{name} best phenotype")
+            if mode in ("sd", "combined"):
+                k, b = sd_of(ph, gait_channels())
+            if mode in ("gait", "combined"):
+                gait = gait_of(ph, limb_phases=gait.limb_phases, fallback=gait)
+        return self.finish(sw, outcomes, gait, k, b)
+
+    # ------------------------------------------------------------------ outputs
+    def finish(self, sw: SweepResult, outcomes: list[PhaseOutcome], gait: Gait, k: np.ndarray, b: np.ndarray) -> dict[str, Any]:
+        kp, kv = channel_gains_to_joints(k, b)
+        gait = replace(gait, name="best_gait")
+        save_gait(gait, self.out / "best_gait.toml", header=f"Best gait for a {self.config.age_days:g}-day horse (equigait optimise)")
+        save_sd(self.out / "best_sd.toml", kp, kv, name="best_sd", age_days=float(self.config.age_days))
+        gs = gait_space(self.seed_gait)
+        best_text = format_sd(k, b, gait_channels()) + "\n" + format_gait(gait, gs)
+        _atomic_write(self.out / "best_phenotype.txt", best_text + "\n")
+
+        opt = self.evaluator("combined", gait, k, b)
+        val = self.evaluator("combined", gait, k, b, sim=self.sim_validation)
+        cands = [Candidate(gait, k, b), Candidate(self.seed_gait, np.array(sw.k), np.array(sw.b)),
+                 Candidate(self.walk_seed, np.array(sw.k), np.array(sw.b))]
+        m = opt.simulate(cands).metrics
+        mv = val.simulate(cands[:1]).metrics
+        cyc = opt.measured_cycles
+        g = gait_fitness(m, self.config.gait_fitness, cycles=cyc)
+        s = sd_fitness(m, self.config.sd_fitness)
+        pred = predict(self.spec.hip_height_m, self.config.gait_fitness.froude)
+        result = {
+            "age_days": self.config.age_days,
+            "approach": self.config.approach,
+            "optimiser": self.config.optimiser,
+            "seed": self.config.seed,
+            "mass_kg": self.spec.mass_kg,
+            "hip_height_m": self.spec.hip_height_m,
+            "froude_target": asdict(pred),
+            "sweep_best_multipliers": list(sw.best),
+            "best_fitness": outcomes[-1].best_fitness,
+            "gait_fitness": float(g[0]),
+            "sd_fitness": float(s[0]),
+            "combined_fitness": float(g[0] + s[0]),
+            "base_gait_fitness": float(g[1]),
+            "seed_gait_fitness": float(g[2]),
+            "metrics": m.candidate(0),
+            "validation_cycles": self.config.validation_cycles,
+            "validation": mv.candidate(0),
+            "phases": [asdict(o) for o in outcomes],
+            "evaluations": int(sum(o.evaluations for o in outcomes)) + len(sw.k_multipliers) * len(sw.b_multipliers),
+            "cache_hits": int(sum(o.cache_hits for o in outcomes)),
+            "wall_s": float(sum(o.wall_s for o in outcomes)),
+        }
+        write_json(self.out / "result.json", result)
+        self.write_stats(outcomes)
+        return result
+
+    def write_stats(self, outcomes: list[PhaseOutcome]) -> None:
+        rows: list[dict[str, Any]] = []
+        offset = 0
+        for index, o in enumerate(outcomes):
+            path = self.out / "phases" / f"{index}_{o.name}" / "stats.csv"
+            with open(path, newline="") as f:
+                phase_rows = list(csv.DictReader(f))
+            for r in phase_rows:
+                rows.append({"phase": o.name, "mode": o.mode, "step": offset + int(r["generation"]), **r})
+            offset += len(phase_rows)
+        cols = ["phase", "mode", "step", *STATS_COLUMNS]
+        lines = [",".join(cols)] + [",".join(str(r[c]) for c in cols) for r in rows]
+        _atomic_write(self.out / "stats.csv", "\n".join(lines) + "\n")
+        from equigait.optimise.plots import fitness_plot
+
+        fitness_plot(rows, self.out / "fitness.png", title=f"{self.config.approach} ({self.config.optimiser}), {self.config.age_days:g} d")
+
+
+def open_executor(kind: str, *, workers: int | None = None, address: str | None = None) -> tuple[Executor | None, int]:
+    """The executor for `--executor`, and the rollout threads each simulator should use."""
+    if kind not in EXECUTORS:
+        raise InputError(f"--executor: expected one of {', '.join(EXECUTORS)}, got {kind!r}")
+    if kind == "inprocess":
+        return None, 0
+    return make_executor(kind, workers=workers, address=address), 1
+
+
+def stats_rows(path: Path) -> list[Mapping[str, str]]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))

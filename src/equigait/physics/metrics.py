@@ -1,0 +1,224 @@
+"""Gait metrics of a whole batch from its recorded sensors, vectorised over (B, T, ...) arrays.
+
+Sample t of a rollout's sensordata is the state at time t*dt (sensors are computed before the
+step integrates), driven by control t; state row t is the state after that step, at (t+1)*dt.
+Each candidate is measured over its own window of samples [start_b, end_b) (see SimConfig).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+from equigait.anatomy import names
+from equigait.physics.metrics_types import Metrics
+from equigait.physics.sim_config import SimConfig
+
+GRAVITY = 9.81
+# Finite placeholder for the tracking error of a candidate whose simulation blew up.
+DIVERGED_TRACKING_DEG = 180.0
+
+
+def _columns(model: mujoco.MjModel, sensor_names: list[str]) -> slice | np.ndarray:
+    """Sensordata columns of the named sensors: a slice where they are contiguous (no copy on read)."""
+    cols = np.concatenate(
+        [
+            np.arange(model.sensor(n).adr[0], model.sensor(n).adr[0] + model.sensor(n).dim[0])
+            for n in sensor_names
+        ]
+    )
+    if np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
+        return slice(int(cols[0]), int(cols[0]) + int(cols.size))
+    return cols
+
+
+@dataclass(frozen=True)
+class SensorLayout:
+    """Where each quantity sits in a model's sensordata and full-physics state rows."""
+
+    pos: slice | np.ndarray  # joint angles, joint_names() order
+    vel: slice | np.ndarray
+    force: slice | np.ndarray
+    touch: slice | np.ndarray  # HOOVES order
+    trunk_pos: slice | np.ndarray
+    trunk_quat: slice | np.ndarray
+    qvel: slice  # columns of qvel in a mjSTATE_FULLPHYSICS row
+
+    @staticmethod
+    def of(model: mujoco.MjModel) -> SensorLayout:
+        joints = names.joint_names()
+        return SensorLayout(
+            pos=_columns(model, [names.pos_sensor(j) for j in joints]),
+            vel=_columns(model, [names.vel_sensor(j) for j in joints]),
+            force=_columns(model, [names.force_sensor(j) for j in joints]),
+            touch=_columns(model, [names.touch_sensor(h) for h in names.HOOVES]),
+            trunk_pos=_columns(model, [names.TRUNK_POS_SENSOR]),
+            trunk_quat=_columns(model, [names.TRUNK_QUAT_SENSOR]),
+            qvel=slice(1 + model.nq, 1 + model.nq + model.nv),  # time, qpos, qvel, ...
+        )
+
+
+@dataclass(frozen=True)
+class Windows:
+    """Per-candidate sample indices: measurement window [start, end), and the whole run [0, end]."""
+
+    start: np.ndarray  # (B,) int
+    end: np.ndarray  # (B,) int
+    period_s: np.ndarray  # (B,)
+
+
+def _masked_mean(x: np.ndarray, mask: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Mean over the time axis (1) of x where mask, for x of shape (B, T) or (B, T, k)."""
+    if x.ndim == 3:
+        return np.einsum("bt,btk->bk", mask, x) / count[:, None]
+    return np.einsum("bt,bt->b", mask, x) / count
+
+
+def _debounce(contact: np.ndarray, n: int) -> np.ndarray:
+    """Remove gaps, then blips, shorter than n samples along axis 1 (binary closing, then opening)."""
+    if n <= 1:
+        return contact
+    c = contact.view(np.uint8)
+    c = minimum_filter1d(maximum_filter1d(c, n, axis=1, mode="nearest"), n, axis=1, mode="nearest")
+    c = maximum_filter1d(minimum_filter1d(c, n, axis=1, mode="nearest"), n, axis=1, mode="nearest")
+    return c.astype(bool)
+
+
+def divergence_step(
+    state: np.ndarray, layout: SensorLayout, dt: float, t0: float, max_qvel: float
+) -> np.ndarray:
+    """(B,) first sample index whose step went bad, or T where none did.
+
+    MuJoCo flags an unstable step, resets the data and the rollout then repeats that state, so the
+    time column stops advancing; NaN or runaway joint speeds catch the rest.
+    """
+    nb, nt = state.shape[:2]
+    expected = t0 + dt * np.arange(1, nt + 1)
+    speed = np.abs(state[:, :, layout.qvel]).max(axis=2)
+    bad = (np.abs(state[:, :, 0] - expected) > 0.5 * dt) | ~(speed <= max_qvel)
+    return np.where(bad.any(axis=1), bad.argmax(axis=1), nt)
+
+
+def _tilted(quat: np.ndarray, limit_rad: float) -> np.ndarray:
+    """Roll or pitch (ZYX Euler, so independent of heading) beyond the limit, from (w, x, y, z)."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    return (np.abs(roll) > limit_rad) | (np.abs(pitch) > limit_rad)
+
+
+def _footfalls(touchdown: np.ndarray, dt: float, period_s: np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Touchdown phase of each hoof relative to LH (circular mean over the window) and the order."""
+    nb, nt, _ = touchdown.shape
+    angle = (2.0 * np.pi * dt) * np.arange(nt)[None, :] / period_s[:, None]  # (B, T)
+    td = touchdown.astype(np.float64)
+    zc = np.einsum("bth,bt->bh", td, np.cos(angle))
+    zs = np.einsum("bth,bt->bh", td, np.sin(angle))
+    has = td.sum(axis=1) > 0  # (B, 4)
+    lh = names.HOOVES.index("LH")
+    rel = np.mod(
+        (np.arctan2(zs, zc) - np.arctan2(zs[:, lh : lh + 1], zc[:, lh : lh + 1])) / (2.0 * np.pi), 1.0
+    )
+    # rounding can leave LH itself a hair below 1.0
+    rel[:, lh] = 0.0
+    defined = has & has[:, lh : lh + 1]
+    rel = np.where(defined, rel, 0.0)
+    orders = []
+    for b in range(nb):  # string building only: B items, no time axis
+        idx = [h for h in np.argsort(rel[b], kind="stable") if defined[b, h]]
+        orders.append(",".join(names.HOOVES[h] for h in idx))
+    return rel, tuple(orders)
+
+
+def compute_metrics(
+    sensordata: np.ndarray,
+    state: np.ndarray,
+    targets: np.ndarray,
+    layout: SensorLayout,
+    windows: Windows,
+    config: SimConfig,
+    *,
+    dt: float,
+    t0: float,
+    mass_kg: float,
+    hip_height_m: float,
+    standing_height_m: float,
+) -> Metrics:
+    """Metrics of B candidates from sensordata (B, T, nsensor), full-physics states (B, T, nstate)
+    and the targets that drove them (B, T, nj); every window must satisfy end < T."""
+    nb, nt = sensordata.shape[:2]
+    start, end = windows.start, windows.end
+    tt = np.arange(nt)[None, :]
+    mask_b = (tt >= start[:, None]) & (tt < end[:, None])
+    mask = mask_b.astype(np.float64)
+    count = (end - start).astype(np.float64)
+    duration = count * dt
+
+    div = divergence_step(state, layout, dt, t0, config.max_qvel)
+    diverged = div <= end
+
+    # distance, speed, energy
+    x = sensordata[:, :, layout.trunk_pos][:, :, 0]
+    rows = np.arange(nb)
+    distance = x[rows, end] - x[rows, start]
+    speed = distance / duration
+    power = np.abs(np.einsum("btj,btj->bt", sensordata[:, :, layout.force], sensordata[:, :, layout.vel]))
+    energy = np.einsum("bt,bt->b", mask, power) * dt
+    weight_n = mass_kg * GRAVITY
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cot = np.where(distance > 0, energy / (weight_n * distance), np.inf)
+    stride = speed * windows.period_s
+
+    # contact, duty factors, support, footfalls
+    loaded = sensordata[:, :, layout.touch] > config.contact_fraction_bw * weight_n
+    half = int(np.ceil(round(config.debounce_s / dt) / 2))
+    contact = _debounce(loaded, 2 * half + 1)
+    duty = _masked_mean(contact.astype(np.float64), mask, count)
+    support = _masked_mean((contact.sum(axis=2) >= 2).astype(np.float64), mask, count)
+    touchdown = np.zeros_like(contact)
+    touchdown[:, 1:] = contact[:, 1:] & ~contact[:, :-1]
+    touchdown &= mask_b[:, :, None]
+    phases, orders = _footfalls(touchdown, dt, windows.period_s)
+
+    # tracking
+    err = sensordata[:, :, layout.pos] - targets
+    mse = np.einsum("bt,btj->bj", mask, err * err) / count[:, None]
+    rms_joint = np.rad2deg(np.sqrt(mse))
+    rms = np.rad2deg(np.sqrt(mse.mean(axis=1)))
+
+    # falls, over the whole run up to the window's end and before any divergence
+    z = sensordata[:, :, layout.trunk_pos][:, :, 2]
+    down = (z < config.fall_height_fraction * standing_height_m) | _tilted(
+        sensordata[:, :, layout.trunk_quat], np.deg2rad(config.fall_tilt_deg)
+    )
+    valid = (tt <= end[:, None]) & (tt < div[:, None])
+    fallen = (down & valid).any(axis=1)
+
+    # a blown-up run gets finite placeholders (CoT stays inf, as for any non-positive distance)
+    def fix(a: np.ndarray, value: float) -> np.ndarray:
+        shape = (nb,) + (1,) * (a.ndim - 1)
+        return np.where(diverged.reshape(shape), value, a)
+
+    return Metrics(
+        distance_m=fix(distance, 0.0),
+        speed_mps=fix(speed, 0.0),
+        energy_j=fix(energy, 0.0),
+        cost_of_transport=fix(cot, np.inf),
+        stride_length_m=fix(stride, 0.0),
+        relative_stride_length=fix(stride / hip_height_m, 0.0),
+        duty_factor=fix(duty.mean(axis=1), 0.0),
+        duty_factors=fix(duty, 0.0),
+        footfall_phases=fix(phases, 0.0),
+        footfall_order=tuple("" if d else o for d, o in zip(diverged, orders, strict=True)),
+        support_fraction=fix(support, 0.0),
+        tracking_rms_deg=fix(rms, DIVERGED_TRACKING_DEG),
+        tracking_rms_per_joint_deg=fix(rms_joint, DIVERGED_TRACKING_DEG),
+        fallen=fallen,
+        diverged=diverged,
+        period_s=windows.period_s.copy(),
+        hip_height_m=float(hip_height_m),
+        mass_kg=float(mass_kg),
+    )

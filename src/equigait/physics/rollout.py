@@ -1,0 +1,247 @@
+"""Batched simulation of gait candidates with `mujoco.rollout`, and their metrics.
+
+One `BatchSimulator` holds what a generation needs between calls: a live `mujoco.rollout.Rollout`
+thread pool (the function form rebuilds its pool on every call), one MjData per thread, one MjModel
+copy per candidate slot (each candidate has its own spring-damper gains) and the output buffers.
+Everything a run needs is computed by numpy over the whole batch: the control table, the metrics.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from equigait.anatomy import names
+from equigait.gait.model import Gait
+from equigait.physics.control_table import batch_targets
+from equigait.physics.metrics import SensorLayout, Windows, compute_metrics
+from equigait.physics.metrics_types import Metrics
+from equigait.physics.sim_config import SimConfig
+
+FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+STAND_KEY = "stand"
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    metrics: Metrics
+    qpos: np.ndarray | None = None  # (B, F, nq) at SimConfig.frame_rate, from t = 0
+    frame_times: np.ndarray | None = None  # (F,) seconds
+    frames_valid: np.ndarray | None = None  # (B,) frames within each candidate's own run
+
+
+@contextmanager
+def _quiet_mujoco() -> Iterator[None]:
+    """Keep MuJoCo's instability warnings off stdout (it would corrupt --json) and out of
+    MUJOCO_LOG.TXT in the working directory; divergence is read from the returned states."""
+    saved = mujoco.MjLogConfig.get()
+    console, logfile = saved.logto_console, saved.logto_file
+    saved.logto_console = False
+    saved.logto_file = False
+    saved.set()
+    try:
+        yield
+    finally:
+        saved.logto_console = console
+        saved.logto_file = logfile
+        saved.set()
+
+
+def _as_batch(values: np.ndarray, nb: int, nj: int, what: str) -> np.ndarray:
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.shape not in ((nb, nj), (nj,), ()):
+        raise ValueError(f"{what} must have shape ({nb}, {nj}) or ({nj},), got {arr.shape}")
+    return np.broadcast_to(arr, (nb, nj))
+
+
+class _Buffer:
+    """A growable flat float64 buffer handing out C-contiguous views of any shape."""
+
+    def __init__(self) -> None:
+        self._flat = np.empty(0)
+
+    def view(self, *shape: int) -> np.ndarray:
+        size = int(np.prod(shape))
+        if self._flat.size < size:
+            self._flat = np.empty(size)
+        return self._flat[:size].reshape(shape)
+
+
+class BatchSimulator:
+    """Simulates batches of gaits on one horse model; reuse it across generations.
+
+    spec_or_model: a `HorseSpec` (built with `equigait.physics.model.build_model`) or an MjModel
+    following the names/sensors contract with a "stand" keyframe. For a bare MjModel, mass is its
+    total mass and hip height the mean height of the hip joints at the stand keyframe, unless given.
+    """
+
+    def __init__(
+        self,
+        spec_or_model: Any,
+        config: SimConfig | None = None,
+        *,
+        mass_kg: float | None = None,
+        hip_height_m: float | None = None,
+    ) -> None:
+        self.config = config or SimConfig()
+        if isinstance(spec_or_model, mujoco.MjModel):
+            base = copy.copy(spec_or_model)
+        else:
+            from equigait.physics.model import build_model
+
+            base = build_model(spec_or_model, timestep=self.config.timestep)
+            mass_kg = mass_kg if mass_kg is not None else float(spec_or_model.mass_kg)
+            hip_height_m = hip_height_m if hip_height_m is not None else float(spec_or_model.hip_height_m)
+        base.opt.timestep = self.config.timestep
+        base.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{self.config.integrator.upper()}")
+        self.model = base
+        self.joints = names.joint_names()
+        if base.nu != len(self.joints):
+            raise ValueError(f"model has {base.nu} actuators, expected {len(self.joints)} (one per joint)")
+        self.layout = SensorLayout.of(base)
+
+        data = mujoco.MjData(base)
+        key = mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_KEY, STAND_KEY)
+        if key < 0:
+            raise ValueError(f"model has no {STAND_KEY!r} keyframe")
+        mujoco.mj_resetDataKeyframe(base, data, key)
+        data.ctrl[:] = 0.0  # square standing
+        mujoco.mj_forward(base, data)
+        self.initial_state = np.empty(mujoco.mj_stateSize(base, FULL_PHYSICS))
+        mujoco.mj_getState(base, data, self.initial_state, FULL_PHYSICS)
+        self.t0 = float(data.time)
+        self.standing_height_m = float(data.sensordata[self.layout.trunk_pos][2])
+        self.mass_kg = float(mass_kg) if mass_kg is not None else float(base.body_subtreemass[0])
+        if hip_height_m is None:
+            hips = [data.joint(f"{names.limb_prefix(s, 'hind')}_hip").xanchor[2] for s in names.SIDES]
+            hip_height_m = float(np.mean(hips))
+        self.hip_height_m = float(hip_height_m)
+
+        self.nthread = self.config.threads
+        # nthread 0: the pool is not started and a single MjData runs on the calling thread
+        self._pool = mj_rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
+        self._datas = [mujoco.MjData(base) for _ in range(self.nthread)]
+        self._models: list[mujoco.MjModel] = []
+        self._control = _Buffer()
+        self._state = _Buffer()
+        self._sensordata = _Buffer()
+
+    # -- lifecycle -------------------------------------------------------------------------------
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None  # type: ignore[assignment]
+
+    def __enter__(self) -> BatchSimulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- running ---------------------------------------------------------------------------------
+    def schedule(self, gaits: Sequence[Gait]) -> tuple[Windows, int]:
+        """Each candidate's measurement window in samples and the batch's number of steps."""
+        dt = self.config.timestep
+        periods = np.array([g.period_s for g in gaits], dtype=np.float64)
+        start = np.rint(self.config.warmup_cycles * periods / dt).astype(np.int64)
+        end = np.maximum(np.rint(self.config.cycles * periods / dt).astype(np.int64), start + 1)
+        # one step past the longest window, so the end sample exists for every candidate
+        return Windows(start=start, end=end, period_s=periods), int(end.max()) + 1
+
+    def models_for(self, kp: np.ndarray, kv: np.ndarray) -> list[mujoco.MjModel]:
+        """One model copy per candidate with its gains; copies are kept and reused between calls."""
+        from equigait.physics.model import set_gains
+
+        while len(self._models) < kp.shape[0]:
+            self._models.append(copy.copy(self.model))
+        for m, k, b in zip(self._models, kp, kv, strict=False):
+            set_gains(m, k, b)
+        return self._models[: kp.shape[0]]
+
+    def control_table(self, gaits: Sequence[Gait], nstep: int, out: np.ndarray | None = None) -> np.ndarray:
+        """(B, nstep, nu) targets; control t drives the step from time t0 + t*dt."""
+        times = self.t0 + self.config.timestep * np.arange(nstep)
+        ramp = self.config.ramp_cycles * np.array([g.period_s for g in gaits])
+        return batch_targets(gaits, self.joints, times - self.t0, ramp_s=ramp, out=out)
+
+    def run(
+        self,
+        gaits: Sequence[Gait],
+        kp: np.ndarray,
+        kv: np.ndarray,
+        *,
+        record_qpos: bool = False,
+    ) -> BatchResult:
+        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order)."""
+        if self._pool is None:
+            raise RuntimeError("BatchSimulator is closed")
+        nb, nj = len(gaits), len(self.joints)
+        if nb == 0:
+            raise ValueError("run() needs at least one gait")
+        kp_b = _as_batch(kp, nb, nj, "kp")
+        kv_b = _as_batch(kv, nb, nj, "kv")
+        windows, nstep = self.schedule(gaits)
+        models = self.models_for(kp_b, kv_b)
+
+        control = self.control_table(gaits, nstep, out=self._control.view(nb, nstep, nj))
+        state = self._state.view(nb, nstep, self.initial_state.size)
+        sensordata = self._sensordata.view(nb, nstep, self.model.nsensordata)
+        with _quiet_mujoco():
+            self._pool.rollout(
+                models,
+                self._datas,
+                self.initial_state[None, :],
+                control,
+                state=state,
+                sensordata=sensordata,
+            )
+        metrics = compute_metrics(
+            sensordata,
+            state,
+            control,
+            self.layout,
+            windows,
+            self.config,
+            dt=self.config.timestep,
+            t0=self.t0,
+            mass_kg=self.mass_kg,
+            hip_height_m=self.hip_height_m,
+            standing_height_m=self.standing_height_m,
+        )
+        if not record_qpos:
+            return BatchResult(metrics=metrics)
+        return self._with_frames(metrics, state, windows, nstep)
+
+    def _with_frames(self, metrics: Metrics, state: np.ndarray, windows: Windows, nstep: int) -> BatchResult:
+        dt = self.config.timestep
+        stride = max(1, int(round(1.0 / (self.config.frame_rate * dt))))
+        steps = np.arange(0, nstep + 1, stride)  # qpos at t0 + k*dt is state row k-1 (row -1: initial)
+        nq = self.model.nq
+        qpos = np.empty((state.shape[0], steps.size, nq))
+        qpos[:, 0] = self.initial_state[1 : 1 + nq]
+        qpos[:, 1:] = state[:, steps[1:] - 1, 1 : 1 + nq]
+        frames_valid = np.searchsorted(steps, windows.end, side="right")
+        return BatchResult(
+            metrics=metrics, qpos=qpos, frame_times=self.t0 + steps * dt, frames_valid=frames_valid
+        )
+
+
+def simulate(
+    spec_or_model: Any,
+    gaits: Sequence[Gait],
+    kp: np.ndarray,
+    kv: np.ndarray,
+    config: SimConfig | None = None,
+    *,
+    record_qpos: bool = False,
+) -> BatchResult:
+    """One-off convenience: build a simulator, run one batch, release its threads."""
+    with BatchSimulator(spec_or_model, config) as sim:
+        return sim.run(gaits, kp, kv, record_qpos=record_qpos)

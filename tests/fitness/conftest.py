@@ -1,0 +1,45 @@
+"""Build Metrics by hand: they are plain data, so fitness tests need no simulation."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from equigait.anatomy.names import joint_names
+from equigait.fitness import predict
+from equigait.physics.metrics_types import Metrics
+
+HIP = 1.30
+MASS = 538.0
+CYCLES = 10
+
+
+def ideal_metrics(batch: int = 1, **overrides: Any) -> Metrics:
+    """Candidates that walk exactly as the default Froude prediction says, with COT 0.5."""
+    pred = predict(HIP)
+    period = np.full(batch, pred.stride_period_s)
+    speed = np.full(batch, pred.speed_mps)
+    distance = speed * CYCLES * period
+    fields: dict[str, Any] = {
+        "distance_m": distance,
+        "speed_mps": speed,
+        "energy_j": 0.5 * MASS * 9.81 * distance,
+        "cost_of_transport": np.full(batch, 0.5),
+        "stride_length_m": speed * period,
+        "relative_stride_length": speed * period / HIP,
+        "duty_factor": np.full(batch, pred.duty_factor),
+        "duty_factors": np.full((batch, 4), pred.duty_factor),
+        "footfall_phases": np.tile([0.25, 0.75, 0.0, 0.5], (batch, 1)),
+        "footfall_order": ("LH,LF,RH,RF",) * batch,
+        "support_fraction": np.ones(batch),
+        "tracking_rms_deg": np.full(batch, 2.0),
+        "tracking_rms_per_joint_deg": np.full((batch, len(joint_names())), 2.0),
+        "fallen": np.zeros(batch, dtype=bool),
+        "diverged": np.zeros(batch, dtype=bool),
+        "period_s": period,
+        "hip_height_m": HIP,
+        "mass_kg": MASS,
+    }
+    fields.update(overrides)
+    return Metrics(**fields)
