@@ -10,10 +10,7 @@ from equigait.anatomy.build import build_spec
 from equigait.export import Motion, motion_from_qpos
 from equigait.physics.model import build_model
 
-from .horse_fixture import fixture_model, kinematic_walk, record_walk
-
-PERIOD_S = 1.1
-SPEED = 1.4
+from .horse_fixture import PERIOD_S, fixture_model, record_walk
 
 
 @pytest.fixture(scope="session")
@@ -30,11 +27,6 @@ def foal_model() -> mujoco.MjModel:
 def odd_model() -> mujoco.MjModel:
     """The fixture horse: a rotated body frame, a box hoof, an ellipsoid head."""
     return fixture_model()
-
-
-def scripted_motion(model: mujoco.MjModel, horse_id: str = "horse") -> Motion:
-    t, q = kinematic_walk(model, period_s=PERIOD_S, cycles=2.0, speed=SPEED)
-    return motion_from_qpos(model, t, q, PERIOD_S, metadata={"horse_id": horse_id, "age_days": 1460})
 
 
 @pytest.fixture(scope="session")

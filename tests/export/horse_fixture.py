@@ -13,11 +13,14 @@ import mujoco
 import numpy as np
 
 from equigait.anatomy import names
+from equigait.export import Motion, motion_from_qpos
 
 FORE_LENGTHS = (0.30, 0.34, 0.24, 0.10, 0.07)
 HIND_LENGTHS = (0.32, 0.32, 0.24, 0.10, 0.07)
 TRUNK_HALF = 0.55
 TRUNK_Z = 1.16
+PERIOD_S = 1.1  # the test walks' gait period
+SPEED = 1.4  # the scripted walks' forward speed, m/s
 
 
 def _leg(side: str, limb: str) -> str:
@@ -29,7 +32,9 @@ def _leg(side: str, limb: str) -> str:
     pos = f"{x} {y} -0.1"
     for seg, joint, length in zip(names.limb_segments(limb), names.limb_joints(limb), lengths, strict=True):
         if seg == "hoof":
-            geom = f'<geom type="box" size="0.05 0.05 {length / 2}" pos="0 0 {-length / 2}" rgba=".1 .1 .1 1"/>'
+            geom = (
+                f'<geom type="box" size="0.05 0.05 {length / 2}" pos="0 0 {-length / 2}" rgba=".1 .1 .1 1"/>'
+            )
         else:
             geom = f'<geom type="capsule" fromto="0 0 0 0 0 {-length}" size="0.045"/>'
         xml += (
@@ -120,3 +125,8 @@ def kinematic_walk(
     qpos[:, 3], qpos[:, 5] = np.cos(pitch / 2), np.sin(pitch / 2)
     qpos[:, 7:] = walk_targets(model, t, period_s)
     return t, qpos
+
+
+def scripted_motion(model: mujoco.MjModel, horse_id: str = "horse") -> Motion:
+    t, q = kinematic_walk(model, period_s=PERIOD_S, cycles=2.0, speed=SPEED)
+    return motion_from_qpos(model, t, q, PERIOD_S, metadata={"horse_id": horse_id, "age_days": 1460})

@@ -9,7 +9,7 @@ from equigait.anatomy import names
 from equigait.export import export_bvh
 from equigait.export.axes import Z_UP_TO_Y_UP
 
-from .conftest import scripted_motion
+from .horse_fixture import scripted_motion
 
 bvhio = pytest.importorskip("bvhio", reason="bvhio (test dependency) reads the BVH back")
 
@@ -40,7 +40,9 @@ def _joints(joint):
 
 @pytest.mark.parametrize("which", ["adult_sim", "odd"])
 def test_bvh_reads_back_to_the_simulated_poses(tmp_path, which, adult_model, adult_motion, odd_model):
-    model, motion = (adult_model, adult_motion) if which == "adult_sim" else (odd_model, scripted_motion(odd_model))
+    model, motion = (
+        (adult_model, adult_motion) if which == "adult_sim" else (odd_model, scripted_motion(odd_model))
+    )
     path = export_bvh(model, motion, tmp_path / "walk.bvh")
     bvh = bvhio.readAsBvh(str(path))
     assert bvh.FrameCount == motion.n_frames
@@ -62,7 +64,9 @@ def test_bvh_reads_back_to_the_simulated_poses(tmp_path, which, adult_model, adu
                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
                 ]
             )
-            np.testing.assert_allclose(got, expected[frame][j.Name][0], atol=1e-5, err_msg=f"{j.Name} {frame}")
+            np.testing.assert_allclose(
+                got, expected[frame][j.Name][0], atol=1e-5, err_msg=f"{j.Name} {frame}"
+            )
 
     # World positions through bvhio's own hierarchy maths (offsets + rotations) match MuJoCo's.
     root = bvhio.readAsHierarchy(str(path))

@@ -24,5 +24,7 @@ def test_csv_rows_are_the_motion_in_degrees(tmp_path, adult_model, adult_motion)
     np.testing.assert_array_equal(body[0, 1:], body[-1, 1:])
     for j in names.joint_names():
         adr = adult_model.joint(j).qposadr[0]
-        np.testing.assert_allclose(body[:, header.index(f"{j}_deg")], np.degrees(adult_motion.qpos[:, adr]), atol=1e-6)
+        np.testing.assert_allclose(
+            body[:, header.index(f"{j}_deg")], np.degrees(adult_motion.qpos[:, adr]), atol=1e-6
+        )
     np.testing.assert_allclose(body[:, 1:4], adult_motion.qpos[:, :3], atol=1e-6)

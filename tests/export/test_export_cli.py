@@ -11,8 +11,8 @@ from equigait.cli.main import main
 from equigait.export.motion_io import save_run
 from equigait.physics.model import build_mjcf, build_model
 
-from .conftest import scripted_motion
 from .gltf_check import validate
+from .horse_fixture import scripted_motion
 
 
 def test_export_a_herd_and_render_a_run(tmp_path, capsys):
@@ -26,12 +26,23 @@ def test_export_a_herd_and_render_a_run(tmp_path, capsys):
     for horse in manifest["horses"]:
         assert set(horse["files"]) == {"glb", "csv"}
         assert (herd / horse["files"]["glb"]).is_file()
-        assert horse["speed_mps"] > 0 and horse["age_days"] == 1460
+        assert horse["speed_mps"] > 0 and "loop_closure_error" in horse
     for report in validate(*(herd / h["files"]["glb"] for h in manifest["horses"])):
         assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0
 
     out = tmp_path / "w.mp4"
-    args = ["render", str(herd / "h180"), "--out", str(out), "--width", "64", "--height", "48", "--seconds", "0.2"]
+    args = [
+        "render",
+        str(herd / "h180"),
+        "--out",
+        str(out),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--seconds",
+        "0.2",
+    ]
     assert main(args) == 0
     assert imageio_ffmpeg.count_frames_and_secs(str(out))[0] == 6
 

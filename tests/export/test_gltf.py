@@ -13,8 +13,8 @@ from equigait.export import export_glb
 from equigait.export.axes import Z_UP_TO_Y_UP
 from equigait.export.skeleton import world_poses
 
-from .conftest import scripted_motion
 from .gltf_check import validate
+from .horse_fixture import scripted_motion
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,10 @@ def test_validator_reports_no_errors_or_warnings(exported):
     paths = [p for _, _, p in exported.values()]
     for path, report in zip(paths, validate(*paths), strict=True):
         issues = report["issues"]
-        print(path.name, json.dumps({k: issues[k] for k in ("numErrors", "numWarnings", "numInfos", "numHints")}))
+        print(
+            path.name,
+            json.dumps({k: issues[k] for k in ("numErrors", "numWarnings", "numInfos", "numHints")}),
+        )
         assert issues["numErrors"] == 0, issues["messages"]
         assert issues["numWarnings"] == 0, issues["messages"]
         assert report["info"]["animationCount"] == 2
@@ -52,6 +55,18 @@ def _node_matrix(node: pygltflib.Node) -> np.ndarray:
     m = np.eye(4)
     m[:3, :3], m[:3, 3] = r, node.translation or [0, 0, 0]
     return m
+
+
+def _world_matrices(doc: pygltflib.GLTF2) -> dict[int, np.ndarray]:
+    world: dict[int, np.ndarray] = {}
+
+    def visit(i: int, parent: np.ndarray) -> None:
+        world[i] = parent @ _node_matrix(doc.nodes[i])
+        for c in doc.nodes[i].children:
+            visit(c, world[i])
+
+    visit(doc.scenes[0].nodes[0], np.eye(4))
+    return world
 
 
 def _accessor(doc: pygltflib.GLTF2, i: int) -> np.ndarray:
@@ -85,14 +100,7 @@ def test_node_world_poses_match_mujoco(exported, key):
     xpos, _ = world_poses(model, motion.qpos)
     for frame in (0, motion.n_frames // 3):
         _apply_clip(doc, "walk", frame)
-        world = {}
-
-        def visit(i, parent):
-            world[i] = parent @ _node_matrix(doc.nodes[i])
-            for c in doc.nodes[i].children:
-                visit(c, world[i])
-
-        visit(doc.scenes[0].nodes[0], np.eye(4))
+        world = _world_matrices(doc)
         for n, name in enumerate(bone_names, start=1):
             body = model.body(name).id
             expected = Z_UP_TO_Y_UP @ xpos[frame, body]
@@ -114,6 +122,10 @@ def test_clips_loop_and_root_motion_advances(exported):
     times = _accessor(doc, walk.samplers[0].input)
     assert times[-1] == pytest.approx(motion.period_s, rel=1e-6)
     rm = next(a for a in doc.animations if a.name == "walk_root_motion")
-    trunk = next(_accessor(doc, rm.samplers[c.sampler].output) for c in rm.channels if c.target.path == "translation" and c.target.node == 1)
+    trunk = next(
+        _accessor(doc, rm.samplers[c.sampler].output)
+        for c in rm.channels
+        if c.target.path == "translation" and c.target.node == 1
+    )
     # MuJoCo +X (forward) is glTF +Z.
     assert trunk[-1, 2] - trunk[0, 2] == pytest.approx(motion.root_speed_mps * motion.period_s, abs=1e-5)

@@ -11,8 +11,7 @@ from equigait.export import quat as Q
 from equigait.export.motion import qpos_at, root_motion_qpos
 from equigait.export.motion_io import load_motion, save_motion
 
-from .conftest import PERIOD_S, SPEED
-from .horse_fixture import kinematic_walk
+from .horse_fixture import PERIOD_S, SPEED, kinematic_walk
 
 
 def test_scripted_walk_recovers_speed_and_closes(adult_model):

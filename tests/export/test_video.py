@@ -12,7 +12,9 @@ from equigait.export import render_video
 
 def test_render_short_clip(tmp_path, adult_model, adult_motion):
     w, h = 160, 120
-    path = render_video(adult_model, adult_motion, tmp_path / "walk.mp4", width=w, height=h, seconds=0.5, fps=30)
+    path = render_video(
+        adult_model, adult_motion, tmp_path / "walk.mp4", width=w, height=h, seconds=0.5, fps=30
+    )
     n, secs = imageio_ffmpeg.count_frames_and_secs(str(path))
     assert n == 15
     assert secs == pytest.approx(0.5, abs=0.05)

@@ -36,6 +36,7 @@ def ideal_metrics(batch: int = 1, **overrides: Any) -> Metrics:
         "tracking_rms_deg": np.full(batch, 2.0),
         "tracking_rms_per_joint_deg": np.full((batch, len(joint_names())), 2.0),
         "fallen": np.zeros(batch, dtype=bool),
+        "upright_fraction": np.ones(batch),
         "diverged": np.zeros(batch, dtype=bool),
         "period_s": period,
         "hip_height_m": HIP,

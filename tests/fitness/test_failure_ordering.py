@@ -38,6 +38,7 @@ def metrics(draw: st.DrawFn) -> Metrics:
         tracking_rms_deg=vec(),
         tracking_rms_per_joint_deg=vec((b, len(joint_names()))),
         fallen=draw(arrays(np.bool_, (b,))),
+        upright_fraction=vec(),
         diverged=draw(arrays(np.bool_, (b,))),
         period_s=vec(),
         hip_height_m=draw(st.floats(0.5, 2.0)),
@@ -88,3 +89,11 @@ def test_sd_fitness_ranks_failures_last(m: Metrics, cfg: SDFitnessConfig) -> Non
     _check_order(score, m)
     walked = ~m.fallen & ~m.diverged
     assert np.all(score[walked] <= cfg.walking_bound)
+
+
+def test_fallen_candidates_rank_by_time_upright() -> None:
+    from tests.fitness.conftest import ideal_metrics
+
+    m = ideal_metrics(3, fallen=np.ones(3, dtype=bool), upright_fraction=np.array([0.2, 0.9, 0.5]))
+    score = gait_fitness(m, GaitFitnessConfig(), cycles=10)
+    assert score[1] < score[2] < score[0]

@@ -130,5 +130,52 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
     console.print(f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png")
 
 
+
+
+def calibrate_command(
+    out: Annotated[Path, typer.Option("--out", help="Calibration run directory (resumable).")] = Path(
+        "runs/calibration"
+    ),
+    rounds: Annotated[int, typer.Option("--rounds", help="Successive GE gait runs, each re-centred.")] = 3,
+    params: Annotated[Path | None, typer.Option("--params", help="GE parameters TOML; default: Table 1.")] = None,
+    generations: Annotated[int | None, typer.Option("--generations", help="Override the params file.")] = None,
+    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
+    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles per evaluation.")] = 6.0,
+    write_data: Annotated[
+        bool, typer.Option("--write-data", help="Replace the shipped sd_base_range.toml and base_gait.toml.")
+    ] = False,
+    executor: Annotated[str, typer.Option("--executor", help="inprocess, local or ray.")] = "inprocess",
+    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
+    address: Annotated[str | None, typer.Option("--address", help="Address of an existing Ray cluster.")] = None,
+) -> None:
+    """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
+    from rich.console import Console
+
+    from equigait.optimise.calibrate import calibrate, write_calibration
+    from equigait.optimise.calibration_data import data_path
+    from equigait.optimise.pipeline import open_executor
+
+    p = load_run_params(params, generations, population)
+    ex, nthread = open_executor(executor, workers=workers, address=address)
+    try:
+        with RichProgress() as bars:
+            c = calibrate(out, p, rounds=rounds, seed=seed, cycles=cycles, executor=ex, nthread=nthread, progress=bars)
+    finally:
+        if ex is not None:
+            ex.close()
+    console = Console(stderr=True)
+    command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
+    target = data_path("") if write_data else out
+    paths = write_calibration(c, Path(target), command=command)
+    console.print(
+        f"base range: k x{c.base_range.k_multiplier[0]:.3g}-{c.base_range.k_multiplier[1]:.3g}, "
+        f"b x{c.base_range.b_multiplier[0]:.3g}-{c.base_range.b_multiplier[1]:.3g} of the adult's default gains; "
+        f"base gait fitness {c.best_fitness:.4g}"
+    )
+    console.print("written: " + ", ".join(str(x) for x in paths))
+
+
 def register(app: typer.Typer) -> None:
     app.command("optimise")(optimise_command)
+    app.command("calibrate")(calibrate_command)

@@ -4,8 +4,9 @@ Each fitness caps every walking component at `error_cap`, so a walking score is 
 `bound = error_cap * sum(weights)`. Then, lower is better:
 
     walked:    [0, bound]
-    fallen:    bound + 1 + 1 / (1 + distance)   in (bound + 1, bound + 2]: further before/while
-               falling ranks better (distance < 0 or not finite counts as 0)
+    fallen:    bound + 1 + (1 - upright) / 2 + 1 / (2 (1 + distance))   in (bound + 1, bound + 2]:
+               longer upright (share of the run before the first fall) and further before/while
+               falling rank better (distance < 0 or not finite counts as 0)
     diverged:  bound + 3                        the simulation itself is unusable, worst of all
 
 Configs bound weights and caps to <= 1e6 so that bound + 1 stays resolvable in float64.
@@ -42,7 +43,9 @@ def apply_failures(walk_score: np.ndarray, metrics: Metrics, bound: float) -> np
     )
     d = np.asarray(metrics.distance_m, dtype=np.float64)
     d = np.where(np.isfinite(d), np.maximum(d, 0.0), 0.0)
-    fallen_score = fallen_floor(bound) + 1.0 / (1.0 + d)
+    up = np.asarray(metrics.upright_fraction, dtype=np.float64)
+    up = np.clip(np.where(np.isfinite(up), up, 0.0), 0.0, 1.0)
+    fallen_score = fallen_floor(bound) + 0.5 * (1.0 - up) + 0.5 / (1.0 + d)
     diverged = np.asarray(metrics.diverged, dtype=bool)
     fallen = np.asarray(metrics.fallen, dtype=bool)
     out = np.where(fallen, fallen_score, walk)

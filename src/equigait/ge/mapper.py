@@ -23,11 +23,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from operator import getitem, mod
 from typing import Literal
 
 import numpy as np
 
-from equigait.ge.compiled import LEAF, TERMINAL
+from equigait.ge.compiled import LEAF, TERMINAL, FastPlans
 from equigait.ge.grammar import Grammar
 
 Consumption = Literal["geva", "eager"]
@@ -42,6 +43,18 @@ class MapResult:
     depth: int
 
 
+def _check(max_wraps: int, consumption: str) -> int:
+    if consumption not in ("geva", "eager"):
+        raise ValueError(f"consumption must be 'geva' or 'eager', not {consumption!r}")
+    if max_wraps < 0:
+        raise ValueError("max_wraps must be >= 0")
+    return 0 if consumption == "eager" else 1
+
+
+def _codons(genome: Sequence[int] | np.ndarray) -> list[int]:
+    return genome.tolist() if isinstance(genome, np.ndarray) else [int(c) for c in genome]
+
+
 def map_genome(
     grammar: Grammar,
     genome: Sequence[int] | np.ndarray,
@@ -50,12 +63,11 @@ def map_genome(
     consumption: Consumption = "geva",
 ) -> MapResult:
     """Map one genome (any sequence of non-negative ints)."""
-    if consumption not in ("geva", "eager"):
-        raise ValueError(f"consumption must be 'geva' or 'eager', not {consumption!r}")
-    if max_wraps < 0:
-        raise ValueError("max_wraps must be >= 0")
-    codons = genome.tolist() if isinstance(genome, np.ndarray) else [int(c) for c in genome]
-    return _map(grammar, codons, max_wraps, 0 if consumption == "eager" else 1)
+    plans = grammar.compiled.fast[_check(max_wraps, consumption)]
+    codons = _codons(genome)
+    if not codons:
+        return map_genome_reference(grammar, codons, max_wraps=max_wraps, consumption=consumption)
+    return _map_fast(plans, codons, max_wraps)
 
 
 def map_genomes(
@@ -65,11 +77,112 @@ def map_genomes(
     max_wraps: int = 3,
     consumption: Consumption = "geva",
 ) -> list[MapResult]:
-    """Map many genomes with the same settings."""
-    return [map_genome(grammar, g, max_wraps=max_wraps, consumption=consumption) for g in genomes]
+    """Map many genomes with the same settings (same results as `map_genome` on each)."""
+    plans = grammar.compiled.fast[_check(max_wraps, consumption)]
+    out = []
+    for genome in genomes:
+        codons = _codons(genome)
+        if codons:
+            out.append(_map_fast(plans, codons, max_wraps))
+        else:
+            out.append(map_genome_reference(grammar, codons, max_wraps=max_wraps, consumption=consumption))
+    return out
 
 
-def _map(grammar: Grammar, genome: list[int], max_wraps: int, min_choices: int) -> MapResult:
+def map_genome_reference(
+    grammar: Grammar,
+    genome: Sequence[int] | np.ndarray,
+    *,
+    max_wraps: int = 3,
+    consumption: Consumption = "geva",
+) -> MapResult:
+    """`map_genome` by the plainer mapper (one rule expansion per step); same results."""
+    return _map_reference(grammar, _codons(genome), max_wraps, _check(max_wraps, consumption))
+
+
+def _map_fast(plans: FastPlans, genome: list[int], max_wraps: int) -> MapResult:
+    """The mapper on flattened plans (see `compiled`); `genome` must not be empty.
+
+    The stack holds the units still to run of the productions being expanded, each production's
+    units above a marker ``~level`` that restores `base` (the level of the rule whose units are
+    on top) when they are done. `level` is the level of the choice point being expanded.
+    """
+    productions, n_choices, min_choices = plans.productions, plans.n_choices, plans.min_choices
+    n = len(genome)
+    # The genome repeated once per allowed read: index = used codons, no modulo in the loop.
+    g = genome * (max_wraps + 1)
+    used = 0
+    wraps = 0
+    limit = n  # used-codon count at which the next check wraps
+    out: list[str] = []
+    append = out.append
+    stack: list[object] = []
+    pop = stack.pop
+    push = stack.extend
+    push1 = stack.append
+    depth = 0
+    level = 0
+    base = 0
+    rule = 0
+    while True:
+        # expand choice point `rule` at `level`
+        if used == limit:
+            wraps += 1
+            if wraps > max_wraps:
+                return MapResult(False, "", used, wraps - 1, depth)
+            limit += n
+        k = n_choices[rule]
+        if k > min_choices:
+            height, rest, need, reads, tail, rule, off = productions[rule][g[used] % k]
+            used += 1
+        else:
+            height, rest, need, reads, tail, rule, off = productions[rule][0]
+        if level + height > depth:
+            depth = level + height
+        at = level
+        if rest:
+            push1(~base)
+            push(rest)
+            base = level
+        while True:
+            # run a unit of the production at level `at`
+            if need:
+                if used + need <= limit:
+                    for strings, k in reads:
+                        append(strings[g[used] % k])
+                        used += 1
+                else:  # the end of the genome falls inside this unit: check at every read
+                    for strings, k in reads:
+                        if used == limit:
+                            wraps += 1
+                            if wraps > max_wraps:
+                                return MapResult(False, "", used, wraps - 1, depth)
+                            limit += n
+                        append(strings[g[used] % k])
+                        used += 1
+                    if need > len(reads) and used == limit:
+                        wraps += 1
+                        if wraps > max_wraps:
+                            return MapResult(False, "", used, wraps - 1, depth)
+                        limit += n
+            if tail:
+                append(tail)
+            if rule >= 0:
+                level = at + off
+                break
+            while True:
+                if not stack:
+                    return MapResult(True, "".join(out), used, wraps, depth)
+                x = pop()
+                if x.__class__ is int:
+                    base = ~x  # type: ignore[operator]
+                else:
+                    break
+            need, reads, tail, rule, off = x  # type: ignore[misc]
+            at = base
+
+
+def _map_reference(grammar: Grammar, genome: list[int], max_wraps: int, min_choices: int) -> MapResult:
     cg = grammar.compiled
     n_choices, leaf, plans = cg.n_choices, cg.leaf, cg.plans
     n = len(genome)

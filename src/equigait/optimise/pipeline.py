@@ -41,7 +41,7 @@ from equigait.ge import Engine, GEParams, parse_grammar
 from equigait.ge.executors import Executor, make_executor
 from equigait.ge.stats import STATS_COLUMNS, GenerationStats
 from equigait.optimise import grammar_writer
-from equigait.optimise.calibration_data import load_base_gait, load_base_range
+from equigait.optimise.calibration_data import BaseRange, load_base_gait, load_base_range
 from equigait.optimise.cmaes_search import run_cmaes
 from equigait.optimise.encoding import Box
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
@@ -172,7 +172,10 @@ class Pipeline:
         executor: Executor | None = None,
         nthread: int = 0,
         progress: Callable[[Progress], None] | None = None,
+        base_gait: Gait | None = None,
+        base_range: BaseRange | None = None,
     ) -> None:
+        """`base_gait` / `base_range` replace the shipped calibration (used by calibration itself)."""
         self.config = config
         self.out = Path(out_dir)
         self.executor = executor
@@ -182,12 +185,19 @@ class Pipeline:
         # Validate everything before any simulation starts.
         self.spec = config.horse.spec()
         self.base_spec = build_spec(ADULT_AGE_DAYS)
-        self.base_range = load_base_range(Path(config.base_range_file) if config.base_range_file else None)
-        base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
+        self.base_range = base_range or load_base_range(
+            Path(config.base_range_file) if config.base_range_file else None
+        )
+        if base_gait is None:
+            base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
         self.seed_gait = scaled_gait(base_gait, self.spec.hip_height_m, self.base_spec.hip_height_m)
         self.walk_seed = scaled_gait(seed_gait(), self.spec.hip_height_m, self.base_spec.hip_height_m)
         self.base_kp, self.base_kv = default_gains(self.base_spec)
         self._prepare_dir()
+
+    @property
+    def n_phases(self) -> int:
+        return len(phase_plan(self.config.approach, self.config.params.generations))
 
     # ------------------------------------------------------------------ run directory
     def _prepare_dir(self) -> None:
@@ -209,6 +219,10 @@ class Pipeline:
                 )
         else:
             write_json(path, cfg)
+        # Grammars already in the run directory (written earlier, perhaps edited) must parse now,
+        # not after the sweep has run.
+        for g in sorted((self.out / "grammars").glob("*.bnf")) if (self.out / "grammars").is_dir() else []:
+            parse_grammar(g.read_text(encoding="utf-8"), source=str(g))
 
     def evaluator(self, mode: str, gait: Gait, k: Sequence[float], b: Sequence[float], *, sim: SimConfig | None = None) -> PhenotypeFitness:
         return PhenotypeFitness(
@@ -223,8 +237,8 @@ class Pipeline:
         )
 
     # ------------------------------------------------------------------ steps
-    def run_sweep(self) -> SweepResult:
-        path = self.out / "sweep.json"
+    def run_sweep(self, *, geometric: bool = False, name: str = "sweep.json") -> SweepResult:
+        path = self.out / name
         if path.exists():
             return SweepResult.from_json(json.loads(path.read_text()))
         ev = self.evaluator("sd", self.seed_gait, [0.0] * 12, [0.0] * 12)
@@ -236,11 +250,12 @@ class Pipeline:
             self.base_range,
             k_steps=self.config.sweep_k_steps,
             b_steps=self.config.sweep_b_steps,
+            geometric=geometric,
         )
         write_json(path, result.to_json())
         return result
 
-    def _run_phase(
+    def run_phase(
         self, index: int, name: str, mode: str, generations: int, gait: Gait, k: np.ndarray, b: np.ndarray
     ) -> PhaseOutcome:
         phase_dir = self.out / "phases" / f"{index}_{name}"
@@ -260,13 +275,17 @@ class Pipeline:
         else:
             text = grammar_writer.combined_grammar(ss, gs)
             box = Box(gait=gs, sd=ss)
-        grammar_file = grammars / (f"{name}.bnf" if self.config.approach != "parallel" else "combined.bnf")
-        _atomic_write(grammar_file, text)
+        grammar_file = grammars / f"{name}.bnf"
+        if grammar_file.exists():
+            # The user may have edited the written grammar before (re)starting: it is theirs now.
+            text = grammar_file.read_text(encoding="utf-8")
+        else:
+            _atomic_write(grammar_file, text)
         fitness = self.evaluator(mode, gait, k, b)
         params = replace(self.config.params, generations=generations)
         seed = self.config.seed * 100 + index
         t0 = time.perf_counter()
-        n_phases = len(phase_plan(self.config.approach, self.config.params.generations))
+        n_phases = self.n_phases
 
         def report(row: GenerationStats) -> None:
             if self.progress is not None:
@@ -297,7 +316,7 @@ class Pipeline:
         gait, k, b = self.seed_gait, np.array(sw.k), np.array(sw.b)
         outcomes: list[PhaseOutcome] = []
         for index, (name, mode, gens) in enumerate(phase_plan(self.config.approach, self.config.params.generations)):
-            o = self._run_phase(index, name, mode, gens, gait, k, b)
+            o = self.run_phase(index, name, mode, gens, gait, k, b)
             outcomes.append(o)
             ph = parse_phenotype(o.best_phenotype, source=f"{name} best phenotype")
             if mode in ("sd", "combined"):

@@ -65,11 +65,14 @@ def sweep(
     *,
     k_steps: int = 8,
     b_steps: int = 4,
+    geometric: bool = False,
     sd_config: SDFitnessConfig | None = None,
 ) -> SweepResult:
-    """`base_kp`/`base_kv`: the adult's per-joint default gains that the multipliers scale."""
-    km = np.linspace(*base_range.k_multiplier, k_steps)
-    bm = np.linspace(*base_range.b_multiplier, b_steps)
+    """`base_kp`/`base_kv`: the adult's per-joint default gains that the multipliers scale.
+    Even increments (the paper's), or geometric ones for the wide calibration sweep."""
+    space = np.geomspace if geometric else np.linspace
+    km = space(*base_range.k_multiplier, k_steps)
+    bm = space(*base_range.b_multiplier, b_steps)
     k_base, b_base = joint_gains_to_channels(base_kp, base_kv)
     cands = [Candidate(gait, k_base * a, b_base * c) for a in km for c in bm]
     metrics = evaluator.simulate(cands).metrics

@@ -195,7 +195,10 @@ def compute_metrics(
         sensordata[:, :, layout.trunk_quat], np.deg2rad(config.fall_tilt_deg)
     )
     valid = (tt <= end[:, None]) & (tt < div[:, None])
-    fallen = (down & valid).any(axis=1)
+    fell = down & valid
+    fallen = fell.any(axis=1)
+    # how long it stayed up ranks fallen candidates: a search needs that gradient to climb out of falls
+    upright = np.where(fallen, fell.argmax(axis=1), end) / np.maximum(end, 1)
 
     # a blown-up run gets finite placeholders (CoT stays inf, as for any non-positive distance)
     def fix(a: np.ndarray, value: float) -> np.ndarray:
@@ -217,6 +220,7 @@ def compute_metrics(
         tracking_rms_deg=fix(rms, DIVERGED_TRACKING_DEG),
         tracking_rms_per_joint_deg=fix(rms_joint, DIVERGED_TRACKING_DEG),
         fallen=fallen,
+        upright_fraction=fix(upright.astype(np.float64), 0.0),
         diverged=diverged,
         period_s=windows.period_s.copy(),
         hip_height_m=float(hip_height_m),

@@ -30,6 +30,7 @@ class Metrics:
     tracking_rms_deg: np.ndarray  # (B,) RMS of q - q_target over all driven joints
     tracking_rms_per_joint_deg: np.ndarray  # (B, n_joints), joints in anatomy.names.joint_names() order
     fallen: np.ndarray  # (B,) bool: trunk too low or tipped at any time
+    upright_fraction: np.ndarray  # (B,) share of the run (up to the window's end) before the first fall; 1 if none
     diverged: np.ndarray  # (B,) bool: NaN, MuJoCo warning, or exploding velocities
     period_s: np.ndarray  # (B,) gait period used
     hip_height_m: float

@@ -25,6 +25,9 @@ HOST = "127.0.0.1"
 class _Handler(SimpleHTTPRequestHandler):
     herd_dir: Path
     manifest_bytes: bytes | None  # set when the manifest is generated rather than a file
+    # Keep-alive (every response has a Content-Length): one connection per file made Chromium report
+    # more of the parallel .glb fetches as aborted (net::ERR_ABORTED), though the files all loaded.
+    protocol_version = "HTTP/1.1"
 
     extensions_map = {
         **SimpleHTTPRequestHandler.extensions_map,

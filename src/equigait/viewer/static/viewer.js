@@ -19,7 +19,7 @@ const api = { ready: false, error: null, horseCount: 0, drawnCount: 0 };
 window.equigaitViewer = api;
 
 const $ = (id) => document.getElementById(id);
-const state = { horses: [], playing: true, time: 0, selected: 0, maxPeriod: 1 };
+const state = { horses: [], playing: true, dirty: true, time: 0, selected: 0, maxPeriod: 1 };
 
 function fail(message) {
   api.error = message;
@@ -96,6 +96,7 @@ function select(i) {
   state.selected = Math.max(0, Math.min(i, state.horses.length - 1));
   state.horses.forEach((h, j) => (h.marker.visible = j === state.selected));
   showInfo(state.selected);
+  state.dirty = true;
 }
 
 function horsePhase(h, time) {
@@ -189,7 +190,7 @@ function setupControls() {
   });
   $("scrub").addEventListener("input", (e) => {
     api.pause();
-    state.time = Number(e.target.value) * state.maxPeriod;
+    api.setTime(Number(e.target.value) * state.maxPeriod);
   });
   const list = $("horse-list");
   state.horses.forEach((h, i) => {
@@ -211,6 +212,7 @@ api.pause = () => {
 };
 api.setTime = (t) => {
   state.time = t;
+  state.dirty = true;
 };
 api.select = (i) => select(i);
 
@@ -243,19 +245,23 @@ async function main() {
     camera.aspect = stage.clientWidth / stage.clientHeight;
     camera.updateProjectionMatrix();
     renderer.setSize(stage.clientWidth, stage.clientHeight);
+    state.dirty = true;
   });
 
   const timer = new THREE.Timer();
   timer.connect(document);
   renderer.setAnimationLoop((timestamp) => {
     timer.update(timestamp);
+    const moved = controls.update();
+    // Paused and untouched: draw nothing, so an idle page costs no CPU.
+    if (!state.playing && !state.dirty && !moved && api.ready) return;
+    state.dirty = false;
     if (state.playing) state.time += Math.min(timer.getDelta(), 0.1);
     for (const h of state.horses) h.mixer.setTime(horsePhase(h, state.time) * h.period);
     const sel = state.horses[state.selected];
     $("scrub").value = String((state.time % state.maxPeriod) / state.maxPeriod);
     $("clock").textContent = `${(state.time % state.maxPeriod).toFixed(2)} s`;
     drawFootfall($("footfall"), sel.entry, horsePhase(sel, state.time));
-    controls.update();
     renderer.render(scene, camera);
     if (!api.ready) {
       api.drawnCount = countDrawn(camera);

@@ -1,0 +1,144 @@
+"""`equigait experiment ...`: the paper's experiments (Sections 6-7) with statistics and a report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from equigait.errors import InputError
+
+experiment_app = typer.Typer(
+    help="Reproduce the paper's experiments: many resumable runs, figures, statistics, report.html.",
+    no_args_is_help=True,
+)
+
+SCALE_HELP = (
+    "quick: 3 runs, 6 generations x 12, 2 cycles (minutes on 2 cores); "
+    "paper: 30 runs, Table 1's 50 generations x 75, 4 cycles (about a day and a half on 2 cores at "
+    "the measured rate; see `equigait experiment estimate` and the experiments README). "
+    "--runs/--generations/--population/--cycles override the scale."
+)
+
+
+def _design(scale: str, models: str, approaches: str, runs: int | None, generations: int | None,
+            population: int | None, cycles: float | None, seed: int) -> Any:
+    from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
+    from equigait.experiments.models import parse_models
+
+    if scale not in SCALES:
+        raise InputError(f"expected one of {', '.join(SCALES)}, got {scale!r}", source="--scale")
+    s = SCALES[scale]
+    names = tuple(a.strip() for a in approaches.split(",") if a.strip())
+    bad = [a for a in names if a not in SERIES]
+    if not names or bad or len(set(names)) != len(names):
+        raise InputError(f"expected distinct names among {', '.join(SERIES)}, got {approaches!r}", source="--approaches")
+    return ExperimentConfig(
+        models=parse_models(models),
+        approaches=names,
+        runs=s.runs if runs is None else runs,
+        generations=s.generations if generations is None else generations,
+        population=s.population if population is None else population,
+        cycles=s.cycles if cycles is None else cycles,
+        base_seed=seed,
+    )
+
+
+Scale = Annotated[str, typer.Option("--scale", help=SCALE_HELP)]
+Models = Annotated[str, typer.Option("--models", help="Models, comma-separated: I (540 d) and/or II (180 d).")]
+Approaches = Annotated[
+    str,
+    typer.Option(
+        "--approaches",
+        help="Series, comma-separated: sequential, parallel, hybrid, cmaes (sequential approach searched by "
+        "CMA-ES), parallel_equal_time (parallel with twice the generations: sequential's budget).",
+    ),
+]
+DEFAULT_APPROACHES = "sequential,parallel,hybrid,cmaes,parallel_equal_time"
+
+
+@experiment_app.command("paper")
+def paper_cmd(
+    out: Annotated[Path, typer.Option("--out", help="Experiment directory (rerun the same command to resume).")] = Path("results/paper"),
+    scale: Scale = "quick",
+    runs: Annotated[int | None, typer.Option("--runs", help="Runs per (model, approach).")] = None,
+    models: Models = "I,II",
+    approaches: Approaches = DEFAULT_APPROACHES,
+    generations: Annotated[int | None, typer.Option("--generations", help="Generations per search phase.")] = None,
+    population: Annotated[int | None, typer.Option("--population", help="Population size.")] = None,
+    cycles: Annotated[float | None, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Base seed; each run's seed derives from it, its model, approach and index.")] = 1,
+    executor: Annotated[
+        str, typer.Option("--executor", help="inprocess (one run after another), local (one process per run, all cores) or ray.")
+    ] = "local",
+    workers: Annotated[int | None, typer.Option("--workers", help="Parallel runs (default: the CPUs here; Ray: local CPUs).")] = None,
+    address: Annotated[str | None, typer.Option("--address", help="Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares.")] = None,
+) -> None:
+    """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
+    figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
+
+    Killed at any moment, the same command continues: finished runs are kept, unfinished ones resume
+    from their last generation. Another configuration on the same --out is refused."""
+    from rich.console import Console
+
+    from equigait.experiments.runner import run_experiment
+
+    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed)
+    console = Console(stderr=True)
+
+    def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:
+        console.print(f"[{k}/{n}] {spec.run_id}: best {result['best_fitness']:.4g}, gait fitness "
+                      f"{result['gait_fitness']:.4g}, {result['evaluations']} evaluations")
+
+    summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
+    _print_claims(console, summary, out)
+
+
+@experiment_app.command("report")
+def report_cmd(
+    out: Annotated[Path, typer.Option("--out", help="Experiment directory.")] = Path("results/paper"),
+) -> None:
+    """Rewrite all_generations.csv, the figures, summary.json and report.html from the finished runs."""
+    from rich.console import Console
+
+    from equigait.experiments.report import write_outputs
+
+    _print_claims(Console(stderr=True), write_outputs(out), out)
+
+
+@experiment_app.command("estimate")
+def estimate_cmd(
+    scale: Scale = "paper",
+    runs: Annotated[int | None, typer.Option("--runs", help="Runs per (model, approach).")] = None,
+    models: Models = "I,II",
+    approaches: Approaches = DEFAULT_APPROACHES,
+    generations: Annotated[int | None, typer.Option("--generations")] = None,
+    population: Annotated[int | None, typer.Option("--population")] = None,
+    cycles: Annotated[float | None, typer.Option("--cycles")] = None,
+    cores: Annotated[int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")] = None,
+) -> None:
+    """Time one generation per model and search mode here and extrapolate the design's wall time."""
+    import json
+
+    from equigait.experiments.estimate import estimate
+    from equigait.experiments.runner import _cpus
+
+    cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
+    if cores is not None and cores < 1:
+        raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
+    typer.echo(json.dumps(estimate(cfg, cores or _cpus()), indent=2))
+
+
+def _print_claims(console: Any, summary: dict[str, Any], out: Path) -> None:
+    from rich.table import Table
+
+    t = Table("claim", "verdict")
+    for c in summary["claims"]:
+        t.add_row(c["id"], {True: "held", False: "not held", None: "not testable"}[c["held"]])
+    console.print(t)
+    console.print(f"{summary['runs_finished']}/{summary['runs_total']} runs; report in {out / 'report.html'}")
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(experiment_app, name="experiment")

@@ -1,0 +1,185 @@
+"""The experiment design: scales, approach series, one `RunSpec` per run, each with its own seed.
+
+Approach series (the name used in run directories, the CSV and the report):
+
+    sequential           pipeline "sequential", GE: s-d search then gait search (Sect. 6.1)
+    parallel             pipeline "parallel", GE: one combined search (Sect. 6.2)
+    hybrid               pipeline "hybrid", GE: s-d, gait, s-d, gait of half the generations each
+    cmaes                pipeline "sequential" with the CMA-ES optimiser (the numerical baseline)
+    parallel_equal_time  pipeline "parallel", GE, twice the generations: the paper's "parallel
+                         approach given equivalent time" (Sect. 7), i.e. sequential's budget
+
+Seeds: a run's seed is a hash of (base seed, model, approach, run index), so it does not depend on
+which other models or approaches are in the design, nor on which worker runs it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+from equigait.errors import InputError
+from equigait.ge import GEParams, load_params
+from equigait.optimise.calibration_data import data_path
+from equigait.optimise.pipeline import OptimiseConfig
+
+from equigait.experiments.models import MODELS
+
+
+@dataclass(frozen=True)
+class Series:
+    pipeline_approach: str
+    optimiser: str
+    generation_factor: int
+
+
+SERIES: dict[str, Series] = {
+    "sequential": Series("sequential", "ge", 1),
+    "parallel": Series("parallel", "ge", 1),
+    "hybrid": Series("hybrid", "ge", 1),
+    "cmaes": Series("sequential", "cmaes", 1),
+    "parallel_equal_time": Series("parallel", "ge", 2),
+}
+DEFAULT_APPROACHES = ("sequential", "parallel", "hybrid", "cmaes", "parallel_equal_time")
+
+
+@dataclass(frozen=True)
+class Scale:
+    runs: int
+    generations: int
+    population: int
+    cycles: float
+
+
+SCALES: dict[str, Scale] = {
+    # a first look: minutes on 2 cores
+    "quick": Scale(runs=3, generations=6, population=12, cycles=2.0),
+    # the paper: 30 runs, Table 1 (50 generations x 75), 4 simulated gait cycles per evaluation
+    "paper": Scale(runs=30, generations=50, population=75, cycles=4.0),
+}
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    models: tuple[str, ...] = ("I", "II")
+    approaches: tuple[str, ...] = DEFAULT_APPROACHES
+    runs: int = SCALES["quick"].runs
+    generations: int = SCALES["quick"].generations
+    population: int = SCALES["quick"].population
+    cycles: float = SCALES["quick"].cycles
+    base_seed: int = 1
+
+    def __post_init__(self) -> None:
+        for name in self.models:
+            if name not in MODELS:
+                raise InputError(f"unknown model {name!r}; expected {', '.join(MODELS)}", source="--models")
+        for a in self.approaches:
+            if a not in SERIES:
+                raise InputError(f"unknown approach {a!r}; expected one of {', '.join(SERIES)}", source="--approaches")
+        if not self.models or not self.approaches:
+            raise InputError("needs at least one model and one approach", source="--models/--approaches")
+        _at_least(self.runs, 1, "--runs")
+        _at_least(self.generations, 1, "--generations")
+        _at_least(self.population, 2, "--population")
+        if not (isinstance(self.cycles, int | float) and self.cycles >= 2):
+            raise InputError(f"expected a number >= 2, got {self.cycles!r}", source="--cycles")
+        if not isinstance(self.base_seed, int) or self.base_seed < 0:
+            raise InputError(f"expected a whole number >= 0, got {self.base_seed!r}", source="--seed")
+
+    def ge_params(self) -> GEParams:
+        return table1_params(self.generations, self.population)
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["models"] = {m: MODELS[m] for m in self.models}
+        d["approaches"] = list(self.approaches)
+        d["ge_params"] = asdict(self.ge_params())
+        return d
+
+
+def table1_params(generations: int, population: int) -> GEParams:
+    """Table 1 with these generations and population (the elite size kept below the population)."""
+    p = load_params(data_path("table1.toml"))
+    return replace(
+        p, generations=generations, population_size=population, elite_size=min(p.elite_size, population - 1)
+    )
+
+
+def _at_least(value: int, minimum: int, field: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise InputError(f"expected a whole number >= {minimum}, got {value!r}", source=field)
+
+
+def run_seed(base_seed: int, model: str, approach: str, run: int) -> int:
+    digest = hashlib.sha256(f"equigait-experiment/{base_seed}/{model}/{approach}/{run}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") % 2**31
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    model: str
+    age_days: float
+    approach: str  # the series name (SERIES key)
+    run: int  # 1-based index within (model, approach)
+    seed: int
+    generations: int  # GE/CMA-ES generations of the pipeline (series factor applied)
+    population: int
+    cycles: float
+
+    @property
+    def run_id(self) -> str:
+        return f"{self.model}_{self.approach}_{self.run}"
+
+    @property
+    def series(self) -> Series:
+        return SERIES[self.approach]
+
+    def optimise_config(self) -> OptimiseConfig:
+        return OptimiseConfig(
+            age_days=self.age_days,
+            params=table1_params(self.generations, self.population),
+            approach=self.series.pipeline_approach,
+            optimiser=self.series.optimiser,
+            seed=self.seed,
+            cycles=self.cycles,
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["run_id"] = self.run_id
+        d["pipeline_approach"] = self.series.pipeline_approach
+        d["optimiser"] = self.series.optimiser
+        return d
+
+    @staticmethod
+    def from_json(d: dict[str, Any]) -> RunSpec:
+        return RunSpec(
+            model=str(d["model"]),
+            age_days=float(d["age_days"]),
+            approach=str(d["approach"]),
+            run=int(d["run"]),
+            seed=int(d["seed"]),
+            generations=int(d["generations"]),
+            population=int(d["population"]),
+            cycles=float(d["cycles"]),
+        )
+
+
+def run_specs(config: ExperimentConfig) -> list[RunSpec]:
+    """Every run of the design, run index outermost so that a partial experiment is balanced."""
+    return [
+        RunSpec(
+            model=m,
+            age_days=MODELS[m],
+            approach=a,
+            run=k,
+            seed=run_seed(config.base_seed, m, a, k),
+            generations=config.generations * SERIES[a].generation_factor,
+            population=config.population,
+            cycles=float(config.cycles),
+        )
+        for k in range(1, config.runs + 1)
+        for m in config.models
+        for a in config.approaches
+    ]

@@ -1,0 +1,196 @@
+"""The herd viewer in a real browser (Debian chromium, driven by Playwright), and its server.
+
+Chromium renders WebGL with SwiftShader under --disable-gpu. A screenshot is kept in
+test-artifacts/viewer.png (gitignored) for a person to look at.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from equigait.anatomy.build import build_spec
+from equigait.errors import InputError
+from equigait.export import export_all
+from equigait.export.manifest_entry import manifest_entry
+from equigait.physics.model import build_model
+from equigait.viewer import serve_viewer
+from export.horse_fixture import scripted_motion
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--enable-unsafe-swiftshader",  # software WebGL without the deprecation warning
+]
+ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
+AGES = (120, 540, 1460)
+
+
+@pytest.fixture(scope="module")
+def herd(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("herd")
+    entries = []
+    for age in AGES:
+        model = build_model(build_spec(age))
+        motion = scripted_motion(model, f"horse_{age}d")
+        meta = dict(
+            motion.metadata, age_days=age, duty_factors={"LF": 0.62, "RF": 0.62, "LH": 0.64, "RH": 0.64}
+        )
+        meta["footfall_phases"] = {"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75}
+        motion = type(motion)(motion.fps, motion.qpos, motion.root_speed_mps, motion.period_s, meta)
+        files = export_all(model, motion, d / f"{age}", ["glb", "csv"])
+        entries.append(manifest_entry(motion, files, d, mass_kg=float(model.body_subtreemass[1])))
+    (d / "herd.json").write_text(json.dumps({"horses": entries}))
+    return d
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not Path(CHROMIUM).exists():
+        pytest.skip("Debian chromium not installed (apt-get install chromium)")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
+        yield b
+        b.close()
+
+
+def _open(browser, url: str):
+    page = browser.new_page(viewport={"width": 900, "height": 520})
+    problems: list[str] = []
+    page.on(
+        "console", lambda m: problems.append(f"console.{m.type}: {m.text}") if m.type == "error" else None
+    )
+    page.on("pageerror", lambda e: problems.append(f"pageerror: {e}"))
+    # Not `requestfailed`: Chromium now and then reports a .glb fetch as net::ERR_ABORTED although the
+    # file arrived and loaded. A file that really fails makes the viewer log a console error.
+    page.on("response", lambda r: problems.append(f"HTTP {r.status}: {r.url}") if r.status >= 400 else None)
+    page.goto(url)
+    page.wait_for_function(
+        "() => window.equigaitViewer && (window.equigaitViewer.ready || window.equigaitViewer.error)",
+        timeout=30_000,
+    )
+    return page, problems
+
+
+def _canvas(page) -> np.ndarray:
+    from PIL import Image
+
+    # A clipped page screenshot: several times faster than an element screenshot of the canvas.
+    box = page.locator("#stage").bounding_box()
+    png = page.screenshot(clip=box)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
+
+
+@pytest.fixture(scope="module")
+def served(herd):
+    url, server = serve_viewer(herd)
+    yield url
+    server.shutdown()
+    server.server_close()
+
+
+def test_herd_walks_in_the_browser(browser, served):
+    page, problems = _open(browser, served)
+    state = page.evaluate("() => ({...window.equigaitViewer})")
+    assert state["error"] is None, state["error"]
+    assert state["horseCount"] == len(AGES)
+    assert state["drawnCount"] == len(AGES)  # every horse has meshes inside the camera's view
+    first = _canvas(page)
+    assert first.std(axis=(0, 1)).max() > 10  # not blank
+    time.sleep(1.0)
+    second = _canvas(page)
+    assert np.abs(first - second).mean() > 0.2  # the animation runs
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "viewer.png"))
+    print(f"screenshot: {ARTIFACTS / 'viewer.png'}")
+    footfall = page.evaluate(
+        "() => { const c = document.getElementById('footfall'); const d = c.getContext('2d')"
+        ".getImageData(0, 0, c.width, c.height).data; let n = 0; for (let i = 3; i < d.length; i += 4) n += d[i] > 0; return n; }"
+    )
+    assert footfall > 1000  # the footfall diagram is drawn
+    assert "horse_540d" in page.locator("#horse-list").inner_text()
+    page.close()
+    assert problems == []
+
+
+def test_pause_scrub_and_select(browser, served):
+    page, problems = _open(browser, served)
+    page.click("#play")
+    assert page.locator("#play").inner_text() == "play"
+    page.wait_for_timeout(200)
+    a = _canvas(page)
+    page.wait_for_timeout(500)
+    assert np.abs(a - _canvas(page)).mean() < 0.05  # paused: nothing moves
+    page.locator("#scrub").fill("0.5")
+    page.wait_for_timeout(200)
+    assert np.abs(a - _canvas(page)).mean() > 0.2  # scrubbing moves the horses
+    page.locator("#horse-list button").nth(2).click()
+    assert "1460" in page.locator("#info").inner_text()
+    page.close()
+    assert problems == []
+
+
+def test_a_run_dir_without_manifest_is_viewable(browser, herd):
+    url, server = serve_viewer(herd / "540")
+    try:
+        manifest = json.loads(urllib.request.urlopen(url + "herd/herd.json", timeout=10).read())
+        assert [h["id"] for h in manifest["horses"]] == ["horse_540d"]
+        assert manifest["horses"][0]["files"] == {"glb": "horse_540d.glb", "csv": "horse_540d.csv"}
+        page, problems = _open(browser, url)
+        assert page.evaluate("() => window.equigaitViewer.horseCount") == 1
+        page.close()
+        assert problems == []
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def test_server_is_local_and_stays_in_its_folders(served, herd):
+    assert served.startswith("http://127.0.0.1:")
+    ok = urllib.request.urlopen(served + "vendor/three/build/three.module.js", timeout=10)
+    assert ok.status == 200 and "javascript" in ok.headers["Content-Type"]
+    for bad in ("herd/../../../../etc/passwd", "herd/%2e%2e/%2e%2e/etc/passwd", "herd/", "vendor/"):
+        with pytest.raises(urllib.error.HTTPError) as err:
+            urllib.request.urlopen(served + bad, timeout=10)
+        assert err.value.code == 404
+
+
+def test_bad_manifest_is_an_input_error(tmp_path):
+    (tmp_path / "herd.json").write_text('{"horses": [{"id": "a", "files": {}}]}')
+    with pytest.raises(InputError, match=r"herd.json.*horses\[0\].files.glb"):
+        serve_viewer(tmp_path)
+    (tmp_path / "herd.json").write_text("{not json")
+    with pytest.raises(InputError, match="line 1"):
+        serve_viewer(tmp_path)
+
+
+def test_view_command_prints_the_url_and_serves(herd):
+    exe = shutil.which("equigait")
+    cmd = [exe] if exe else [sys.executable, "-m", "equigait.cli.main"]
+    proc = subprocess.Popen([*cmd, "view", str(herd)], stdout=subprocess.PIPE, text=True)
+    try:
+        url = proc.stdout.readline().strip()
+        assert url.startswith("http://127.0.0.1:")
+        manifest = json.loads(urllib.request.urlopen(url + "herd/herd.json", timeout=10).read())
+        assert len(manifest["horses"]) == len(AGES)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
