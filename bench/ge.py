@@ -1,9 +1,12 @@
 """GE engine throughput: mappings per second and engine time per generation (fitness excluded).
 
 Gait-sized grammar: 40 rules, numeric ranges of 50 values, genomes of ~100 codons, one core.
-Engine time: Table 1 settings (pop 75, 50 generations) with a trivial fitness; everything but
-the fitness call (selection, variation, mapping, bookkeeping, stats, checkpoint + CSV writes).
-Last line: ``mappings_per_s=<n> engine_ms_per_generation=<x>``.
+Mappings per second: the best of several passes over 20,000 genomes (lists), the fast mapper
+(`map_genome`) and, as a baseline measured in the same run and interleaved with it, the plain
+reference mapper (`map_genome_reference`); also `map_genomes` on numpy genomes (the engine's
+path). Engine time: Table 1 settings (pop 75, 50 generations) with a trivial fitness; everything
+but the fitness call (selection, variation, mapping, bookkeeping, stats, checkpoint + CSV writes).
+Last line: ``mappings_per_s=<n> engine_ms_per_generation=<x>`` (n: `map_genome`, best pass).
 """
 
 from __future__ import annotations
@@ -13,8 +16,11 @@ import time
 
 import numpy as np
 
-from equigait.ge import Engine, load_params, map_genome, parse_grammar
+from equigait.ge import Engine, load_params, map_genome, map_genomes, parse_grammar
+from equigait.ge.mapper import map_genome_reference
 from equigait.ge.problems import table1_params_path
+
+REPEATS = 5
 
 
 def gait_grammar() -> str:
@@ -41,11 +47,32 @@ def main() -> None:
     genomes = [rng.integers(0, 2**31 - 1, 100) for _ in range(20_000)]
     lists = [x.tolist() for x in genomes]
     used = [map_genome(g, x).used_codons for x in lists[:500]]
-    t = time.perf_counter()
-    for x in lists:
-        map_genome(g, x)
-    mps = len(lists) / (time.perf_counter() - t)
+
+    def one_by_one(fn):
+        def run():
+            for x in lists:
+                fn(g, x)
+
+        return run
+
+    passes = {
+        "map_genome": one_by_one(map_genome),
+        "map_genome_reference": one_by_one(map_genome_reference),
+        "map_genomes(numpy)": lambda: map_genomes(g, genomes),
+    }
+    best = dict.fromkeys(passes, float("inf"))
+    for _ in range(REPEATS):  # interleaved, so machine load hits every mapper alike
+        for name, run in passes.items():
+            t = time.perf_counter()
+            run()
+            best[name] = min(best[name], time.perf_counter() - t)
+    rate = {name: len(lists) / s for name, s in best.items()}
+    mps = rate["map_genome"]
     print(f"grammar rules={len(g.rules)} mean used codons={np.mean(used):.1f} mappings/s={mps:.0f}")
+    for name, r in rate.items():
+        print(
+            f"  {name}: {r:.0f} mappings/s (best of {REPEATS}); x{r / rate['map_genome_reference']:.2f} vs reference"
+        )
 
     params = load_params(table1_params_path())
     quartic = parse_grammar(

@@ -2,8 +2,11 @@
 
 For a batch of perturbed seed walks on one horse it measures BatchSimulator.run() (control tables,
 model copies with per-candidate gains, mujoco.rollout, metrics) at 1 and 2 threads against the raw
-C cost of the same model, `mujoco.mj_step(m, d, nstep=N)` with constant (standing) ctrl, measured in
-the same run. Each figure is the best of `--repeats` runs.
+C cost of the same work measured in the same run: every candidate of the batch stepped by
+`mujoco.mj_step(m, d, nstep=K)` on its own gains from the same start state, with the same control
+table applied every K = 10 steps (one Python call per 10 C steps: ~0.1 us a step, under 0.5 % of a
+step, counted on the raw side). The gaits are perturbations of the shipped base-model gait, which
+walks, so both sides simulate walking. Each figure is the best of `--repeats` runs.
 
     python bench/simulation.py [--age 300] [--candidates 75] [--cycles 4] [--repeats 2]
 
@@ -21,7 +24,8 @@ import mujoco
 import numpy as np
 
 from equigait.anatomy import build_spec
-from equigait.gait import Curve, Gait, Term, seed_gait
+from equigait.gait import Curve, Gait, Term
+from equigait.optimise.calibration_data import load_base_gait
 from equigait.physics.metrics import compute_metrics
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import BatchSimulator
@@ -29,7 +33,7 @@ from equigait.physics.sim_config import SimConfig
 
 
 def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.1) -> list[Gait]:
-    seed = seed_gait()
+    seed = load_base_gait()
     gaits = []
     for i in range(n):
         curves = {
@@ -52,17 +56,27 @@ def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.1) -> li
     return gaits
 
 
-def raw_step_us(model: mujoco.MjModel, initial_state: np.ndarray, nstep: int, runs: int) -> float:
-    """Per-step cost of the C loop from the standing state with constant ctrl."""
-    data = mujoco.MjData(model)
+def raw_step_us(
+    sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.ndarray, runs: int, chunk: int = 10
+) -> float:
+    """Per-step CPU cost of the plain C stepping of the same candidates and controls."""
+    windows, nstep = sim.schedule(gaits)
+    nb = len(gaits)
+    control = sim.control_table(gaits, nstep)
+    models = sim.models_for(np.broadcast_to(kp, (nb, kp.size)), np.broadcast_to(kv, (nb, kv.size)))
+    datas = [mujoco.MjData(m) for m in models]
     best = np.inf
     for _ in range(runs):
-        mujoco.mj_setState(model, data, initial_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        data.ctrl[:] = 0.0
+        for m, d in zip(models, datas, strict=True):
+            mujoco.mj_setState(m, d, sim.initial_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         start = time.process_time()
-        mujoco.mj_step(model, data, nstep=nstep)
+        for b, (m, d) in enumerate(zip(models, datas, strict=True)):
+            ctrl = control[b]
+            for t in range(0, nstep, chunk):
+                d.ctrl[:] = ctrl[t]
+                mujoco.mj_step(m, d, nstep=min(chunk, nstep - t))
         best = min(best, time.process_time() - start)
-    return 1e6 * best / nstep
+    return 1e6 * best / (nb * nstep)
 
 
 def python_side_ms(
@@ -119,6 +133,7 @@ def main() -> None:
     config = SimConfig(cycles=args.cycles)
     timings: dict[int, float] = {}
     cpu_1thread = np.inf
+    raw = np.nan
     for nthread in (1, 2):
         with BatchSimulator(spec, SimConfig(cycles=args.cycles, nthread=nthread)) as sim:
             _, nstep = sim.schedule(gaits)
@@ -131,9 +146,10 @@ def main() -> None:
                     cpu_1thread = min(cpu_1thread, time.process_time() - cpu)
             timings[nthread] = best
             parts = python_side_ms(sim, gaits, kp, kv, args.repeats)
-            model, state0 = sim.model, sim.initial_state
+            model = sim.model
+            if nthread == 1:
+                raw = raw_step_us(sim, gaits, kp, kv, args.repeats)
     steps = len(gaits) * nstep
-    raw = raw_step_us(model, state0, min(steps, 60_000), args.repeats)
     m = result.metrics
     print(
         f"batch {len(gaits)} candidates x {nstep} steps ({config.cycles:g} cycles, dt {config.timestep} s), "
@@ -142,7 +158,7 @@ def main() -> None:
     print(
         f"fallen {int(m.fallen.sum())}, diverged {int(m.diverged.sum())}, mean speed {m.speed_mps.mean():.3f} m/s"
     )
-    print(f"raw mj_step (C loop, constant ctrl, 1 thread): {raw:.2f} us/step (CPU time)")
+    print(f"raw mj_step (same candidates and controls, 1 thread): {raw:.2f} us/step (CPU time)")
     print(f"1-thread run(): {1e6 * cpu_1thread / steps:.2f} us/step (CPU time)")
     for nthread, run_s in timings.items():
         per_step = 1e6 * run_s / steps

@@ -1,10 +1,12 @@
 """Does a 2 ms timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
 
-Simulates the same perturbed seed walks (default gains) at both timesteps and compares a simple
-score: distance walked, with fallen or diverged candidates ranked last. Prints the Spearman rank
-correlation of the scores and of the distances, the top-5 overlap and the fall agreement.
+Simulates the same perturbations of the shipped base-model gait at both timesteps, on the horse's
+default gains times --k-mult / --b-mult, and compares the gait fitness GE minimises (fallen and
+diverged candidates rank last). Prints the Spearman rank correlation of the scores and of the
+distances, the top-5 overlap and the fall agreement.
 
     python bench/timestep_check.py [--age 300] [--candidates 24] [--cycles 4] [--spread 0.15]
+                                   [--k-mult 1] [--b-mult 1]
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from scipy.stats import spearmanr
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import build_spec  # noqa: E402
+from equigait.fitness import GaitFitnessConfig, gait_fitness  # noqa: E402
 from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
@@ -32,10 +35,13 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--spread", type=float, default=0.15)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--k-mult", type=float, default=1.0)
+    ap.add_argument("--b-mult", type=float, default=1.0)
     args = ap.parse_args()
 
     spec = build_spec(args.age)
     kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+    kp, kv = kp * args.k_mult, kv * args.b_mult
     gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread)
     results = {}
     for dt in (0.002, 0.0005):
@@ -45,9 +51,10 @@ def main() -> None:
         print(f"dt {dt * 1e3:g} ms: {time.perf_counter() - start:.1f} s")
     coarse, fine = results[0.002], results[0.0005]
 
-    def score(m):  # fallen/diverged last, then by distance
-        bad = m.fallen | m.diverged
-        return np.where(bad, -1e3, 0.0) + np.where(bad, 0.0, m.distance_m)
+    measured = int(round(args.cycles - SimConfig().warmup_cycles))
+
+    def score(m):  # higher is better: minus the gait fitness (fallen/diverged score worst)
+        return -gait_fitness(m, GaitFitnessConfig(), cycles=measured)
 
     rho_score = spearmanr(score(coarse), score(fine)).statistic
     rho_dist = spearmanr(coarse.distance_m, fine.distance_m).statistic

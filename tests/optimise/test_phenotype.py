@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -86,10 +88,8 @@ def test_parse_errors_are_input_errors(text: str, message: str) -> None:
 @settings(max_examples=200, deadline=None)
 @given(st.text(alphabet="abcdefghiknorstw_=;+-*()0123456789. ", max_size=80))
 def test_parser_never_raises_anything_but_input_error(text: str) -> None:
-    try:
+    with contextlib.suppress(InputError):
         parse_phenotype(text)
-    except InputError:
-        pass
 
 
 def test_cmaes_box_decodes_to_in_bounds_phenotypes() -> None:

@@ -26,7 +26,9 @@ TINY = ["--generations", "1", "--population", "6", "--cycles", "2"]
 
 def tiny_config(**kw: object) -> OptimiseConfig:
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=6, elite_size=1)
-    base = dict(age_days=AGE, params=params, cycles=2.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2)
+    base = dict(
+        age_days=AGE, params=params, cycles=2.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2
+    )
     base.update(kw)
     return OptimiseConfig(**base)  # type: ignore[arg-type]
 
@@ -40,8 +42,18 @@ def _strip_times(result: dict) -> dict:
 def test_sequential_run_writes_every_output(tmp_path: Path) -> None:
     out = tmp_path / "run"
     result = Pipeline(tiny_config(), out).run()
-    for name in ("config.json", "sweep.json", "grammars/sd.bnf", "grammars/gait.bnf", "stats.csv",
-                 "best_phenotype.txt", "best_sd.toml", "best_gait.toml", "result.json", "fitness.png"):
+    for name in (
+        "config.json",
+        "sweep.json",
+        "grammars/sd.bnf",
+        "grammars/gait.bnf",
+        "stats.csv",
+        "best_phenotype.txt",
+        "best_sd.toml",
+        "best_gait.toml",
+        "result.json",
+        "fitness.png",
+    ):
         assert (out / name).is_file(), name
     saved = json.loads((out / "result.json").read_text())
     assert saved["best_fitness"] == pytest.approx(result["best_fitness"])
@@ -53,17 +65,36 @@ def test_sequential_run_writes_every_output(tmp_path: Path) -> None:
     gait = load_gait(out / "best_gait.toml")
     k, b = load_sd(out / "best_sd.toml")
     assert gait.period_s > 0 and (k > 0).all() and (b > 0).all()
-    assert main(["simulate", "--age", str(AGE), "--gait", str(out / "best_gait.toml"),
-                 "--sd", str(out / "best_sd.toml"), "--cycles", "2", "--json"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--age",
+                str(AGE),
+                "--gait",
+                str(out / "best_gait.toml"),
+                "--sd",
+                str(out / "best_sd.toml"),
+                "--cycles",
+                "2",
+                "--json",
+            ]
+        )
+        == 0
+    )
     # a second run on the finished directory redoes nothing and gives the same result
     again = Pipeline(tiny_config(), out).run()
     assert _strip_times(again) == _strip_times(result)
 
 
-@pytest.mark.parametrize(("approach", "optimiser"), [("parallel", "ge"), ("hybrid", "ge"), ("sequential", "cmaes")])
+@pytest.mark.parametrize(
+    ("approach", "optimiser"), [("parallel", "ge"), ("hybrid", "ge"), ("sequential", "cmaes")]
+)
 def test_other_approaches_complete_in_the_same_units(tmp_path: Path, approach: str, optimiser: str) -> None:
     params = replace(load_params(data_path("table1.toml")), generations=2, population_size=4, elite_size=1)
-    result = Pipeline(tiny_config(approach=approach, optimiser=optimiser, params=params), tmp_path / "r").run()
+    result = Pipeline(
+        tiny_config(approach=approach, optimiser=optimiser, params=params), tmp_path / "r"
+    ).run()
     assert [p["name"] for p in result["phases"]] == [n for n, _, _ in phase_plan(approach, 2)]
     for key in ("gait_fitness", "sd_fitness", "combined_fitness", "base_gait_fitness"):
         assert result[key] >= 0
@@ -71,12 +102,27 @@ def test_other_approaches_complete_in_the_same_units(tmp_path: Path, approach: s
 
 
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
-    args = ["optimise", "--age", str(AGE), "--generations", "3", "--population", "6", "--cycles", "2", "--seed", "4"]
+    args = [
+        "optimise",
+        "--age",
+        str(AGE),
+        "--generations",
+        "3",
+        "--population",
+        "6",
+        "--cycles",
+        "2",
+        "--seed",
+        "4",
+    ]
     ref = tmp_path / "ref"
     assert main([*args, "--out", str(ref)]) == 0
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "equigait.cli.main", *args, "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "equigait.cli.main", *args, "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     marker = out / "phases" / "1_gait" / "checkpoint.json"
     deadline = time.time() + 120
     while not marker.exists() and proc.poll() is None and time.time() < deadline:
@@ -101,8 +147,9 @@ def _err(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
 def test_bad_input_fails_before_any_simulation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad_params = tmp_path / "p.toml"
     bad_params.write_text("generations = 5\npopulaton_size = 10\n")
-    assert "populaton_size" in _err(capsys, ["optimise", "--age", "300", "--params", str(bad_params),
-                                             "--out", str(tmp_path / "a")])
+    assert "populaton_size" in _err(
+        capsys, ["optimise", "--age", "300", "--params", str(bad_params), "--out", str(tmp_path / "a")]
+    )
     assert "youngest supported age" in _err(capsys, ["optimise", "--age", "-3", "--out", str(tmp_path / "b")])
     assert not (tmp_path / "b").exists()
     blocker = tmp_path / "file"
@@ -113,4 +160,6 @@ def test_bad_input_fails_before_any_simulation(tmp_path: Path, capsys: pytest.Ca
     (run / "grammars" / "sd.bnf").write_text("<sd> ::= <k\n")
     assert "sd.bnf:1" in _err(capsys, ["optimise", "--age", "300", *TINY, "--out", str(run)])
     assert not (run / "sweep.json").exists()
-    assert "approach" in _err(capsys, ["optimise", "--age", "300", "--approach", "zigzag", "--out", str(tmp_path / "c")])
+    assert "approach" in _err(
+        capsys, ["optimise", "--age", "300", "--approach", "zigzag", "--out", str(tmp_path / "c")]
+    )

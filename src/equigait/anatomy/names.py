@@ -24,7 +24,12 @@ AXIAL_JOINTS: Final = ("neck", "head")
 
 # Hoof labels used by metrics and exports, in the order duty factors are reported.
 HOOVES: Final = ("LF", "RF", "LH", "RH")
-HOOF_OF: Final = {"LF": ("left", "fore"), "RF": ("right", "fore"), "LH": ("left", "hind"), "RH": ("right", "hind")}
+HOOF_OF: Final = {
+    "LF": ("left", "fore"),
+    "RF": ("right", "fore"),
+    "LH": ("left", "hind"),
+    "RH": ("right", "hind"),
+}
 
 
 def limb_prefix(side: str, limb: str) -> str:

@@ -16,14 +16,35 @@ experiment_app = typer.Typer(
 
 SCALE_HELP = (
     "quick: 3 runs, 6 generations x 12, 2 cycles (minutes on 2 cores); "
-    "paper: 30 runs, Table 1's 50 generations x 75, 4 cycles (about a day and a half on 2 cores at "
-    "the measured rate; see `equigait experiment estimate` and the experiments README). "
+    "paper: 30 runs, Table 1's 50 generations x 75, 4 cycles (measured: about 80 core-hours for all five "
+    "series, i.e. ~40 h on 2 cores, ~5 h on 16; see `equigait experiment estimate` and "
+    "src/equigait/experiments/README.md). "
     "--runs/--generations/--population/--cycles override the scale."
 )
 
 
-def _design(scale: str, models: str, approaches: str, runs: int | None, generations: int | None,
-            population: int | None, cycles: float | None, seed: int) -> Any:
+def _sweep_steps(text: str) -> tuple[int, int]:
+    parts = text.replace("x", ",").split(",")
+    try:
+        k, b = (int(p) for p in parts)
+    except ValueError:
+        raise InputError(
+            f"expected K,B (two whole numbers, e.g. 8,4), got {text!r}", source="--sweep-steps"
+        ) from None
+    return k, b
+
+
+def _design(
+    scale: str,
+    models: str,
+    approaches: str,
+    runs: int | None,
+    generations: int | None,
+    population: int | None,
+    cycles: float | None,
+    seed: int,
+    sweep: str = "8,4",
+) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
 
@@ -33,7 +54,9 @@ def _design(scale: str, models: str, approaches: str, runs: int | None, generati
     names = tuple(a.strip() for a in approaches.split(",") if a.strip())
     bad = [a for a in names if a not in SERIES]
     if not names or bad or len(set(names)) != len(names):
-        raise InputError(f"expected distinct names among {', '.join(SERIES)}, got {approaches!r}", source="--approaches")
+        raise InputError(
+            f"expected distinct names among {', '.join(SERIES)}, got {approaches!r}", source="--approaches"
+        )
     return ExperimentConfig(
         models=parse_models(models),
         approaches=names,
@@ -42,11 +65,14 @@ def _design(scale: str, models: str, approaches: str, runs: int | None, generati
         population=s.population if population is None else population,
         cycles=s.cycles if cycles is None else cycles,
         base_seed=seed,
+        sweep_steps=_sweep_steps(sweep),
     )
 
 
 Scale = Annotated[str, typer.Option("--scale", help=SCALE_HELP)]
-Models = Annotated[str, typer.Option("--models", help="Models, comma-separated: I (540 d) and/or II (180 d).")]
+Models = Annotated[
+    str, typer.Option("--models", help="Models, comma-separated: I (540 d) and/or II (180 d).")
+]
 Approaches = Annotated[
     str,
     typer.Option(
@@ -60,20 +86,46 @@ DEFAULT_APPROACHES = "sequential,parallel,hybrid,cmaes,parallel_equal_time"
 
 @experiment_app.command("paper")
 def paper_cmd(
-    out: Annotated[Path, typer.Option("--out", help="Experiment directory (rerun the same command to resume).")] = Path("results/paper"),
+    out: Annotated[
+        Path, typer.Option("--out", help="Experiment directory (rerun the same command to resume).")
+    ] = Path("results/paper"),
     scale: Scale = "quick",
     runs: Annotated[int | None, typer.Option("--runs", help="Runs per (model, approach).")] = None,
     models: Models = "I,II",
     approaches: Approaches = DEFAULT_APPROACHES,
-    generations: Annotated[int | None, typer.Option("--generations", help="Generations per search phase.")] = None,
+    generations: Annotated[
+        int | None, typer.Option("--generations", help="Generations per search phase.")
+    ] = None,
     population: Annotated[int | None, typer.Option("--population", help="Population size.")] = None,
-    cycles: Annotated[float | None, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Base seed; each run's seed derives from it, its model, approach and index.")] = 1,
+    cycles: Annotated[
+        float | None, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")
+    ] = None,
+    sweep: Annotated[
+        str, typer.Option("--sweep-steps", help="s-d range sweep grid: K,B steps of the k and b multipliers.")
+    ] = "8,4",
+    seed: Annotated[
+        int,
+        typer.Option(
+            "--seed", help="Base seed; each run's seed derives from it, its model, approach and index."
+        ),
+    ] = 1,
     executor: Annotated[
-        str, typer.Option("--executor", help="inprocess (one run after another), local (one process per run, all cores) or ray.")
+        str,
+        typer.Option(
+            "--executor",
+            help="inprocess (one run after another), local (one process per run, all cores) or ray.",
+        ),
     ] = "local",
-    workers: Annotated[int | None, typer.Option("--workers", help="Parallel runs (default: the CPUs here; Ray: local CPUs).")] = None,
-    address: Annotated[str | None, typer.Option("--address", help="Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares.")] = None,
+    workers: Annotated[
+        int | None, typer.Option("--workers", help="Parallel runs (default: the CPUs here; Ray: local CPUs).")
+    ] = None,
+    address: Annotated[
+        str | None,
+        typer.Option(
+            "--address",
+            help="Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares.",
+        ),
+    ] = None,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
@@ -84,12 +136,14 @@ def paper_cmd(
 
     from equigait.experiments.runner import run_experiment
 
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed)
+    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep)
     console = Console(stderr=True)
 
     def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:
-        console.print(f"[{k}/{n}] {spec.run_id}: best {result['best_fitness']:.4g}, gait fitness "
-                      f"{result['gait_fitness']:.4g}, {result['evaluations']} evaluations")
+        console.print(
+            f"[{k}/{n}] {spec.run_id}: best {result['best_fitness']:.4g}, gait fitness "
+            f"{result['gait_fitness']:.4g}, {result['evaluations']} evaluations"
+        )
 
     summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
     _print_claims(console, summary, out)
@@ -116,18 +170,20 @@ def estimate_cmd(
     generations: Annotated[int | None, typer.Option("--generations")] = None,
     population: Annotated[int | None, typer.Option("--population")] = None,
     cycles: Annotated[float | None, typer.Option("--cycles")] = None,
-    cores: Annotated[int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")] = None,
+    cores: Annotated[
+        int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")
+    ] = None,
 ) -> None:
     """Time one generation per model and search mode here and extrapolate the design's wall time."""
     import json
 
     from equigait.experiments.estimate import estimate
-    from equigait.experiments.runner import _cpus
+    from equigait.experiments.runner import available_cpus
 
     cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
-    typer.echo(json.dumps(estimate(cfg, cores or _cpus()), indent=2))
+    typer.echo(json.dumps(estimate(cfg, cores or available_cpus()), indent=2))
 
 
 def _print_claims(console: Any, summary: dict[str, Any], out: Path) -> None:

@@ -49,10 +49,10 @@ def _register_all() -> None:
 _register_all()
 
 
-def _click_exception_types() -> tuple[tuple[type, ...], tuple[type, ...]]:
+def _click_exception_types() -> tuple[tuple[type[Exception], ...], tuple[type[Exception], ...]]:
     """(usage errors, other click errors): typer >= 0.20 vendors its own click, older ones use click."""
-    usage: list[type] = []
-    other: list[type] = []
+    usage: list[type[Exception]] = []
+    other: list[type[Exception]] = []
     for mod_name in ("typer._click.exceptions", "click.exceptions"):
         try:
             mod = importlib.import_module(mod_name)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -38,10 +38,12 @@ class RichProgress:
             TextColumn("[bold]{task.description:<9}"),
             BarColumn(),
             MofNCompleteColumn(),
-            TextColumn("best {task.fields[best]:.4g}  mean {task.fields[mean]:.4g}  {task.fields[rate]:.1f} eval/s"),
+            TextColumn(
+                "best {task.fields[best]:.4g}  mean {task.fields[mean]:.4g}  {task.fields[rate]:.1f} eval/s"
+            ),
             TimeRemainingColumn(),
         )
-        self.tasks: dict[str, int] = {}
+        self.tasks: dict[str, Any] = {}
 
     def __enter__(self) -> RichProgress:
         self.bars.start()
@@ -53,7 +55,9 @@ class RichProgress:
     def __call__(self, p) -> None:  # type: ignore[no-untyped-def]
         key = f"{p.phase_index}_{p.phase}"
         if key not in self.tasks:
-            self.tasks[key] = self.bars.add_task(p.phase, total=p.generations + 1, best=p.best, mean=p.mean, rate=0.0)
+            self.tasks[key] = self.bars.add_task(
+                p.phase, total=p.generations + 1, best=p.best, mean=p.mean, rate=0.0
+            )
         self.bars.update(
             self.tasks[key], completed=p.generation + 1, best=p.best, mean=p.mean, rate=p.evaluations_per_s
         )
@@ -61,29 +65,42 @@ class RichProgress:
 
 def optimise_command(
     age: Annotated[str, typer.Option("--age", help="Age of the horse in days.")],
-    out: Annotated[Path, typer.Option("--out", help="Run directory (created; rerun the same command to resume).")],
+    out: Annotated[
+        Path, typer.Option("--out", help="Run directory (created; rerun the same command to resume).")
+    ],
     approach: Annotated[
         str, typer.Option("--approach", help="sequential (s-d then gait), parallel (both at once) or hybrid.")
     ] = "sequential",
-    optimiser: Annotated[str, typer.Option("--optimiser", help="ge (Grammatical Evolution) or cmaes (baseline).")] = "ge",
+    optimiser: Annotated[
+        str, typer.Option("--optimiser", help="ge (Grammatical Evolution) or cmaes (baseline).")
+    ] = "ge",
     params: Annotated[
         Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Random seed of the run.")] = 1,
-    generations: Annotated[int | None, typer.Option("--generations", help="Override the params file.")] = None,
+    generations: Annotated[
+        int | None, typer.Option("--generations", help="Override the params file.")
+    ] = None,
     population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
     cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
-    executor: Annotated[str, typer.Option("--executor", help="inprocess, local (process pool) or ray.")] = "inprocess",
+    executor: Annotated[
+        str, typer.Option("--executor", help="inprocess, local (process pool) or ray.")
+    ] = "inprocess",
     workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[str | None, typer.Option("--address", help="Address of an existing Ray cluster.")] = None,
+    address: Annotated[
+        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
+    ] = None,
     conformation: Annotated[
         str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
     ] = None,
-    growth: Annotated[Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")] = None,
+    growth: Annotated[
+        Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")
+    ] = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
 
+    from equigait.herd.deliver import prepare_run
     from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
 
     cfg = OptimiseConfig(
@@ -102,6 +119,7 @@ def optimise_command(
         with RichProgress() as bars:
             pipe = Pipeline(cfg, out, executor=ex, nthread=nthread, progress=bars)
             result = pipe.run()
+            prepare_run(out)  # model.xml + motion.npz, so `equigait export/render` read the run dir
     finally:
         if ex is not None:
             ex.close()
@@ -115,9 +133,15 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
     t = Table("", "optimised run", f"{result['validation_cycles']:g}-cycle check", "Froude target")
     target = result["froude_target"]
     t.add_row("speed (m/s)", f"{m['speed_mps']:.2f}", f"{v['speed_mps']:.2f}", f"{target['speed_mps']:.2f}")
-    t.add_row("duty factor", f"{m['duty_factor']:.2f}", f"{v['duty_factor']:.2f}", f"{target['duty_factor']:.2f}")
-    t.add_row("relative stride", f"{m['relative_stride_length']:.2f}", f"{v['relative_stride_length']:.2f}",
-              f"{target['relative_stride_length']:.2f}")
+    t.add_row(
+        "duty factor", f"{m['duty_factor']:.2f}", f"{v['duty_factor']:.2f}", f"{target['duty_factor']:.2f}"
+    )
+    t.add_row(
+        "relative stride",
+        f"{m['relative_stride_length']:.2f}",
+        f"{v['relative_stride_length']:.2f}",
+        f"{target['relative_stride_length']:.2f}",
+    )
     t.add_row("footfall", ",".join(m["footfall_order"]), ",".join(v["footfall_order"]), "LH,LF,RH,RF")
     t.add_row("cost of transport", f"{m['cost_of_transport']:.3f}", f"{v['cost_of_transport']:.3f}", "")
     t.add_row("fallen", str(m["fallen"]), str(v["fallen"]), "False")
@@ -130,15 +154,17 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
     console.print(f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png")
 
 
-
-
 def calibrate_command(
     out: Annotated[Path, typer.Option("--out", help="Calibration run directory (resumable).")] = Path(
         "runs/calibration"
     ),
     rounds: Annotated[int, typer.Option("--rounds", help="Successive GE gait runs, each re-centred.")] = 3,
-    params: Annotated[Path | None, typer.Option("--params", help="GE parameters TOML; default: Table 1.")] = None,
-    generations: Annotated[int | None, typer.Option("--generations", help="Override the params file.")] = None,
+    params: Annotated[
+        Path | None, typer.Option("--params", help="GE parameters TOML; default: Table 1.")
+    ] = None,
+    generations: Annotated[
+        int | None, typer.Option("--generations", help="Override the params file.")
+    ] = None,
     population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
     cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles per evaluation.")] = 6.0,
@@ -147,7 +173,9 @@ def calibrate_command(
     ] = False,
     executor: Annotated[str, typer.Option("--executor", help="inprocess, local or ray.")] = "inprocess",
     workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[str | None, typer.Option("--address", help="Address of an existing Ray cluster.")] = None,
+    address: Annotated[
+        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
+    ] = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -160,7 +188,9 @@ def calibrate_command(
     ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
         with RichProgress() as bars:
-            c = calibrate(out, p, rounds=rounds, seed=seed, cycles=cycles, executor=ex, nthread=nthread, progress=bars)
+            c = calibrate(
+                out, p, rounds=rounds, seed=seed, cycles=cycles, executor=ex, nthread=nthread, progress=bars
+            )
     finally:
         if ex is not None:
             ex.close()

@@ -4,6 +4,7 @@ Rules (alpha = 0.05, Mann-Whitney U via scipy.stats.mannwhitneyu, exact for smal
 - A comparison is *testable* when each group has >= 2 runs and even complete separation could
   reach p <= alpha (the smallest possible one-sided p is 1 / C(n1 + n2, n1): 3 v 3 runs is the
   least that can); otherwise the claim is reported "not testable" (held = null).
+- A comparison is significant when p <= alpha (the exact test's rejection rule).
 - A claim tested in several groups (per model, or per approach) holds when it holds in every group;
   it fails when it fails in any testable group; otherwise it is not testable.
 - Effect sizes: A = U / (n1 n2), the probability that a run of the first group scores higher than
@@ -16,6 +17,7 @@ Rules (alpha = 0.05, Mann-Whitney U via scipy.stats.mannwhitneyu, exact for smal
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -71,7 +73,7 @@ def mann_whitney(x: Sequence[float], y: Sequence[float], alternative: str) -> di
     p = float(res.pvalue)
     a = float(res.statistic) / (n_x * n_y)
     out.update(U=float(res.statistic), p=p if math.isfinite(p) else 1.0, A=a, rank_biserial=2 * a - 1)
-    out["significant"] = bool(out["testable"] and out["p"] < ALPHA)
+    out["significant"] = bool(out["testable"] and out["p"] <= ALPHA)
     return out
 
 
@@ -84,7 +86,9 @@ def combine(groups: dict[str, dict[str, Any]]) -> bool | None:
     return True if all(t["testable"] for t in tests) else None
 
 
-def _values(records: Sequence[RunRecord], model: str | None, approach: str, f: Callable[[RunRecord], float]) -> list[float]:
+def _values(
+    records: Sequence[RunRecord], model: str | None, approach: str, f: Callable[[RunRecord], float]
+) -> list[float]:
     return [f(r) for r in records if r.spec.approach == approach and (model is None or r.spec.model == model)]
 
 
@@ -92,7 +96,9 @@ def _models(records: Sequence[RunRecord]) -> list[str]:
     return sorted({r.spec.model for r in records}, key=lambda m: (len(m), m))
 
 
-def _claim(cid: str, text: str, rule: str, held: bool | None, stats: dict[str, Any], note: str = "") -> dict[str, Any]:
+def _claim(
+    cid: str, text: str, rule: str, held: bool | None, stats: dict[str, Any], note: str = ""
+) -> dict[str, Any]:
     return {"id": cid, "claim": text, "rule": rule, "held": held, "statistics": stats, "note": note}
 
 
@@ -101,8 +107,10 @@ def _small_note(groups: dict[str, dict[str, Any]]) -> str:
     if not groups:
         return "the runs this claim needs are not in the design"
     if small:
-        return (f"too few runs to test in {', '.join(small)} (smallest possible p "
-                f"{min(groups[k]['min_possible_p'] for k in small):.3g} > alpha {ALPHA}); use more --runs")
+        return (
+            f"too few runs to test in {', '.join(small)} (smallest possible p "
+            f"{min(groups[k]['min_possible_p'] for k in small):.3g} > alpha {ALPHA}); use more --runs"
+        )
     return ""
 
 
@@ -114,13 +122,16 @@ def claim_sequential_beats_parallel(records: Sequence[RunRecord]) -> dict[str, A
             "less",
         )
         for m in _models(records)
-        if _values(records, m, "sequential", measures.final_gait_fitness) and _values(records, m, "parallel", measures.final_gait_fitness)
+        if _values(records, m, "sequential", measures.final_gait_fitness)
+        and _values(records, m, "parallel", measures.final_gait_fitness)
     }
     return _claim(
         "1_sequential_beats_parallel",
         "The sequential approach wins over the parallel approach in best (final gait) fitness (Sect. 7, Fig. 5).",
-        "per model, one-sided U test: sequential's final gait fitness < parallel's; held if p < 0.05 in every model",
-        combine(groups), groups, _small_note(groups),
+        "per model, one-sided U test: sequential's final gait fitness < parallel's; held if p <= 0.05 in every model",
+        combine(groups),
+        groups,
+        _small_note(groups),
     )
 
 
@@ -135,8 +146,10 @@ def claim_model_ii_worse_average(records: Sequence[RunRecord]) -> dict[str, Any]
         "2_model_II_worse_average",
         "Model II scores worse than model I in average fitness, regardless of approach (Sect. 7, Fig. 5).",
         "per approach (sequential, parallel), one-sided U test on each run's average fitness (mean over the "
-        "final phase's generations of the population average): model II > model I; held if p < 0.05 in both",
-        combine(groups), groups, _small_note(groups),
+        "final phase's generations of the population average): model II > model I; held if p <= 0.05 in both",
+        combine(groups),
+        groups,
+        _small_note(groups),
     )
 
 
@@ -168,26 +181,34 @@ def claim_sequential_twice_compute(records: Sequence[RunRecord]) -> dict[str, An
         lo, hi = RATIO_RULE
         ratios = (pooled["evaluation_ratio"], pooled["wall_time_ratio"])
         held = all(r is not None and lo <= r <= hi for r in ratios)
-    note = note or ("wall time is the sum of the generations' wall time (sweep and validation excluded); "
-                    "runs ran side by side, so it carries the machine's load")
+    note = note or (
+        "wall time is the sum of the generations' wall time (sweep and validation excluded); "
+        "runs ran side by side, so it carries the machine's load"
+    )
     return _claim(
         "3_sequential_twice_compute",
         "The sequential approach takes about twice the computation of the parallel approach (Sect. 7).",
         f"ratio of mean evaluations and of mean wall time, sequential / parallel, all models pooled, "
         f"both within [{RATIO_RULE[0]}, {RATIO_RULE[1]}]",
-        held, stats, note,
+        held,
+        stats,
+        note,
     )
 
 
 def claim_equal_time_no_catch_up(records: Sequence[RunRecord]) -> dict[str, Any]:
     f = measures.final_gait_fitness
     groups = {
-        f"model {m}": mann_whitney(_values(records, m, "sequential", f), _values(records, m, "parallel_equal_time", f), "less")
+        f"model {m}": mann_whitney(
+            _values(records, m, "sequential", f), _values(records, m, "parallel_equal_time", f), "less"
+        )
         for m in _models(records)
         if _values(records, m, "sequential", f) and _values(records, m, "parallel_equal_time", f)
     }
     improvement = {
-        f"model {m}": mann_whitney(_values(records, m, "parallel_equal_time", f), _values(records, m, "parallel", f), "two-sided")
+        f"model {m}": mann_whitney(
+            _values(records, m, "parallel_equal_time", f), _values(records, m, "parallel", f), "two-sided"
+        )
         for m in _models(records)
         if _values(records, m, "parallel", f) and _values(records, m, "parallel_equal_time", f)
     }
@@ -204,11 +225,15 @@ def claim_equal_time_no_catch_up(records: Sequence[RunRecord]) -> dict[str, Any]
         "4_equal_time_no_catch_up",
         "The parallel approach given the sequential approach's computation does not catch up (Sect. 7).",
         "series parallel_equal_time = parallel with twice the generations (about sequential's evaluations); "
-        "per model, one-sided U test: sequential's final gait fitness < parallel_equal_time's; held if p < 0.05 "
+        "per model, one-sided U test: sequential's final gait fitness < parallel_equal_time's; held if p <= 0.05 "
         "in every model. Also reported: parallel_equal_time against parallel (two-sided) and the evaluation "
         "ratio parallel_equal_time / sequential",
         combine(groups),
-        {"against_sequential": groups, "improvement_over_parallel": improvement, "evaluation_ratio_to_sequential": budget},
+        {
+            "against_sequential": groups,
+            "improvement_over_parallel": improvement,
+            "evaluation_ratio_to_sequential": budget,
+        },
         note,
     )
 
@@ -221,23 +246,32 @@ def claim_sd_model_ii_best(records: Sequence[RunRecord]) -> dict[str, Any]:
         "5_sd_model_II_better_best",
         "In the s-d search, model II's best fitness ends better than model I's (Sect. 6.1, Fig. 4).",
         "one-sided U test on the best s-d fitness of each sequential run's s-d phase: model II < model I",
-        combine(groups), groups, _small_note(groups),
+        combine(groups),
+        groups,
+        _small_note(groups),
     )
+
+
+def _sd_start(rec: RunRecord, column: str) -> float:
+    return measures.sd_start(rec, column)
 
 
 def claim_sd_model_ii_worse_start(records: Sequence[RunRecord]) -> dict[str, Any]:
     groups = {}
     for col in ("best", "mean"):
-        x = _values(records, "II", "sequential", lambda r, c=col: measures.sd_start(r, c))
-        y = _values(records, "I", "sequential", lambda r, c=col: measures.sd_start(r, c))
+        start = functools.partial(_sd_start, column=col)
+        x = _values(records, "II", "sequential", start)
+        y = _values(records, "I", "sequential", start)
         if x and y:
             groups[f"generation 0 {'best' if col == 'best' else 'average'}"] = mann_whitney(x, y, "greater")
     return _claim(
         "6_sd_model_II_worse_start",
         "In the earliest s-d generations both best and average fitness are worse for model II (Sect. 6.1, Fig. 3).",
         "one-sided U tests on generation 0 of each sequential run's s-d phase (best, and average): "
-        "model II > model I; held if p < 0.05 in both",
-        combine(groups), groups, _small_note(groups),
+        "model II > model I; held if p <= 0.05 in both",
+        combine(groups),
+        groups,
+        _small_note(groups),
     )
 
 

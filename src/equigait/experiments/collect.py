@@ -19,10 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from equigait.ge.stats import STATS_COLUMNS
-
 from equigait.experiments.design import RunSpec
 from equigait.experiments.runner import is_finished, run_dir
+from equigait.ge.stats import STATS_COLUMNS
 
 CSV_NAME = "all_generations.csv"
 ID_COLUMNS = ("model", "age_days", "approach", "optimiser", "pipeline_approach", "run", "seed")
@@ -31,8 +30,19 @@ EXTRA_COLUMNS = ("run_evaluations", "run_wall_s")
 COLUMNS = (*ID_COLUMNS, *PHASE_COLUMNS, *STATS_COLUMNS, *EXTRA_COLUMNS)
 WALL_COLUMNS = ("wall_s", "run_wall_s")
 INT_COLUMNS = frozenset(
-    {"run", "seed", "phase_index", "step", "generation", "invalids", "unique_phenotypes", "evaluations",
-     "total_evaluations", "cache_hits", "run_evaluations"}
+    {
+        "run",
+        "seed",
+        "phase_index",
+        "step",
+        "generation",
+        "invalids",
+        "unique_phenotypes",
+        "evaluations",
+        "total_evaluations",
+        "cache_hits",
+        "run_evaluations",
+    }
 )
 STR_COLUMNS = frozenset({"model", "approach", "optimiser", "pipeline_approach", "phase", "mode"})
 

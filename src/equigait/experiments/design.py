@@ -20,11 +20,10 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 from equigait.errors import InputError
+from equigait.experiments.models import MODELS
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.pipeline import OptimiseConfig
-
-from equigait.experiments.models import MODELS
 
 
 @dataclass(frozen=True)
@@ -69,6 +68,7 @@ class ExperimentConfig:
     population: int = SCALES["quick"].population
     cycles: float = SCALES["quick"].cycles
     base_seed: int = 1
+    sweep_steps: tuple[int, int] = (8, 4)  # the pipeline's s-d range sweep: k steps x b steps
 
     def __post_init__(self) -> None:
         for name in self.models:
@@ -76,7 +76,9 @@ class ExperimentConfig:
                 raise InputError(f"unknown model {name!r}; expected {', '.join(MODELS)}", source="--models")
         for a in self.approaches:
             if a not in SERIES:
-                raise InputError(f"unknown approach {a!r}; expected one of {', '.join(SERIES)}", source="--approaches")
+                raise InputError(
+                    f"unknown approach {a!r}; expected one of {', '.join(SERIES)}", source="--approaches"
+                )
         if not self.models or not self.approaches:
             raise InputError("needs at least one model and one approach", source="--models/--approaches")
         _at_least(self.runs, 1, "--runs")
@@ -84,6 +86,10 @@ class ExperimentConfig:
         _at_least(self.population, 2, "--population")
         if not (isinstance(self.cycles, int | float) and self.cycles >= 2):
             raise InputError(f"expected a number >= 2, got {self.cycles!r}", source="--cycles")
+        if len(self.sweep_steps) != 2:
+            raise InputError(f"expected K,B, got {self.sweep_steps!r}", source="--sweep-steps")
+        for n in self.sweep_steps:
+            _at_least(n, 1, "--sweep-steps")
         if not isinstance(self.base_seed, int) or self.base_seed < 0:
             raise InputError(f"expected a whole number >= 0, got {self.base_seed!r}", source="--seed")
 
@@ -94,6 +100,7 @@ class ExperimentConfig:
         d = asdict(self)
         d["models"] = {m: MODELS[m] for m in self.models}
         d["approaches"] = list(self.approaches)
+        d["sweep_steps"] = list(self.sweep_steps)
         d["ge_params"] = asdict(self.ge_params())
         return d
 
@@ -126,6 +133,7 @@ class RunSpec:
     generations: int  # GE/CMA-ES generations of the pipeline (series factor applied)
     population: int
     cycles: float
+    sweep_steps: tuple[int, int] = (8, 4)
 
     @property
     def run_id(self) -> str:
@@ -143,10 +151,13 @@ class RunSpec:
             optimiser=self.series.optimiser,
             seed=self.seed,
             cycles=self.cycles,
+            sweep_k_steps=self.sweep_steps[0],
+            sweep_b_steps=self.sweep_steps[1],
         )
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
+        d["sweep_steps"] = list(self.sweep_steps)
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
         d["optimiser"] = self.series.optimiser
@@ -163,6 +174,7 @@ class RunSpec:
             generations=int(d["generations"]),
             population=int(d["population"]),
             cycles=float(d["cycles"]),
+            sweep_steps=(int(d["sweep_steps"][0]), int(d["sweep_steps"][1])),
         )
 
 
@@ -178,6 +190,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             generations=config.generations * SERIES[a].generation_factor,
             population=config.population,
             cycles=float(config.cycles),
+            sweep_steps=(int(config.sweep_steps[0]), int(config.sweep_steps[1])),
         )
         for k in range(1, config.runs + 1)
         for m in config.models

@@ -20,10 +20,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from equigait.optimise.pipeline import OptimiseConfig, Pipeline, stats_rows
-
 from equigait.experiments.design import SERIES, ExperimentConfig, table1_params
 from equigait.experiments.models import MODELS
+from equigait.optimise.pipeline import OptimiseConfig, Pipeline, stats_rows
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,9 @@ def time_generations(model: str, population: int, cycles: float) -> GenerationTi
         for approach in ("sequential", "parallel"):
             out = Path(tmp) / approach
             t0 = time.perf_counter()
-            cfg = OptimiseConfig(age_days=MODELS[model], params=params, approach=approach, seed=1, cycles=cycles)
+            cfg = OptimiseConfig(
+                age_days=MODELS[model], params=params, approach=approach, seed=1, cycles=cycles
+            )
             Pipeline(cfg, out, nthread=1).run()
             total = time.perf_counter() - t0
             gen = 0.0
@@ -52,7 +53,9 @@ def time_generations(model: str, population: int, cycles: float) -> GenerationTi
                 times[phase_dir.name.split("_", 1)[1]] = wall
                 gen += wall
             overheads.append(total - gen)
-    return GenerationTimes(model, times["sd"], times["gait"], times["combined"], sum(overheads) / len(overheads))
+    return GenerationTimes(
+        model, times["sd"], times["gait"], times["combined"], sum(overheads) / len(overheads)
+    )
 
 
 def run_seconds(t: GenerationTimes, approach: str, generations: int) -> float:
@@ -66,11 +69,15 @@ def run_seconds(t: GenerationTimes, approach: str, generations: int) -> float:
 
 def estimate(config: ExperimentConfig, cores: int) -> dict[str, object]:
     per_model = {m: time_generations(m, config.population, config.cycles) for m in config.models}
-    per_run = {m: {a: run_seconds(t, a, config.generations) for a in config.approaches} for m, t in per_model.items()}
+    per_run = {
+        m: {a: run_seconds(t, a, config.generations) for a in config.approaches} for m, t in per_model.items()
+    }
     core_s = config.runs * sum(sum(v.values()) for v in per_run.values())
     return {
-        "generation_s": {m: {"sd": t.sd_s, "gait": t.gait_s, "combined": t.combined_s, "overhead": t.overhead_s}
-                         for m, t in per_model.items()},
+        "generation_s": {
+            m: {"sd": t.sd_s, "gait": t.gait_s, "combined": t.combined_s, "overhead": t.overhead_s}
+            for m, t in per_model.items()
+        },
         "run_s": per_run,
         "core_hours": core_s / 3600,
         "cores": cores,

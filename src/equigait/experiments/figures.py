@@ -19,12 +19,19 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from equigait.experiments.measures import GAIT_MODES  # noqa: E402
 
 Row = Mapping[str, Any]
 MODEL_COLOURS = {"I": "C0", "II": "C3"}
-SERIES_COLOURS = {"sequential": "C0", "parallel": "C1", "hybrid": "C2", "cmaes": "C4", "parallel_equal_time": "C5"}
+SERIES_COLOURS = {
+    "sequential": "C0",
+    "parallel": "C1",
+    "hybrid": "C2",
+    "cmaes": "C4",
+    "parallel_equal_time": "C5",
+}
 
 
 def _models(rows: Sequence[Row]) -> list[str]:
@@ -35,12 +42,19 @@ def _first_sd_phase(rows: Sequence[Row], model: str) -> dict[int, list[Row]]:
     """run -> rows of the first s-d phase of the sequential runs of `model`."""
     out: dict[int, list[Row]] = {}
     for r in rows:
-        if r["model"] == model and r["approach"] == "sequential" and r["mode"] == "sd" and int(r["phase_index"]) == 0:
+        if (
+            r["model"] == model
+            and r["approach"] == "sequential"
+            and r["mode"] == "sd"
+            and int(r["phase_index"]) == 0
+        ):
             out.setdefault(int(r["run"]), []).append(r)
     return out
 
 
-def _curve(rows_by_run: Mapping[int, Sequence[Row]], column: str, x: str = "generation") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _curve(
+    rows_by_run: Mapping[int, Sequence[Row]], column: str, x: str = "generation"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean x, mean and sd of `column` over runs at each position (runs of a series have equal lengths)."""
     n = min(len(v) for v in rows_by_run.values())
     xs = np.array([[float(rs[i][x]) for i in range(n)] for rs in rows_by_run.values()])
@@ -49,8 +63,10 @@ def _curve(rows_by_run: Mapping[int, Sequence[Row]], column: str, x: str = "gene
 
 
 def _log_if_positive(ax: Any) -> None:
-    lo = min((line.get_ydata().min() for line in ax.get_lines() if len(line.get_ydata())), default=1.0)
-    if np.isfinite(lo) and lo > 0:
+    ys = [np.asarray(line.get_ydata(), dtype=float) for line in ax.get_lines()]
+    ys = [y[np.isfinite(y)] for y in ys if len(y)]
+    lo = min((float(y.min()) for y in ys if y.size), default=1.0)
+    if lo > 0:
         ax.set_yscale("log")
 
 
@@ -73,16 +89,34 @@ def fig3(rows: Sequence[Row], path: Path) -> None:
         runs = _first_sd_phase(rows, m)
         for run, rs in sorted(runs.items()):
             g = [int(r["generation"]) for r in rs]
-            ax.plot(g, [float(r["best"]) for r in rs], color=MODEL_COLOURS.get(m, "k"), lw=1.2, alpha=0.8,
-                    label="best" if run == min(runs) else None)
-            ax.plot(g, [float(r["mean"]) for r in rs], color="grey", lw=0.8, ls="--", alpha=0.8,
-                    label="average" if run == min(runs) else None)
+            ax.plot(
+                g,
+                [float(r["best"]) for r in rs],
+                color=MODEL_COLOURS.get(m, "k"),
+                lw=1.2,
+                alpha=0.8,
+                label="best" if run == min(runs) else None,
+            )
+            ax.plot(
+                g,
+                [float(r["mean"]) for r in rs],
+                color="grey",
+                lw=0.8,
+                ls="--",
+                alpha=0.8,
+                label="average" if run == min(runs) else None,
+            )
         if not runs:
             _empty(ax, "no sequential runs")
         _log_if_positive(ax)
-        ax.set(title=f"model {m}: s-d search, {len(runs)} runs", xlabel="generation", ylabel="s-d fitness (lower is better)")
+        ax.set(
+            title=f"model {m}: s-d search, {len(runs)} runs",
+            xlabel="generation",
+            ylabel="s-d fitness (lower is better)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
 
@@ -98,23 +132,34 @@ def fig4(rows: Sequence[Row], averaged: Mapping[str, Mapping[str, Any]], path: P
             ax.plot(g, mu, color=c, lw=2, label=f"model {m} ({len(runs)} runs)")
             ax.fill_between(g, np.maximum(mu - sd, 1e-3 * mu), mu + sd, color=c, alpha=0.2)  # clip: log axis
             if col == "best" and m in averaged:
-                ax.axhline(averaged[m]["sd_fitness"], color=c, ls=":", lw=1.5,
-                           label=f"model {m}: averaged s-d values scored")
+                ax.axhline(
+                    averaged[m]["sd_fitness"],
+                    color=c,
+                    ls=":",
+                    lw=1.5,
+                    label=f"model {m}: averaged s-d values scored",
+                )
         _log_if_positive(ax)
-        ax.set(title=f"s-d search: {'best' if col == 'best' else 'average'} fitness, mean ± sd over runs",
-               xlabel="generation", ylabel="s-d fitness (lower is better)")
+        ax.set(
+            title=f"s-d search: {'best' if col == 'best' else 'average'} fitness, mean ± sd over runs",
+            xlabel="generation",
+            ylabel="s-d fitness (lower is better)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
 
-def _series_phase(rows: Sequence[Row], model: str, approach: str, phase_index: int | None = None) -> dict[int, list[Row]]:
+def _series_phase(
+    rows: Sequence[Row], model: str, approach: str, phase_index: int | None = None
+) -> dict[int, list[Row]]:
     """run -> rows of the gait-scored phases (or one of them) of a series."""
     out: dict[int, list[Row]] = {}
     for r in rows:
-        if r["model"] == model and r["approach"] == approach and r["mode"] in GAIT_MODES:
-            if phase_index is None or int(r["phase_index"]) == phase_index:
-                out.setdefault(int(r["run"]), []).append(r)
+        same = r["model"] == model and r["approach"] == approach and r["mode"] in GAIT_MODES
+        if same and (phase_index is None or int(r["phase_index"]) == phase_index):
+            out.setdefault(int(r["run"]), []).append(r)
     return out
 
 
@@ -131,10 +176,14 @@ def fig5(rows: Sequence[Row], path: Path) -> None:
         if not ax.get_lines():
             _empty(ax, "no sequential or parallel runs")
         _log_if_positive(ax)
-        ax.set(title=f"{'best' if col == 'best' else 'average'} fitness, averaged over runs",
-               xlabel="generation (gait phase / combined search)", ylabel="fitness (lower is better)")
+        ax.set(
+            title=f"{'best' if col == 'best' else 'average'} fitness, averaged over runs",
+            xlabel="generation (gait phase / combined search)",
+            ylabel="fitness (lower is better)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
 
@@ -143,17 +192,26 @@ def fig6(rows: Sequence[Row], path: Path) -> None:
     fig, axes = plt.subplots(1, len(models), figsize=(5.5 * len(models), 4), dpi=100, squeeze=False)
     for ax, m in zip(axes[0], models, strict=True):
         for approach, colour in SERIES_COLOURS.items():
-            phases = sorted({int(r["phase_index"]) for r in rows if r["model"] == m and r["approach"] == approach
-                             and r["mode"] in GAIT_MODES})
+            phases = sorted(
+                {
+                    int(r["phase_index"])
+                    for r in rows
+                    if r["model"] == m and r["approach"] == approach and r["mode"] in GAIT_MODES
+                }
+            )
             for i, p in enumerate(phases):
                 runs = _series_phase(rows, m, approach, p)
                 x, mu, _sd = _curve(runs, "best", x="run_evaluations")
                 ax.plot(x, mu, color=colour, lw=1.8, label=approach if i == 0 else None)
         _log_if_positive(ax)
-        ax.set(title=f"model {m}: best gait-scored fitness", xlabel="evaluations in the run (sweep excluded)",
-               ylabel="fitness (lower is better)")
+        ax.set(
+            title=f"model {m}: best gait-scored fitness",
+            xlabel="evaluations in the run (sweep excluded)",
+            ylabel="fitness (lower is better)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
 

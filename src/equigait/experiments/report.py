@@ -16,7 +16,14 @@ from pathlib import Path
 from typing import Any
 
 from equigait.experiments import claims as claims_mod
-from equigait.experiments.collect import CSV_NAME, WALL_COLUMNS, RunRecord, atomic_write, load_records, write_csv
+from equigait.experiments.collect import (
+    CSV_NAME,
+    WALL_COLUMNS,
+    RunRecord,
+    atomic_write,
+    load_records,
+    write_csv,
+)
 from equigait.experiments.figures import write_figures
 from equigait.experiments.models import model_info
 from equigait.experiments.runner import load_manifest
@@ -58,8 +65,17 @@ def write_outputs(out: Path) -> dict[str, Any]:
         "csv": CSV_NAME,
         "csv_wall_time_columns": list(WALL_COLUMNS),
         "figures": [p.name for p in figures],
-        "runs": [{"run_id": r.spec.run_id, "seed": r.spec.seed, "model": r.spec.model, "approach": r.spec.approach,
-                  "best_fitness": r.result["best_fitness"], "gait_fitness": r.result["gait_fitness"]} for r in records],
+        "runs": [
+            {
+                "run_id": r.spec.run_id,
+                "seed": r.spec.seed,
+                "model": r.spec.model,
+                "approach": r.spec.approach,
+                "best_fitness": r.result["best_fitness"],
+                "gait_fitness": r.result["gait_fitness"],
+            }
+            for r in records
+        ],
     }
     summary = json_safe(summary)
     atomic_write(out / SUMMARY, json.dumps(summary, indent=2, allow_nan=False) + "\n")
@@ -102,21 +118,34 @@ def _ms(stat: Mapping[str, Any]) -> str:
 def _test_line(name: str, t: Mapping[str, Any]) -> str:
     if t.get("p") is None:
         return f"{name}: no data"
-    return (f"{name}: median {_num(t['x']['median'])} vs {_num(t['y']['median'])} (n = {t['n_x']} / {t['n_y']}), "
-            f"U = {_num(t['U'])}, p = {_num(t['p'], 3)} ({t['alternative']}), A = {_num(t['A'], 3)}, "
-            f"r = {_num(t['rank_biserial'], 3)}" + ("" if t["testable"] else " — not testable at this n"))
+    return (
+        f"{name}: median {_num(t['x']['median'])} vs {_num(t['y']['median'])} (n = {t['n_x']} / {t['n_y']}), "
+        f"U = {_num(t['U'])}, p = {_num(t['p'], 3)} ({t['alternative']}), A = {_num(t['A'], 3)}, "
+        f"r = {_num(t['rank_biserial'], 3)}" + ("" if t["testable"] else " — not testable at this n")
+    )
 
 
 def claim_numbers(claim: Mapping[str, Any]) -> list[str]:
     st = claim["statistics"]
     if claim["id"].startswith("3_"):
-        return [f"{k}: evaluations {_num(v['evaluation_ratio'], 3)}x, wall time {_num(v['wall_time_ratio'], 3)}x "
-                f"(n = {v['n_sequential']} / {v['n_parallel']})" for k, v in st.items()]
+        return [
+            f"{k}: evaluations {_num(v['evaluation_ratio'], 3)}x, wall time {_num(v['wall_time_ratio'], 3)}x "
+            f"(n = {v['n_sequential']} / {v['n_parallel']})"
+            for k, v in st.items()
+        ]
     if claim["id"].startswith("4_"):
-        lines = [_test_line(f"sequential vs parallel_equal_time, {k}", t) for k, t in st["against_sequential"].items()]
-        lines += [_test_line(f"parallel_equal_time vs parallel, {k}", t) for k, t in st["improvement_over_parallel"].items()]
-        lines += [f"evaluations parallel_equal_time / sequential, {k}: {_num(v, 3)}"
-                  for k, v in st["evaluation_ratio_to_sequential"].items()]
+        lines = [
+            _test_line(f"sequential vs parallel_equal_time, {k}", t)
+            for k, t in st["against_sequential"].items()
+        ]
+        lines += [
+            _test_line(f"parallel_equal_time vs parallel, {k}", t)
+            for k, t in st["improvement_over_parallel"].items()
+        ]
+        lines += [
+            f"evaluations parallel_equal_time / sequential, {k}: {_num(v, 3)}"
+            for k, v in st["evaluation_ratio_to_sequential"].items()
+        ]
         return lines
     return [_test_line(k, t) for k, t in st.items()]
 
@@ -126,10 +155,15 @@ def _verdict(held: bool | None) -> tuple[str, str]:
 
 
 def _table_html(rows: Sequence[Mapping[str, Any]], cols: Mapping[str, str]) -> str:
-    head = "<tr><th>model</th><th>approach</th><th>runs</th>" + "".join(f"<th>{_e(v)}</th>" for v in cols.values()) + "</tr>"
+    head = (
+        "<tr><th>model</th><th>approach</th><th>runs</th>"
+        + "".join(f"<th>{_e(v)}</th>" for v in cols.values())
+        + "</tr>"
+    )
     body = "".join(
         f"<tr><td>{_e(r['model'])}</td><td>{_e(r['approach'])}</td><td class=num>{r['runs']}</td>"
-        + "".join(f"<td class=num>{_ms(r[k])}</td>" for k in cols) + "</tr>"
+        + "".join(f"<td class=num>{_ms(r[k])}</td>" for k in cols)
+        + "</tr>"
         for r in rows
     )
     return f"<table>{head}{body}</table>"
@@ -138,18 +172,20 @@ def _table_html(rows: Sequence[Mapping[str, Any]], cols: Mapping[str, str]) -> s
 CAPTIONS = {
     "fig3_sd_runs.png": "Fig. 3: best (solid) and average (dashed) s-d fitness of every sequential run's s-d search, per model.",
     "fig4_sd_mean.png": "Fig. 4: mean ± sd over runs of the s-d search's best and average fitness; dotted: the "
-                        "score of the s-d constants averaged over the runs.",
+    "score of the s-d constants averaged over the runs.",
     "fig5_gait.png": "Fig. 5: sequential (gait phase, gait fitness) vs parallel (combined search: gait + s-d fitness) "
-                     "best and average fitness per generation, averaged over runs.",
+    "best and average fitness per generation, averaged over runs.",
     "fig6_series.png": "Every series' best gait-scored fitness (gait or combined phases) against the evaluations the run "
-                       "has made, averaged over runs: hybrid, CMA-ES and parallel given sequential's budget.",
+    "has made, averaged over runs: hybrid, CMA-ES and parallel given sequential's budget.",
 }
 
 
 def _img(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return (f'<figure><img alt="{_e(path.name)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{_e(CAPTIONS.get(path.name, path.name))}</figcaption></figure>")
+    return (
+        f'<figure><img alt="{_e(path.name)}" src="data:image/png;base64,{data}">'
+        f"<figcaption>{_e(CAPTIONS.get(path.name, path.name))}</figcaption></figure>"
+    )
 
 
 def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figures: Sequence[Path]) -> str:
@@ -168,41 +204,66 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]
     for m in summary["models"].values():
-        parts.append(f"<tr><td>{_e(m['name'])}</td><td class=num>{_num(m['age_days'])}</td><td class=num>{_num(m['mass_kg'])}</td>"
-                     f"<td class=num>{_num(m['mass_fraction'], 3)}</td><td class=num>{_num(m['hip_height_m'], 3)}</td>"
-                     f"<td class=num>{_num(m['hip_height_fraction'], 3)}</td></tr>")
-    parts.append("</table><p class=note>Ages chosen for the paper's Fig. 1 (model I older, model II younger); "
-                 "fractions of the adult base model from the shipped growth curves.</p>")
-    parts.append("<h2>The paper's claims</h2><table><tr><th>claim</th><th>verdict</th><th>numbers</th><th>rule</th></tr>")
+        parts.append(
+            f"<tr><td>{_e(m['name'])}</td><td class=num>{_num(m['age_days'])}</td><td class=num>{_num(m['mass_kg'])}</td>"
+            f"<td class=num>{_num(m['mass_fraction'], 3)}</td><td class=num>{_num(m['hip_height_m'], 3)}</td>"
+            f"<td class=num>{_num(m['hip_height_fraction'], 3)}</td></tr>"
+        )
+    parts.append(
+        "</table><p class=note>Ages chosen for the paper's Fig. 1 (model I older, model II younger); "
+        "fractions of the adult base model from the shipped growth curves.</p>"
+    )
+    parts.append(
+        "<h2>The paper's claims</h2><table><tr><th>claim</th><th>verdict</th><th>numbers</th><th>rule</th></tr>"
+    )
     for c in summary["claims"]:
         word, cls = _verdict(c["held"])
         nums = "<br>".join(_e(x) for x in claim_numbers(c))
         note = f"<br><span class=note>{_e(c['note'])}</span>" if c["note"] else ""
-        parts.append(f"<tr><td>{_e(c['claim'])}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
-                     f"<td class=note>{_e(c['rule'])}</td></tr>")
-    parts.append("</table><p class=note>Mann-Whitney U (scipy.stats.mannwhitneyu), alpha 0.05; A = P(first group "
-                 "higher), r = 2A − 1 (rank-biserial); lower fitness is better. A comparison is not testable when even "
-                 "complete separation of the runs could not reach p ≤ 0.05.</p>")
+        parts.append(
+            f"<tr><td>{_e(c['claim'])}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
+            f"<td class=note>{_e(c['rule'])}</td></tr>"
+        )
+    parts.append(
+        "</table><p class=note>Mann-Whitney U (scipy.stats.mannwhitneyu), alpha 0.05; A = P(first group "
+        "higher), r = 2A − 1 (rank-biserial); lower fitness is better. A comparison is not testable when even "
+        "complete separation of the runs could not reach p ≤ 0.05.</p>"
+    )
     parts.append("<h2>Figures</h2>" + "".join(_img(p) for p in figures))
     parts.append("<h2>Results per model and approach</h2>" + _table_html(summary["quality"], labels(QUALITY)))
-    parts.append("<p class=note>Fitness values are the final best re-scored over the run's cycles; speed and duty "
-                 "factor of that best; fallen at validation: share of runs whose best fell in the longer check.</p>")
-    parts.append("<h2>Computation</h2>" + _table_html(summary["cost_by_approach"], labels(COST))
-                 + _table_html(summary["cost"], labels(COST)))
-    parts.append("<p class=note>Search wall time sums the generations' wall time (the s-d sweep and the validation "
-                 "are excluded); runs ran side by side on the same cores. The series <code>cmaes</code> is the "
-                 "sequential approach searched by CMA-ES; <code>parallel_equal_time</code> is parallel with twice the "
-                 "generations.</p>")
+    parts.append(
+        "<p class=note>Fitness values are the final best re-scored over the run's cycles; speed and duty "
+        "factor of that best; fallen at validation: share of runs whose best fell in the longer check.</p>"
+    )
+    parts.append(
+        "<h2>Computation</h2>"
+        + _table_html(summary["cost_by_approach"], labels(COST))
+        + _table_html(summary["cost"], labels(COST))
+    )
+    parts.append(
+        "<p class=note>Search wall time sums the generations' wall time (the s-d sweep and the validation "
+        "are excluded); runs ran side by side on the same cores. The series <code>cmaes</code> is the "
+        "sequential approach searched by CMA-ES; <code>parallel_equal_time</code> is parallel with twice the "
+        "generations.</p>"
+    )
     if summary["averaged_sd"]:
-        parts.append("<h2>Averaged s-d constants</h2><table><tr><th>model</th><th>runs</th><th>s-d fitness</th></tr>")
+        parts.append(
+            "<h2>Averaged s-d constants</h2><table><tr><th>model</th><th>runs</th><th>s-d fitness</th></tr>"
+        )
         for m, a in summary["averaged_sd"].items():
-            parts.append(f"<tr><td>{_e(m)}</td><td class=num>{a['runs']}</td><td class=num>{_num(a['sd_fitness'])}</td></tr>")
+            parts.append(
+                f"<tr><td>{_e(m)}</td><td class=num>{a['runs']}</td><td class=num>{_num(a['sd_fitness'])}</td></tr>"
+            )
         parts.append("</table>")
-    parts.append("<h2>Runs</h2><table><tr><th>run</th><th>seed</th><th>best fitness</th><th>gait fitness</th>"
-                 "<th>evaluations</th></tr>")
+    parts.append(
+        "<h2>Runs</h2><table><tr><th>run</th><th>seed</th><th>best fitness</th><th>gait fitness</th>"
+        "<th>evaluations</th></tr>"
+    )
     for r in records:
-        parts.append(f"<tr><td>{_e(r.spec.run_id)}</td><td class=num>{r.spec.seed}</td>"
-                     f"<td class=num>{_num(r.result['best_fitness'])}</td><td class=num>{_num(r.result['gait_fitness'])}</td>"
-                     f"<td class=num>{r.total_evaluations}</td></tr>")
+        parts.append(
+            f"<tr><td>{_e(r.spec.run_id)}</td><td class=num>{r.spec.seed}</td>"
+            f"<td class=num>{_num(r.result['best_fitness'])}</td><td class=num>{_num(r.result['gait_fitness'])}</td>"
+            f"<td class=num>{r.total_evaluations}</td></tr>"
+        )
     parts.append("</table></body></html>\n")
     return "\n".join(parts)

@@ -30,10 +30,9 @@ from pathlib import Path
 from typing import Any
 
 from equigait.errors import InputError
+from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
 from equigait.ge.executors import WORKER_THREAD_ENV
 from equigait.optimise.pipeline import write_json
-
-from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
 
 MANIFEST = "manifest.json"
 MANIFEST_FORMAT = 1
@@ -53,7 +52,7 @@ def is_finished(out: Path, spec: RunSpec) -> bool:
 def prepare(config: ExperimentConfig, out: Path) -> list[RunSpec]:
     """Create `out` and its manifest, or check that the manifest there is this design."""
     specs = run_specs(config)
-    manifest = {
+    manifest: dict[str, Any] = {
         "format": MANIFEST_FORMAT,
         "config": config.to_json(),
         "runs": [s.to_json() for s in specs],
@@ -84,7 +83,10 @@ def _difference(old: dict[str, Any], new: dict[str, Any]) -> str:
 def load_manifest(out: Path) -> tuple[dict[str, Any], list[RunSpec]]:
     path = out / MANIFEST
     if not path.exists():
-        raise InputError("no experiment here (manifest.json missing); run `equigait experiment paper` first", source=str(out))
+        raise InputError(
+            "no experiment here (manifest.json missing); run `equigait experiment paper` first",
+            source=str(out),
+        )
     doc = json.loads(path.read_text(encoding="utf-8"))
     return doc["config"], [RunSpec.from_json(d) for d in doc["runs"]]
 
@@ -96,7 +98,9 @@ def exclusive(out: Path) -> Iterator[None]:
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise InputError("another `equigait experiment` command is running on this directory", source=str(out)) from None
+            raise InputError(
+                "another `equigait experiment` command is running on this directory", source=str(out)
+            ) from None
         try:
             yield
         finally:
@@ -161,17 +165,19 @@ def execute(
         for s in pending:
             finished(s, run_one(s.to_json(), str(run_dir(out, s))))
     elif runner == "local":
-        _run_local(pending, out, workers or _cpus(), finished)
+        _run_local(pending, out, workers or available_cpus(), finished)
     else:
         _run_ray(pending, out, workers, address, finished)
     return pending
 
 
-def _cpus() -> int:
+def available_cpus() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def _run_local(pending: Sequence[RunSpec], out: Path, workers: int, finished: Callable[[RunSpec, dict[str, Any]], None]) -> None:
+def _run_local(
+    pending: Sequence[RunSpec], out: Path, workers: int, finished: Callable[[RunSpec, dict[str, Any]], None]
+) -> None:
     pool = ProcessPoolExecutor(
         max_workers=min(workers, len(pending)),
         mp_context=get_context("spawn"),
@@ -214,14 +220,20 @@ def _run_ray(
             try:
                 ray.init(address=address, **quiet)
             except ConnectionError as err:
-                raise InputError(f"could not connect to a Ray cluster at {address!r}: {err}", source="--address") from None
+                raise InputError(
+                    f"could not connect to a Ray cluster at {address!r}: {err}", source="--address"
+                ) from None
         else:
             temp_dir = tempfile.mkdtemp(prefix="equigait-ray-")
-            ray.init(num_cpus=workers or _cpus(), _temp_dir=temp_dir, include_dashboard=False, **quiet)
+            ray.init(
+                num_cpus=workers or available_cpus(), _temp_dir=temp_dir, include_dashboard=False, **quiet
+            )
         owns = True
     try:
         # Ray retries a task whose worker died; the retry resumes from the run's checkpoints.
-        task = ray.remote(num_cpus=1, max_retries=3)(run_one).options(runtime_env={"env_vars": WORKER_THREAD_ENV})
+        task = ray.remote(num_cpus=1, max_retries=3)(run_one).options(
+            runtime_env={"env_vars": WORKER_THREAD_ENV}
+        )
         refs = {task.remote(s.to_json(), str(run_dir(out, s))): s for s in pending}
         waiting = list(refs)
         while waiting:

@@ -13,13 +13,12 @@ from typing import Any
 
 import numpy as np
 
+from equigait.experiments.collect import RunRecord
+from equigait.experiments.runner import run_dir
 from equigait.optimise.evaluate import Candidate
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.space import joint_gains_to_channels
 from equigait.physics.sd_io import load_sd
-
-from equigait.experiments.collect import RunRecord
-from equigait.experiments.runner import run_dir
 
 SERIES = "sequential"
 
@@ -32,7 +31,8 @@ def averaged_sd_scores(out: Any, records: Sequence[RunRecord]) -> dict[str, dict
             continue
         ks, bs = [], []
         for r in runs:
-            k, b = joint_gains_to_channels(*load_sd(run_dir(out, r.spec) / "best_sd.toml"))
+            kp, kv = load_sd(run_dir(out, r.spec) / "best_sd.toml")
+            k, b = joint_gains_to_channels(kp.tolist(), kv.tolist())
             ks.append(k)
             bs.append(b)
         k_mean, b_mean = np.mean(ks, axis=0), np.mean(bs, axis=0)

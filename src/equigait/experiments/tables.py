@@ -36,7 +36,12 @@ def _stat(values: Sequence[float]) -> dict[str, float | int | None]:
     }
 
 
-def table(records: Sequence[RunRecord], columns: Sequence[tuple[str, str, Callable[[RunRecord], float]]], *, by_model: bool = True) -> list[dict[str, Any]]:
+def table(
+    records: Sequence[RunRecord],
+    columns: Sequence[tuple[str, str, Callable[[RunRecord], float]]],
+    *,
+    by_model: bool = True,
+) -> list[dict[str, Any]]:
     """One row per (model, approach) (or per approach), in design order."""
     keys: list[tuple[str, str]] = []
     for r in records:
@@ -47,8 +52,14 @@ def table(records: Sequence[RunRecord], columns: Sequence[tuple[str, str, Callab
     rows = []
     for model, approach in keys:
         sel = [r for r in records if r.spec.approach == approach and (not by_model or r.spec.model == model)]
-        rows.append({"model": model, "approach": approach, "runs": len(sel),
-                     **{key: _stat([f(r) for r in sel]) for key, _label, f in columns}})
+        rows.append(
+            {
+                "model": model,
+                "approach": approach,
+                "runs": len(sel),
+                **{key: _stat([f(r) for r in sel]) for key, _label, f in columns},
+            }
+        )
     return rows
 
 

@@ -4,8 +4,8 @@
           + w_stride    * |lambda/h - 2.3 Fr^0.3| / (2.3 Fr^0.3)
           + w_duty      * mean over hooves |beta_i - beta*| / beta*
           + w_energy    * COT / reference_cot         always > 0 for a moving horse: no zero score
-          + w_footfall  * mean over hooves circular |phase_i - target_i| / 0.5     (off by default)
-          + w_support   * (1 - fraction of time on >= 2 hooves)                     (off by default)
+          + w_footfall  * mean over hooves circular |phase_i - target_i| / 0.5
+          + w_support   * (1 - fraction of time on >= 2 hooves)
 
 Every component is capped at `error_cap`; NaN (nothing measured) counts as the cap. Fallen and
 diverged candidates score above every walker (see `failure`).
@@ -19,10 +19,12 @@ Defaults, all [ESTIMATE]s (the paper gives no weights):
   steers between gaits of similar kinematic error without swamping it.
 - duty_factor None: the Froude table value (LOW confidence, 0.65 at Fr 0.20); set 0.62 to use the
   warmblood walk estimate instead.
-- w_footfall 0: the open-loop gait commands the limb phases, so the footfall order mostly follows
-  from the gait; the paper's fitness has no such term. Turn it on against shuffling gaits.
-- w_support 0: walking-notes found bouncing gaits that pass the duty-factor band; a small weight
-  (e.g. 0.5) catches them.
+- w_footfall 1: the walk's lateral sequence (LH, LF, RH, RF a quarter cycle apart). The open-loop
+  gait commands the limb phases, but the touchdowns follow the curves: a calibration run without
+  this term evolved an adult gait that touched down LH, RF, RH, LF (a diagonal sequence) while
+  scoring well on the three kinematic terms. Weighted like them, a half-cycle error costs 1.
+- w_support 0.5: walking-notes found bouncing gaits that pass the duty-factor band; time on fewer
+  than 2 hooves costs up to 0.5.
 - error_cap 10 (1000 % error): large enough never to bind for a gait that walks at all.
 """
 
@@ -68,8 +70,8 @@ class GaitFitnessConfig:
     w_stride: float = 1.0
     w_duty: float = 1.0
     w_energy: float = 0.1
-    w_footfall: float = 0.0
-    w_support: float = 0.0
+    w_footfall: float = 1.0
+    w_support: float = 0.5
     reference_cot: float = REFERENCE_COT
     duty_factor: float | None = None  # None: the Froude-table prediction
     error_cap: float = 10.0

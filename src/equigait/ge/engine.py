@@ -51,7 +51,7 @@ from equigait.ge.checkpoint import (
 )
 from equigait.ge.grammar import Grammar
 from equigait.ge.initialise import ramped_full_grow, random_genomes
-from equigait.ge.mapper import Consumption, MapResult, map_genome
+from equigait.ge.mapper import Consumption, MapResult, map_genomes
 from equigait.ge.operators import crossover_population, int_flip_mutation, tournament_select
 from equigait.ge.params import GEParams
 from equigait.ge.stats import (
@@ -231,7 +231,7 @@ class Engine:
     def _map(self, genomes: list[np.ndarray]) -> list[MapResult]:
         p = self.params
         mode: Consumption = "eager" if p.codon_consumption == "eager" else "geva"
-        return [map_genome(self.grammar, g, max_wraps=p.max_wraps, consumption=mode) for g in genomes]
+        return map_genomes(self.grammar, genomes, max_wraps=p.max_wraps, consumption=mode)
 
     def _to_eval(self, maps: list[MapResult]) -> list[str]:
         seen: dict[str, None] = {}

@@ -17,18 +17,24 @@ PonyGE2's linear mapper, which allows one read too many).
 
 Phenotype: terminals concatenated with nothing added between them (GEVA's `getStringNoSpace`);
 spaces inside quoted literals are kept. An invalid mapping has phenotype "".
+
+Two implementations with the same results: `map_genome` / `map_genomes` run on productions
+flattened through single-production rules (`equigait.ge.flatten`: whole runs of numeric-range
+reads per step, wrap checks skipped where none can fire); `map_genome_reference` expands one
+rule per step and is the readable specification (tests compare the two). For an invalid
+mapping `depth` is how deep the tree had got when mapping stopped.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from operator import getitem, mod
 from typing import Literal
 
 import numpy as np
 
-from equigait.ge.compiled import LEAF, TERMINAL, FastPlans
+from equigait.ge.compiled import LEAF, TERMINAL
+from equigait.ge.flatten import FlatPlans
 from equigait.ge.grammar import Grammar
 
 Consumption = Literal["geva", "eager"]
@@ -63,11 +69,8 @@ def map_genome(
     consumption: Consumption = "geva",
 ) -> MapResult:
     """Map one genome (any sequence of non-negative ints)."""
-    plans = grammar.compiled.fast[_check(max_wraps, consumption)]
-    codons = _codons(genome)
-    if not codons:
-        return map_genome_reference(grammar, codons, max_wraps=max_wraps, consumption=consumption)
-    return _map_fast(plans, codons, max_wraps)
+    min_choices = _check(max_wraps, consumption)
+    return _map_one(grammar, grammar.compiled.fast[min_choices], genome, max_wraps)
 
 
 def map_genomes(
@@ -79,14 +82,29 @@ def map_genomes(
 ) -> list[MapResult]:
     """Map many genomes with the same settings (same results as `map_genome` on each)."""
     plans = grammar.compiled.fast[_check(max_wraps, consumption)]
-    out = []
-    for genome in genomes:
-        codons = _codons(genome)
-        if codons:
-            out.append(_map_fast(plans, codons, max_wraps))
-        else:
-            out.append(map_genome_reference(grammar, codons, max_wraps=max_wraps, consumption=consumption))
-    return out
+    return [_map_one(grammar, plans, g, max_wraps) for g in genomes]
+
+
+def _map_one(
+    grammar: Grammar, plans: FlatPlans, genome: Sequence[int] | np.ndarray, max_wraps: int
+) -> MapResult:
+    if isinstance(genome, np.ndarray):
+        codons: list[int] | tuple[int, ...] = genome.tolist()
+    elif isinstance(genome, list | tuple):
+        # Used as they are: int(c) per codon would cost more than the mapping. A codon that is
+        # not an int makes the mapper raise TypeError (a float or str % k cannot index a
+        # table); the genome is then converted with int() as before.
+        codons = genome
+    else:
+        codons = [int(c) for c in genome]
+    if not codons:  # every check wraps: left to the plain mapper
+        return _map_reference(grammar, [], max_wraps, plans.min_choices)
+    try:
+        return _map_fast(plans, codons, max_wraps)
+    except TypeError:
+        if codons is not genome:
+            raise
+    return _map_fast(plans, [int(c) for c in genome], max_wraps)
 
 
 def map_genome_reference(
@@ -100,12 +118,13 @@ def map_genome_reference(
     return _map_reference(grammar, _codons(genome), max_wraps, _check(max_wraps, consumption))
 
 
-def _map_fast(plans: FastPlans, genome: list[int], max_wraps: int) -> MapResult:
-    """The mapper on flattened plans (see `compiled`); `genome` must not be empty.
+def _map_fast(plans: FlatPlans, genome: list[int] | tuple[int, ...], max_wraps: int) -> MapResult:
+    """The mapper on flattened plans (see `flatten`); `genome` must not be empty.
 
     The stack holds the units still to run of the productions being expanded, each production's
-    units above a marker ``~level`` that restores `base` (the level of the rule whose units are
-    on top) when they are done. `level` is the level of the choice point being expanded.
+    units above a marker ``~base`` that restores `base` (the level of the rule whose units are
+    on top) once they are done; a production of one unit pushes nothing. `level` is the level
+    of the choice point being expanded, `at` that of the rule whose unit is running.
     """
     productions, n_choices, min_choices = plans.productions, plans.n_choices, plans.min_choices
     n = len(genome)
@@ -131,14 +150,14 @@ def _map_fast(plans: FastPlans, genome: list[int], max_wraps: int) -> MapResult:
             if wraps > max_wraps:
                 return MapResult(False, "", used, wraps - 1, depth)
             limit += n
+        if level >= depth:
+            depth = level + 1
         k = n_choices[rule]
         if k > min_choices:
-            height, rest, need, reads, tail, rule, off = productions[rule][g[used] % k]
+            rest, need, height, reads, levels, tail, rule, off = productions[rule][g[used] % k]
             used += 1
         else:
-            height, rest, need, reads, tail, rule, off = productions[rule][0]
-        if level + height > depth:
-            depth = level + height
+            rest, need, height, reads, levels, tail, rule, off = productions[rule][0]
         at = level
         if rest:
             push1(~base)
@@ -148,23 +167,30 @@ def _map_fast(plans: FastPlans, genome: list[int], max_wraps: int) -> MapResult:
             # run a unit of the production at level `at`
             if need:
                 if used + need <= limit:
+                    if at + height > depth:
+                        depth = at + height
                     for strings, k in reads:
                         append(strings[g[used] % k])
                         used += 1
                 else:  # the end of the genome falls inside this unit: check at every read
-                    for strings, k in reads:
+                    for (strings, k), lv in zip(reads, levels, strict=False):  # levels may hold one more
                         if used == limit:
                             wraps += 1
                             if wraps > max_wraps:
                                 return MapResult(False, "", used, wraps - 1, depth)
                             limit += n
+                        if at + lv > depth:
+                            depth = at + lv
                         append(strings[g[used] % k])
                         used += 1
-                    if need > len(reads) and used == limit:
-                        wraps += 1
-                        if wraps > max_wraps:
-                            return MapResult(False, "", used, wraps - 1, depth)
-                        limit += n
+                    if need > len(reads):
+                        if used == limit:
+                            wraps += 1
+                            if wraps > max_wraps:
+                                return MapResult(False, "", used, wraps - 1, depth)
+                            limit += n
+                        if at + levels[-1] > depth:
+                            depth = at + levels[-1]
             if tail:
                 append(tail)
             if rule >= 0:
@@ -178,7 +204,7 @@ def _map_fast(plans: FastPlans, genome: list[int], max_wraps: int) -> MapResult:
                     base = ~x  # type: ignore[operator]
                 else:
                     break
-            need, reads, tail, rule, off = x  # type: ignore[misc]
+            need, height, reads, levels, tail, rule, off = x  # type: ignore[misc]
             at = base
 
 

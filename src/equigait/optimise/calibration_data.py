@@ -41,7 +41,9 @@ def _pair(doc: dict[str, object], key: str, source: str) -> tuple[float, float]:
         or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
         or not 0 < v[0] < v[1]
     ):
-        raise InputError(f"base_range.{key}: expected [low, high] with 0 < low < high, got {v!r}", source=source)
+        raise InputError(
+            f"base_range.{key}: expected [low, high] with 0 < low < high, got {v!r}", source=source
+        )
     return float(v[0]), float(v[1])
 
 

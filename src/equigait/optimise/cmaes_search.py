@@ -59,7 +59,9 @@ def _write_stats(path: Path, rows: Sequence[GenerationStats]) -> None:
         f.write(",".join(STATS_COLUMNS) + "\n")
         for r in rows:
             d = r.to_dict()
-            f.write(",".join(repr(d[c]) if isinstance(d[c], float) else str(d[c]) for c in STATS_COLUMNS) + "\n")
+            f.write(
+                ",".join(repr(d[c]) if isinstance(d[c], float) else str(d[c]) for c in STATS_COLUMNS) + "\n"
+            )
     os.replace(tmp, path)
 
 
@@ -71,12 +73,15 @@ def run_cmaes(
     generations: int,
     seed: int,
     out_dir: Path,
-    evaluate: Callable[[Callable[[Sequence[str]], Sequence[float]], Sequence[str]], list[float]] | None = None,
+    evaluate: Callable[[Callable[[Sequence[str]], Sequence[float]], Sequence[str]], list[float]]
+    | None = None,
     on_generation: Callable[[GenerationStats], None] | None = None,
 ) -> CMAESResult:
     out_dir.mkdir(parents=True, exist_ok=True)
     log_path = out_dir / LOG_NAME
-    log: list[dict[str, object]] = json.loads(log_path.read_text())["generations"] if log_path.exists() else []
+    log: list[dict[str, object]] = (
+        json.loads(log_path.read_text())["generations"] if log_path.exists() else []
+    )
     # pycma treats seed 0 as "random": shift by one so every seed is reproducible.
     es = cma.CMAEvolutionStrategy(
         box.centre().tolist(),
@@ -94,8 +99,12 @@ def run_cmaes(
         if gen < len(log):
             entry = log[gen]
             if entry["fingerprint"] != _fingerprint(xs):
-                raise EquigaitError(f"{log_path}: generation {gen} does not replay; the log belongs to another run")
-            values = [float(v) for v in entry["fitness"]]  # type: ignore[union-attr]
+                raise EquigaitError(
+                    f"{log_path}: generation {gen} does not replay; the log belongs to another run"
+                )
+            logged = entry["fitness"]
+            assert isinstance(logged, list)
+            values = [float(v) for v in logged]
             wall = float(entry["wall_s"])  # type: ignore[arg-type]
         else:
             values = [v if math.isfinite(v) else 1e8 for v in (float(v) for v in run(fitness, phen))]

@@ -60,7 +60,10 @@ def _gait_rules(space: GaitSpace) -> list[str]:
         for i, ts in enumerate(cs.seed_terms):
             n = f"{c}_{i + 1}"
             rules.append(
-                _rule(f"seed_{n}", [f'" + " <amp_{n}> "*{ts.kind}({format_value(ts.harmonic)}*w*t" <ph_{n}> ")"'])
+                _rule(
+                    f"seed_{n}",
+                    [f'" + " <amp_{n}> "*{ts.kind}({format_value(ts.harmonic)}*w*t" <ph_{n}> ")"'],
+                )
             )
             rules.append(_grid_rule(f"amp_{n}", ts.amplitude))
             rules.append(_grid_rule(f"ph_{n}", ts.phase, signed_phase=True))

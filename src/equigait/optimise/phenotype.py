@@ -25,7 +25,9 @@ from equigait.gait import Curve, Gait, Term
 from equigait.optimise.space import EXTRA_HARMONICS, GaitSpace, SDSpace
 
 _NAME = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(.*?)\s*$", re.S)
-_TOKEN = re.compile(r"\s*(?:(\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_]\w*)|([-+*()]))")
+_TOKEN = re.compile(
+    r"\s*(?:(\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_]\w*)|([-+*()]))"
+)
 _NUMBER = re.compile(r"^[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?$")
 
 
@@ -45,9 +47,7 @@ class ParsedCurve:
     def to_curve(self) -> Curve:
         return Curve(
             offset_deg=self.offset_deg,
-            terms=tuple(
-                Term(t.amplitude_deg, t.harmonic, t.phase_rad or 0.0, t.kind) for t in self.terms
-            ),
+            terms=tuple(Term(t.amplitude_deg, t.harmonic, t.phase_rad or 0.0, t.kind) for t in self.terms),
         )
 
 
@@ -112,7 +112,9 @@ def _parse_curve(text: str, where: str) -> ParsedCurve:
         if s is None:
             tok = toks.peek()
             assert tok is not None
-            raise InputError(f"{where}: expected '+' or '-' before a term at column {tok[2]}, found {tok[1]!r}")
+            raise InputError(
+                f"{where}: expected '+' or '-' before a term at column {tok[2]}, found {tok[1]!r}"
+            )
         amp = s * float(toks.take("num"))
         toks.take("op", "*")
         fn = toks.take("word")
@@ -156,7 +158,9 @@ def parse_phenotype(text: str, *, source: str = "phenotype") -> Phenotype:
             else:
                 ch = name[2:]
                 if ch not in channels:
-                    raise InputError(f"{where}: {name!r} names no gait channel; expected one of {sorted(channels)}")
+                    raise InputError(
+                        f"{where}: {name!r} names no gait channel; expected one of {sorted(channels)}"
+                    )
                 table = k if name[0] == "k" else b
                 dup = ch in table
                 table[ch] = value
@@ -164,7 +168,9 @@ def parse_phenotype(text: str, *, source: str = "phenotype") -> Phenotype:
             dup = name in curves
             curves[name] = _parse_curve(rhs, where)
         else:
-            raise InputError(f"{where}: unknown name {name!r}; expected period, a gait channel, k_<channel> or b_<channel>")
+            raise InputError(
+                f"{where}: unknown name {name!r}; expected period, a gait channel, k_<channel> or b_<channel>"
+            )
         if dup:
             raise InputError(f"{where}: {name!r} is given twice")
     return Phenotype(period, curves, k, b)
@@ -196,7 +202,9 @@ def check_gait(ph: Phenotype, space: GaitSpace, *, source: str = "phenotype") ->
             if t.kind != ts.kind or t.harmonic != ts.harmonic:
                 raise InputError(f"{where}: {label} must be {ts.kind}({ts.harmonic:g}*w*t + phase)")
             if not ts.amplitude.contains(t.amplitude_deg):
-                raise _out_of_bounds(where, f"{label} amplitude", t.amplitude_deg, ts.amplitude.lo, ts.amplitude.hi)
+                raise _out_of_bounds(
+                    where, f"{label} amplitude", t.amplitude_deg, ts.amplitude.lo, ts.amplitude.hi
+                )
             assert t.phase_rad is not None
             if not ts.phase.contains(t.phase_rad):
                 raise _out_of_bounds(where, f"{label} phase", t.phase_rad, ts.phase.lo, ts.phase.hi)
@@ -208,7 +216,9 @@ def check_gait(ph: Phenotype, space: GaitSpace, *, source: str = "phenotype") ->
                 raise InputError(f"{where}: {label} harmonic {t.harmonic:g} is not one of 1-8")
             amp = abs(t.amplitude_deg)
             if not cs.extra_amplitude.contains(amp):
-                raise _out_of_bounds(where, f"{label} amplitude", amp, cs.extra_amplitude.lo, cs.extra_amplitude.hi)
+                raise _out_of_bounds(
+                    where, f"{label} amplitude", amp, cs.extra_amplitude.lo, cs.extra_amplitude.hi
+                )
     extra = set(ph.curves) - {c.channel for c in space.channels}
     if extra:
         raise InputError(f"{source}: curves for channels outside the search space: {sorted(extra)}")

@@ -23,12 +23,13 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from equigait.anatomy import build_spec
 from equigait.anatomy.names import gait_channels
@@ -209,7 +210,9 @@ class Pipeline:
             probe.write_text("")
             probe.unlink()
         except OSError as exc:
-            raise InputError(f"output directory is not writable: {exc.strerror}", source=str(self.out)) from None
+            raise InputError(
+                f"output directory is not writable: {exc.strerror}", source=str(self.out)
+            ) from None
         if path.exists():
             old = json.loads(path.read_text())
             if old != json.loads(json.dumps(cfg, default=_json_default)):
@@ -224,14 +227,16 @@ class Pipeline:
         for g in sorted((self.out / "grammars").glob("*.bnf")) if (self.out / "grammars").is_dir() else []:
             parse_grammar(g.read_text(encoding="utf-8"), source=str(g))
 
-    def evaluator(self, mode: str, gait: Gait, k: Sequence[float], b: Sequence[float], *, sim: SimConfig | None = None) -> PhenotypeFitness:
+    def evaluator(
+        self, mode: str, gait: Gait, k: npt.ArrayLike, b: npt.ArrayLike, *, sim: SimConfig | None = None
+    ) -> PhenotypeFitness:
         return PhenotypeFitness(
             horse=self.config.horse,
             sim=sim or self.sim,
             mode=mode,
             gait=gait,
-            k=tuple(float(x) for x in k),
-            b=tuple(float(x) for x in b),
+            k=tuple(float(x) for x in np.asarray(k, dtype=np.float64)),
+            b=tuple(float(x) for x in np.asarray(b, dtype=np.float64)),
             gait_config=self.config.gait_fitness,
             sd_config=self.config.sd_fitness,
         )
@@ -290,24 +295,50 @@ class Pipeline:
         def report(row: GenerationStats) -> None:
             if self.progress is not None:
                 rate = row.evaluations / row.wall_s if row.wall_s > 0 else 0.0
-                self.progress(Progress(name, index, n_phases, row.generation, generations, row.best, row.mean, rate))
+                self.progress(
+                    Progress(name, index, n_phases, row.generation, generations, row.best, row.mean, rate)
+                )
 
         if self.config.optimiser == "ge":
-            engine = Engine(parse_grammar(text, source=str(grammar_file)), params, seed=seed, out_dir=phase_dir, resume=True)
+            engine = Engine(
+                parse_grammar(text, source=str(grammar_file)),
+                params,
+                seed=seed,
+                out_dir=phase_dir,
+                resume=True,
+            )
             for row in engine.stats:
                 report(row)
             res = engine.run(fitness, self.executor, callbacks=[lambda _e, row: report(row)])
             outcome = PhaseOutcome(
-                name, mode, res.best_phenotype, res.best_fitness, res.total_evaluations,
-                int(sum(s.cache_hits for s in res.stats)), time.perf_counter() - t0,
+                name,
+                mode,
+                res.best_phenotype,
+                res.best_fitness,
+                res.total_evaluations,
+                int(sum(s.cache_hits for s in res.stats)),
+                time.perf_counter() - t0,
             )
         else:
             cres = run_cmaes(
-                box, fitness, population=params.population_size, generations=generations, seed=seed,
-                out_dir=phase_dir, evaluate=self.executor.evaluate if self.executor else None, on_generation=report,
+                box,
+                fitness,
+                population=params.population_size,
+                generations=generations,
+                seed=seed,
+                out_dir=phase_dir,
+                evaluate=self.executor.evaluate if self.executor else None,
+                on_generation=report,
             )
-            outcome = PhaseOutcome(name, mode, cres.best_phenotype, cres.best_fitness, cres.total_evaluations, 0,
-                                   time.perf_counter() - t0)
+            outcome = PhaseOutcome(
+                name,
+                mode,
+                cres.best_phenotype,
+                cres.best_fitness,
+                cres.total_evaluations,
+                0,
+                time.perf_counter() - t0,
+            )
         write_json(done, asdict(outcome))
         return outcome
 
@@ -315,7 +346,9 @@ class Pipeline:
         sw = self.run_sweep()
         gait, k, b = self.seed_gait, np.array(sw.k), np.array(sw.b)
         outcomes: list[PhaseOutcome] = []
-        for index, (name, mode, gens) in enumerate(phase_plan(self.config.approach, self.config.params.generations)):
+        for index, (name, mode, gens) in enumerate(
+            phase_plan(self.config.approach, self.config.params.generations)
+        ):
             o = self.run_phase(index, name, mode, gens, gait, k, b)
             outcomes.append(o)
             ph = parse_phenotype(o.best_phenotype, source=f"{name} best phenotype")
@@ -326,10 +359,16 @@ class Pipeline:
         return self.finish(sw, outcomes, gait, k, b)
 
     # ------------------------------------------------------------------ outputs
-    def finish(self, sw: SweepResult, outcomes: list[PhaseOutcome], gait: Gait, k: np.ndarray, b: np.ndarray) -> dict[str, Any]:
+    def finish(
+        self, sw: SweepResult, outcomes: list[PhaseOutcome], gait: Gait, k: np.ndarray, b: np.ndarray
+    ) -> dict[str, Any]:
         kp, kv = channel_gains_to_joints(k, b)
         gait = replace(gait, name="best_gait")
-        save_gait(gait, self.out / "best_gait.toml", header=f"Best gait for a {self.config.age_days:g}-day horse (equigait optimise)")
+        save_gait(
+            gait,
+            self.out / "best_gait.toml",
+            header=f"Best gait for a {self.config.age_days:g}-day horse (equigait optimise)",
+        )
         save_sd(self.out / "best_sd.toml", kp, kv, name="best_sd", age_days=float(self.config.age_days))
         gs = gait_space(self.seed_gait)
         best_text = format_sd(k, b, gait_channels()) + "\n" + format_gait(gait, gs)
@@ -337,8 +376,11 @@ class Pipeline:
 
         opt = self.evaluator("combined", gait, k, b)
         val = self.evaluator("combined", gait, k, b, sim=self.sim_validation)
-        cands = [Candidate(gait, k, b), Candidate(self.seed_gait, np.array(sw.k), np.array(sw.b)),
-                 Candidate(self.walk_seed, np.array(sw.k), np.array(sw.b))]
+        cands = [
+            Candidate(gait, k, b),
+            Candidate(self.seed_gait, np.array(sw.k), np.array(sw.b)),
+            Candidate(self.walk_seed, np.array(sw.k), np.array(sw.b)),
+        ]
         m = opt.simulate(cands).metrics
         mv = val.simulate(cands[:1]).metrics
         cyc = opt.measured_cycles
@@ -364,7 +406,8 @@ class Pipeline:
             "validation_cycles": self.config.validation_cycles,
             "validation": mv.candidate(0),
             "phases": [asdict(o) for o in outcomes],
-            "evaluations": int(sum(o.evaluations for o in outcomes)) + len(sw.k_multipliers) * len(sw.b_multipliers),
+            "evaluations": int(sum(o.evaluations for o in outcomes))
+            + len(sw.k_multipliers) * len(sw.b_multipliers),
             "cache_hits": int(sum(o.cache_hits for o in outcomes)),
             "wall_s": float(sum(o.wall_s for o in outcomes)),
         }
@@ -387,10 +430,16 @@ class Pipeline:
         _atomic_write(self.out / "stats.csv", "\n".join(lines) + "\n")
         from equigait.optimise.plots import fitness_plot
 
-        fitness_plot(rows, self.out / "fitness.png", title=f"{self.config.approach} ({self.config.optimiser}), {self.config.age_days:g} d")
+        fitness_plot(
+            rows,
+            self.out / "fitness.png",
+            title=f"{self.config.approach} ({self.config.optimiser}), {self.config.age_days:g} d",
+        )
 
 
-def open_executor(kind: str, *, workers: int | None = None, address: str | None = None) -> tuple[Executor | None, int]:
+def open_executor(
+    kind: str, *, workers: int | None = None, address: str | None = None
+) -> tuple[Executor | None, int]:
     """The executor for `--executor`, and the rollout threads each simulator should use."""
     if kind not in EXECUTORS:
         raise InputError(f"--executor: expected one of {', '.join(EXECUTORS)}, got {kind!r}")

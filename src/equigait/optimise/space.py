@@ -19,10 +19,11 @@ Choices (the paper is silent on them; see also ARCHITECTURE.md):
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from equigait.anatomy import names
 from equigait.gait import Curve, Gait
@@ -139,27 +140,28 @@ def gait_space(seed: Gait, *, fourier_threshold_deg: float = 1.0, steps: int = G
     return GaitSpace(period=period, channels=tuple(channels), limb_phases=dict(seed.limb_phases))
 
 
-def sd_space(k: Sequence[float], b: Sequence[float], *, steps: int = GRID_STEPS) -> SDSpace:
+def sd_space(k: npt.ArrayLike, b: npt.ArrayLike, *, steps: int = GRID_STEPS) -> SDSpace:
     """k and b per gait channel (in `names.gait_channels()` order) are the swept centre values."""
     chans = names.gait_channels()
-    if len(k) != len(chans) or len(b) != len(chans):
+    k_a, b_a = np.asarray(k, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if k_a.shape != (len(chans),) or b_a.shape != (len(chans),):
         raise ValueError(f"need one k and b per gait channel ({len(chans)})")
     lo, hi = SD_RANGE
     return SDSpace(
         channels=chans,
-        k=tuple(Grid(lo * float(x), hi * float(x), steps) for x in k),
-        b=tuple(Grid(lo * float(x), hi * float(x), steps) for x in b),
+        k=tuple(Grid(lo * float(x), hi * float(x), steps) for x in k_a),
+        b=tuple(Grid(lo * float(x), hi * float(x), steps) for x in b_a),
     )
 
 
-def channel_gains_to_joints(k: Sequence[float], b: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def channel_gains_to_joints(k: npt.ArrayLike, b: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Per-channel k, b (gait_channels order) -> per-joint kp, kv (joint_names order)."""
     chans = names.gait_channels()
     idx = np.array([chans.index(names.channel_of_joint(j)) for j in names.joint_names()])
     return np.asarray(k, dtype=np.float64)[idx], np.asarray(b, dtype=np.float64)[idx]
 
 
-def joint_gains_to_channels(kp: Sequence[float], kv: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def joint_gains_to_channels(kp: npt.ArrayLike, kv: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Per-joint kp, kv -> per-channel means (left and right of a channel averaged)."""
     chans = names.gait_channels()
     joints = names.joint_names()

@@ -23,14 +23,18 @@ class Metrics:
     stride_length_m: np.ndarray  # (B,) speed * gait period
     relative_stride_length: np.ndarray  # (B,) stride_length_m / hip height
     duty_factor: np.ndarray  # (B,) mean of duty_factors
-    duty_factors: np.ndarray  # (B, 4) fraction of the cycle each hoof is loaded, order HOOVES (LF, RF, LH, RH)
+    duty_factors: (
+        np.ndarray
+    )  # (B, 4) fraction of the cycle each hoof is loaded, order HOOVES (LF, RF, LH, RH)
     footfall_phases: np.ndarray  # (B, 4) touchdown phase of each hoof relative to LH, in [0, 1), order HOOVES
     footfall_order: tuple[str, ...]  # (B,) e.g. "LH,LF,RH,RF": hooves in order of touchdown phase from LH
     support_fraction: np.ndarray  # (B,) fraction of time with at least 2 hooves loaded
     tracking_rms_deg: np.ndarray  # (B,) RMS of q - q_target over all driven joints
     tracking_rms_per_joint_deg: np.ndarray  # (B, n_joints), joints in anatomy.names.joint_names() order
     fallen: np.ndarray  # (B,) bool: trunk too low or tipped at any time
-    upright_fraction: np.ndarray  # (B,) share of the run (up to the window's end) before the first fall; 1 if none
+    upright_fraction: (
+        np.ndarray
+    )  # (B,) share of the run (up to the window's end) before the first fall; 1 if none
     diverged: np.ndarray  # (B,) bool: NaN, MuJoCo warning, or exploding velocities
     period_s: np.ndarray  # (B,) gait period used
     hip_height_m: float

@@ -1,0 +1,157 @@
+"""A herd's configuration: everything its horses depend on, checked before any simulation.
+
+The configuration is stored as `herd_config.json` in the herd folder; a rerun with the same
+configuration continues the herd, another configuration on the same folder is an InputError.
+How the herd is run (executor, workers, cluster address) is not part of it: results do not depend
+on it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from equigait.anatomy import load_growth
+from equigait.errors import InputError
+from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
+from equigait.herd.budget import budget_params
+from equigait.herd.sample import HorseDraw, sample_herd
+from equigait.herd.variation import Spread, variation_json
+from equigait.optimise.pipeline import ADULT_AGE_DAYS, OptimiseConfig
+
+CONFIG_FILE = "herd_config.json"
+DEFAULT_AGES = (120.0, 2000.0)
+MAX_AGE_DAYS = ADULT_AGE_DAYS  # past every growth curve's maturity: older horses are all the base model
+
+
+@dataclass(frozen=True)
+class HerdConfig:
+    count: int
+    ages: tuple[float, float]
+    variation: Mapping[str, Spread] = field(default_factory=dict)
+    seed: int = 7
+    budget: str = "quick"
+    cycles: float = 4.0
+    validation_cycles: float = 10.0
+    sweep: tuple[int, int] = (8, 4)
+    formats: tuple[str, ...] = DEFAULT_FORMATS
+    breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
+
+    def __post_init__(self) -> None:
+        check_herd(self)
+
+    def horses(self) -> tuple[HorseDraw, ...]:
+        return sample_herd(self.count, self.ages, self.variation, self.seed)
+
+    def optimise_config(self, horse: HorseDraw) -> OptimiseConfig:
+        return OptimiseConfig(
+            age_days=horse.age_days,
+            params=budget_params(self.budget),
+            approach="sequential",
+            seed=horse.seed,
+            cycles=self.cycles,
+            validation_cycles=self.validation_cycles,
+            conformation=horse.conformation,
+            breed_file=self.breed_file,
+            sweep_k_steps=self.sweep[0],
+            sweep_b_steps=self.sweep[1],
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        breed_digest = None
+        if self.breed_file is not None:
+            breed_digest = hashlib.sha256(Path(self.breed_file).read_bytes()).hexdigest()
+        return {
+            "count": self.count,
+            "ages_days": list(self.ages),
+            "variation": variation_json(self.variation),
+            "seed": self.seed,
+            "budget": self.budget,
+            "cycles": self.cycles,
+            "validation_cycles": self.validation_cycles,
+            "sweep": list(self.sweep),
+            "formats": list(self.formats),
+            "breed_file": self.breed_file,
+            "breed_file_sha256": breed_digest,
+        }
+
+
+def parse_ages(text: str | None, youngest: float) -> tuple[float, float]:
+    """`LO:HI` or one age; None: DEFAULT_AGES with its lower end raised to the youngest supported age."""
+    if text is None:
+        return max(DEFAULT_AGES[0], youngest), max(DEFAULT_AGES[1], youngest)
+    lo_text, sep, hi_text = text.partition(":")
+    try:
+        lo = float(lo_text)
+        hi = float(hi_text) if sep else lo
+    except ValueError:
+        raise InputError(
+            f"expected LOW:HIGH ages in days (e.g. 120:2000), got {text!r}", source="--ages"
+        ) from None
+    return lo, hi
+
+
+def check_herd(cfg: HerdConfig) -> None:
+    if isinstance(cfg.count, bool) or not isinstance(cfg.count, int) or cfg.count < 1:
+        raise InputError(f"expected a whole number of horses >= 1, got {cfg.count!r}", source="--count")
+    if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int) or cfg.seed < 0:
+        raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="--seed")
+    growth = load_growth(Path(cfg.breed_file) if cfg.breed_file else None)
+    lo, hi = cfg.ages
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise InputError(f"ages must be finite numbers of days, got {lo:g}:{hi:g}", source="--ages")
+    if lo > hi:
+        raise InputError(
+            f"the range {lo:g}:{hi:g} is inverted: expected LOW:HIGH with LOW <= HIGH", source="--ages"
+        )
+    if lo < growth.youngest_age_days or hi > MAX_AGE_DAYS:
+        raise InputError(
+            f"{lo:g}:{hi:g} d is outside the supported ages {growth.youngest_age_days:g}:{MAX_AGE_DAYS:g} d "
+            f"(youngest from 'youngest_age_days' of {growth.source})",
+            source="--ages",
+        )
+    if not (math.isfinite(cfg.cycles) and cfg.cycles >= 2.0):
+        raise InputError(
+            f"expected at least 2 gait cycles per evaluation, got {cfg.cycles:g}", source="--cycles"
+        )
+    if not (math.isfinite(cfg.validation_cycles) and cfg.validation_cycles >= 2.0):
+        raise InputError(
+            f"expected at least 2 validation cycles, got {cfg.validation_cycles:g}",
+            source="--validation-cycles",
+        )
+    parse_formats(",".join(cfg.formats))
+    budget_params(cfg.budget)
+
+
+def check_out_dir(out: Path, cfg: HerdConfig) -> None:
+    """Create the herd folder (or check the existing one holds this herd) and that it is writable."""
+    path = out / CONFIG_FILE
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"output directory is not writable: {exc.strerror}", source=str(out)) from None
+    mine = cfg.to_json()
+    if path.exists():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise InputError(f"line {exc.lineno}: not valid JSON ({exc.msg})", source=str(path)) from None
+        if old != mine:
+            changed = sorted(k for k in set(old) | set(mine) if old.get(k) != mine.get(k))
+            raise InputError(
+                f"holds a herd with another configuration (changed: {', '.join(changed)}); rerun it with the "
+                "same options or use another --out",
+                source=str(out),
+            )
+    else:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(mine, indent=2) + "\n", encoding="utf-8")
+        tmp.replace(path)

@@ -1,0 +1,28 @@
+"""One small real experiment (2 models x 2 approaches x 2 runs, real MuJoCo), shared by the tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from equigait.cli.main import main
+
+# Small enough for the test budget; still every stage of the pipeline, both models, both approaches.
+SMALL = [
+    "--runs", "2",
+    "--models", "I,II",
+    "--approaches", "sequential,parallel",
+    "--generations", "2",
+    "--population", "6",
+    "--cycles", "2",
+    "--sweep-steps", "2,2",
+    "--workers", "2",
+]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def experiment(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("experiment") / "paper"
+    assert main(["experiment", "paper", "--out", str(out), *SMALL]) == 0
+    return out

@@ -1,0 +1,87 @@
+"""A small real experiment writes the tidy CSV, the figures, summary.json and a self-contained report."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import json
+import re
+from pathlib import Path
+
+from conftest import SMALL
+from equigait.cli.main import main
+from equigait.experiments.collect import COLUMNS
+from equigait.experiments.design import ExperimentConfig, run_seed, run_specs
+from equigait.experiments.figures import FIGURES
+
+
+def test_csv_has_one_row_per_generation_of_every_phase(experiment: Path) -> None:
+    manifest = json.loads((experiment / "manifest.json").read_text())
+    with open(experiment / "all_generations.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        assert tuple(reader.fieldnames or ()) == COLUMNS
+        rows = list(reader)
+    assert len(manifest["runs"]) == 8
+    for run in manifest["runs"]:
+        mine = [
+            r
+            for r in rows
+            if (r["model"], r["approach"], r["run"]) == (run["model"], run["approach"], str(run["run"]))
+        ]
+        assert {r["seed"] for r in mine} == {str(run["seed"])}
+        phases = 2 if run["approach"] == "sequential" else 1
+        assert len(mine) == phases * 3  # generations 0, 1, 2 of each phase
+        assert [int(r["step"]) for r in mine] == list(range(len(mine)))
+        evals = [int(r["run_evaluations"]) for r in mine]
+        assert evals == sorted(evals) and evals[-1] == sum(int(r["evaluations"]) for r in mine)
+        result = json.loads((experiment / "runs" / run["run_id"] / "result.json").read_text())
+        assert result["seed"] == run["seed"]
+        assert [p["name"] for p in result["phases"]] == list(dict.fromkeys(r["phase"] for r in mine))
+
+
+def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> None:
+    text = (experiment / "report.html").read_text()
+    images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
+    assert len(images) == len(FIGURES)
+    for data in images:
+        assert base64.b64decode(data)[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not re.search(r"<(script|link)\b", text)
+    assert not re.search(r"(src|href)=\"(https?:)?//", text)
+    summary = json.loads((experiment / "summary.json").read_text())
+    assert len(summary["claims"]) == 6
+    for claim in summary["claims"]:
+        assert claim["held"] in (True, False, None)
+        assert claim["claim"].replace("'", "&#x27;") in text
+    for name in FIGURES:
+        assert (experiment / name).read_bytes()[:4] == b"\x89PNG"
+    assert summary["runs_finished"] == summary["runs_total"] == 8
+    assert set(summary["averaged_sd"]) == {"I", "II"}
+
+
+def test_claims_with_two_runs_are_not_testable(experiment: Path) -> None:
+    # 2 v 2 runs: the smallest possible one-sided U-test p is 1/6 > 0.05, so no claim can be decided.
+    summary = json.loads((experiment / "summary.json").read_text())
+    by_id = {c["id"]: c for c in summary["claims"]}
+    assert by_id["1_sequential_beats_parallel"]["held"] is None
+    assert by_id["1_sequential_beats_parallel"]["statistics"]["model I"]["min_possible_p"] == 1 / 6
+    assert "too few runs" in by_id["1_sequential_beats_parallel"]["note"]
+    assert by_id["4_equal_time_no_catch_up"]["held"] is None  # the series is not in this design
+
+
+def test_changed_configuration_is_refused(experiment: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    before = (experiment / "manifest.json").read_text()
+    args = [a if a != "2" or i != SMALL.index("--generations") + 1 else "3" for i, a in enumerate(SMALL)]
+    capsys.readouterr()
+    assert main(["experiment", "paper", "--out", str(experiment), *args]) == 2
+    err = capsys.readouterr().err
+    assert "another configuration" in err and "generations" in err and str(experiment) in err
+    assert (experiment / "manifest.json").read_text() == before
+
+
+def test_run_seeds_are_recorded_distinct_and_independent_of_the_design() -> None:
+    big = run_specs(ExperimentConfig(runs=3))
+    small = run_specs(ExperimentConfig(models=("II",), approaches=("parallel",), runs=2))
+    assert len({s.seed for s in big}) == len(big)
+    seeds = {s.run_id: s.seed for s in big}
+    assert all(seeds[s.run_id] == s.seed == run_seed(1, "II", "parallel", s.run) for s in small)
+    assert run_seed(2, "I", "sequential", 1) != run_seed(1, "I", "sequential", 1)

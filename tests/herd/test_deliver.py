@@ -1,0 +1,63 @@
+"""Delivery of optimise runs: model.xml + motion.npz, idempotent, remade when the run changes."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from equigait.cli.main import main
+from equigait.errors import InputError
+from equigait.export.motion_io import load_run
+from equigait.gait.io import load_gait, save_gait
+from equigait.herd import prepare_run
+from equigait.herd.deliver import is_prepared
+
+
+def test_optimise_run_dirs_export_and_render_directly(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run = tmp_path / "run"
+    args = ["optimise", "--age", "300", "--generations", "1", "--population", "4", "--cycles", "2"]
+    assert main([*args, "--out", str(run)]) == 0
+    model, motion = load_run(run)
+    result = json.loads((run / "result.json").read_text())
+    assert motion.horse_id == "horse_300d" and motion.metadata["age_days"] == 300
+    assert motion.metadata["mean_speed_mps"] == result["validation"]["speed_mps"]
+    assert motion.period_s == load_gait(run / "best_gait.toml").period_s
+    # steady state: the cycle starts after the warm-up cycle, not in the start-up ramp
+    assert motion.metadata["cycle_start_s"] >= motion.period_s
+    capsys.readouterr()
+    assert main(["export", str(run), "--formats", "glb,csv"]) == 0
+    assert (run / "horse_300d.glb").is_file() and (run / "horse_300d.csv").is_file()
+
+
+def test_prepare_run_is_idempotent_and_follows_the_run(
+    tmp_path: Path, herd_dir: Path, manifest: dict
+) -> None:
+    run = tmp_path / "run"
+    shutil.copytree(herd_dir / manifest["horses"][0]["run_dir"], run)
+    hid = manifest["horses"][0]["id"]
+    assert is_prepared(run, hid)
+    stamp = (run / "motion.npz").stat().st_mtime_ns
+    prepare_run(run, horse_id=hid)
+    assert (run / "motion.npz").stat().st_mtime_ns == stamp
+    # the run's best gait changes: the motion is made again from it
+    gait = load_gait(run / "best_gait.toml")
+    save_gait(replace(gait, period_s=gait.period_s * 1.1), run / "best_gait.toml")
+    assert not is_prepared(run, hid)
+    prepare_run(run, horse_id=hid)
+    _, motion = load_run(run)
+    assert motion.period_s == pytest.approx(gait.period_s * 1.1)
+    assert is_prepared(run, hid)
+
+
+def test_an_unfinished_run_is_an_input_error(tmp_path: Path, herd_dir: Path, manifest: dict) -> None:
+    run = tmp_path / "run"
+    shutil.copytree(herd_dir / manifest["horses"][0]["run_dir"], run)
+    (run / "result.json").unlink()
+    with pytest.raises(InputError, match="no result.json: not a finished optimise run"):
+        prepare_run(run)
