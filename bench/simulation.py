@@ -3,12 +3,12 @@
 For a batch of perturbed seed walks on one horse it measures BatchSimulator.run() (control tables,
 model copies with per-candidate gains, mujoco.rollout, metrics) at 1 and 2 threads against the raw
 C cost of the same work measured in the same run: every candidate of the batch stepped by
-`mujoco.mj_step(m, d, nstep=K)` on its own gains from the same start state, with the same control
-table applied every K = 10 steps (one Python call per 10 C steps: ~0.1 us a step, under 0.5 % of a
-step, counted on the raw side). The gaits are perturbations of the shipped base-model gait, which
-walks, so both sides simulate walking. Each figure is the best of `--repeats` runs.
+`mujoco.mj_step` on its own gains from the same start state with the same per-step controls (the
+same trajectories, bit for bit), less the Python cost of that loop (see `raw_step_us`). The gaits
+are perturbations of the shipped base-model gait on the gains it was calibrated with, so both
+sides simulate walking. Each figure is the best of `--repeats` runs.
 
-    python bench/simulation.py [--age 300] [--candidates 75] [--cycles 4] [--repeats 2]
+    python bench/simulation.py [--age 365] [--candidates 75] [--cycles 4] [--repeats 2]
 
 Last line: overhead_vs_raw_mj_step=<percent> thread_scaling_2=<x>
 (overhead: 1-thread run() CPU time per physics step over raw mj_step CPU time per step, minus 1;
@@ -25,14 +25,14 @@ import numpy as np
 
 from equigait.anatomy import build_spec
 from equigait.gait import Curve, Gait, Term
-from equigait.optimise.calibration_data import load_base_gait
+from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
 from equigait.physics.metrics import compute_metrics
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
 
 
-def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.1) -> list[Gait]:
+def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.05) -> list[Gait]:
     seed = load_base_gait()
     gaits = []
     for i in range(n):
@@ -56,15 +56,28 @@ def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.1) -> li
     return gaits
 
 
-def raw_step_us(
-    sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.ndarray, runs: int, chunk: int = 10
-) -> float:
-    """Per-step CPU cost of the plain C stepping of the same candidates and controls."""
-    windows, nstep = sim.schedule(gaits)
+_TRIVIAL = (
+    "<mujoco><worldbody><body><joint name='j' type='hinge'/><geom size='0.1' mass='1'/></body>"
+    "</worldbody><actuator><motor joint='j'/></actuator></mujoco>"
+)
+
+
+def raw_step_us(sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.ndarray, runs: int) -> float:
+    """Per-step CPU cost of MuJoCo's own stepping of exactly the batch's work.
+
+    Every candidate is stepped by `mj_step` from the same start state with its own gains and the
+    same per-step controls, so it follows the same trajectory as in the rollout (bit for bit). The
+    Python cost of that loop (a ctrl copy and one binding call a step) is measured by the same loop
+    on a one-hinge model and subtracted; that model's own stepping is subtracted too, so the raw
+    figure errs low and the overhead ratio errs high.
+    """
+    _, nstep = sim.schedule(gaits)
     nb = len(gaits)
-    control = sim.control_table(gaits, nstep)
+    control = sim.control_table(gaits, nstep).copy()
     models = sim.models_for(np.broadcast_to(kp, (nb, kp.size)), np.broadcast_to(kv, (nb, kv.size)))
     datas = [mujoco.MjData(m) for m in models]
+    tiny = mujoco.MjModel.from_xml_string(_TRIVIAL)
+    tiny_data = mujoco.MjData(tiny)
     best = np.inf
     for _ in range(runs):
         for m, d in zip(models, datas, strict=True):
@@ -72,10 +85,18 @@ def raw_step_us(
         start = time.process_time()
         for b, (m, d) in enumerate(zip(models, datas, strict=True)):
             ctrl = control[b]
-            for t in range(0, nstep, chunk):
+            for t in range(nstep):
                 d.ctrl[:] = ctrl[t]
-                mujoco.mj_step(m, d, nstep=min(chunk, nstep - t))
-        best = min(best, time.process_time() - start)
+                mujoco.mj_step(m, d)
+        loop = time.process_time() - start
+        start = time.process_time()
+        for b in range(nb):
+            ctrl = control[b]
+            for t in range(nstep):
+                tiny_data.ctrl[:] = ctrl[t, :1]
+                mujoco.mj_step(tiny, tiny_data)
+        python = time.process_time() - start
+        best = min(best, loop - python)
     return 1e6 * best / (nb * nstep)
 
 
@@ -120,7 +141,7 @@ def python_side_ms(
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--age", type=float, default=300.0)
+    ap.add_argument("--age", type=float, default=365.0)
     ap.add_argument("--candidates", type=int, default=75)
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--repeats", type=int, default=2)
@@ -128,7 +149,10 @@ def main() -> None:
     args = ap.parse_args()
 
     spec = build_spec(args.age)
-    kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+    # the gains the pipeline evolves the base gait with: the calibration's double of the adult's defaults
+    km, bm = load_sd_multipliers()
+    kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(build_spec(10_000)))
+    kp, kv = kp * km, kv * bm
     gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed))
     config = SimConfig(cycles=args.cycles)
     timings: dict[int, float] = {}
@@ -158,7 +182,7 @@ def main() -> None:
     print(
         f"fallen {int(m.fallen.sum())}, diverged {int(m.diverged.sum())}, mean speed {m.speed_mps.mean():.3f} m/s"
     )
-    print(f"raw mj_step (same candidates and controls, 1 thread): {raw:.2f} us/step (CPU time)")
+    print(f"raw mj_step (same candidates, controls and trajectories, 1 thread): {raw:.2f} us/step (CPU time)")
     print(f"1-thread run(): {1e6 * cpu_1thread / steps:.2f} us/step (CPU time)")
     for nthread, run_s in timings.items():
         per_step = 1e6 * run_s / steps

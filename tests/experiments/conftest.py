@@ -18,6 +18,7 @@ SMALL = [
     "--cycles", "2",
     "--sweep-steps", "2,2",
     "--workers", "2",
+    "--seed", "1",
 ]  # fmt: skip
 
 

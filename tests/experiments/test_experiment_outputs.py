@@ -13,6 +13,7 @@ from equigait.cli.main import main
 from equigait.experiments.collect import COLUMNS
 from equigait.experiments.design import ExperimentConfig, run_seed, run_specs
 from equigait.experiments.figures import FIGURES
+from equigait.optimise.pipeline import phase_seed
 
 
 def test_csv_has_one_row_per_generation_of_every_phase(experiment: Path) -> None:
@@ -85,3 +86,40 @@ def test_run_seeds_are_recorded_distinct_and_independent_of_the_design() -> None
     seeds = {s.run_id: s.seed for s in big}
     assert all(seeds[s.run_id] == s.seed == run_seed(1, "II", "parallel", s.run) for s in small)
     assert run_seed(2, "I", "sequential", 1) != run_seed(1, "I", "sequential", 1)
+    # every phase seed the pipeline derives from a run seed is one pycma (numpy legacy seeding) takes
+    assert all(
+        phase_seed(s.seed, i) < 2**32 - 1 for s in run_specs(ExperimentConfig(runs=30)) for i in range(4)
+    )
+
+
+def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "x"
+    for bad, field in (
+        (["--approaches", "sequential,serial"], "--approaches"),
+        (["--models", "III"], "--models"),
+        (["--executor", "slurm"], "--executor"),
+        (["--sweep-steps", "8"], "--sweep-steps"),
+        (["--address", "localhost:1"], "--address"),
+    ):
+        capsys.readouterr()
+        assert main(["experiment", "paper", "--out", str(out), *bad]) == 2
+        err = capsys.readouterr().err
+        assert field in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_a_failing_run_does_not_stop_the_others(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "exp"
+    broken = out / "runs" / "II_parallel_1"
+    broken.mkdir(parents=True)
+    (broken / "config.json").write_text("{}")  # another run's directory: the pipeline refuses it
+    args = ["--runs", "2", "--models", "II", "--approaches", "parallel", "--generations", "1", "--population", "4",
+            "--cycles", "2", "--sweep-steps", "2,2", "--executor", "inprocess", "--seed", "2"]  # fmt: skip
+    capsys.readouterr()
+    assert main(["experiment", "paper", "--out", str(out), *args]) == 1
+    err = capsys.readouterr().err
+    assert "II_parallel_1 failed" in err and "another configuration" in err
+    assert "II_parallel_1" in (out / "failures.log").read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert (summary["runs_finished"], summary["runs_total"]) == (1, 2)
+    assert [r["run_id"] for r in summary["runs"]] == ["II_parallel_2"]

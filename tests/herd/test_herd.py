@@ -136,6 +136,11 @@ def test_rerun_does_nothing_and_keeps_the_manifest(herd_dir: Path, manifest: dic
     assert json.loads((herd_dir / "herd.json").read_text()) == manifest
 
 
+def test_export_of_a_herd_keeps_the_herd_manifest(herd_dir: Path, manifest: dict) -> None:
+    assert main(["export", str(herd_dir), "--formats", "csv"]) == 0
+    assert json.loads((herd_dir / "herd.json").read_text()) == manifest
+
+
 def test_sampling_is_seeded_distinct_and_prefix_stable() -> None:
     a = sample_herd(12, (120.0, 2000.0), DEFAULT_VARIATION, 7)
     assert a == sample_herd(12, (120.0, 2000.0), DEFAULT_VARIATION, 7)

@@ -1,4 +1,5 @@
-"""A herd killed (SIGKILL) after its first horse, rerun with the same command, ends as if never killed."""
+"""A herd killed (SIGKILL) after its first horse, rerun with the same command, ends as if never killed
+(resumed here on local worker processes, which must give the same herd as the in-process run)."""
 
 from __future__ import annotations
 
@@ -35,5 +36,7 @@ def test_killed_herd_resumes_to_the_uninterrupted_herd(tmp_path: Path, manifest:
     # The partial herd is a valid manifest already: its horses are the uninterrupted run's.
     assert strip_wall_times(partial)["horses"] == strip_wall_times(manifest)["horses"][: partial["done"]]
 
-    assert main(args) == 0
+    # Resumed on local worker processes (one horse each): the executor is not part of the herd's
+    # configuration, and the result must not depend on it.
+    assert main([*args, "--executor", "local", "--workers", "2"]) == 0
     assert strip_wall_times(json.loads(herd_json.read_text())) == strip_wall_times(manifest)

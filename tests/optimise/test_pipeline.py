@@ -163,3 +163,13 @@ def test_bad_input_fails_before_any_simulation(tmp_path: Path, capsys: pytest.Ca
     assert "approach" in _err(
         capsys, ["optimise", "--age", "300", "--approach", "zigzag", "--out", str(tmp_path / "c")]
     )
+
+
+def test_result_json_writes_a_fallen_horse_inf_as_null(tmp_path: Path) -> None:
+    import numpy as np
+
+    from equigait.optimise.pipeline import write_json
+
+    path = tmp_path / "r.json"
+    write_json(path, {"cost_of_transport": float("inf"), "xs": [np.float64("nan"), 1.5], "n": np.int64(3)})
+    assert json.loads(path.read_text()) == {"cost_of_transport": None, "xs": [None, 1.5], "n": 3}

@@ -147,6 +147,14 @@ def paper_cmd(
 
     summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
     _print_claims(console, summary, out)
+    if summary["failed_runs"]:
+        for f in summary["failed_runs"]:
+            console.print(f"run {f['run_id']} failed: {f['error']}")
+        console.print(
+            f"{len(summary['failed_runs'])} run(s) failed (tracebacks in {out / 'failures.log'}); "
+            "the report covers the finished runs; rerun the same command to retry them"
+        )
+        raise typer.Exit(1)
 
 
 @experiment_app.command("report")

@@ -47,10 +47,23 @@ def export(
             typer.echo(f"{fmt}\t{path}")
         if "glb" in files:
             entries.append(manifest_entry(motion, files, manifest_dir))
-    if entries:
+    existing = manifest_dir / MANIFEST_NAME
+    if entries and _is_herd_manifest(existing):
+        # `equigait herd` wrote a richer manifest that already points at these files: keep it.
+        typer.echo(f"manifest\t{existing} (kept: written by equigait herd)")
+    elif entries:
         manifest_dir.mkdir(parents=True, exist_ok=True)
-        (manifest_dir / MANIFEST_NAME).write_text(json.dumps({"horses": entries}, indent=1) + "\n")
-        typer.echo(f"manifest\t{manifest_dir / MANIFEST_NAME}")
+        existing.write_text(json.dumps({"horses": entries}, indent=1) + "\n")
+        typer.echo(f"manifest\t{existing}")
+
+
+def _is_herd_manifest(path: Path) -> bool:
+    from equigait.herd.run import MANIFEST_FORMAT
+
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("format") == MANIFEST_FORMAT
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def view(

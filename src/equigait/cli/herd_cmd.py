@@ -64,7 +64,8 @@ def herd_command(
     ages: Annotated[
         str | None,
         typer.Option(
-            "--ages", help="Age range LOW:HIGH in days, drawn uniform in log-age [default: 120:2000]."
+            "--ages",
+            help="Age range LOW:HIGH in days, drawn uniform in log-age (default 120:2000, from the youngest supported age up).",
         ),
     ] = None,
     breed: Annotated[Path | None, typer.Option("--breed", help="Growth-curve TOML of another breed.")] = None,
@@ -73,7 +74,7 @@ def herd_command(
         typer.Option(
             "--variation",
             help="Conformation variation TOML: per dimension (mass, height, length, girth, width) a standard "
-            "deviation of the factor or a [low, high] range [default: sd 0.03-0.05].",
+            "deviation of the factor, or a low-high range as a TOML list (default: sd 0.03-0.05).",
         ),
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Herd seed: draws the horses and their own seeds.")] = 7,

@@ -151,7 +151,14 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         f"unoptimised base gait {result['base_gait_fitness']:.4g}); {result['evaluations']} evaluations, "
         f"{result['cache_hits']} saved by the cache, {result['wall_s']:.0f} s"
     )
-    console.print(f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png")
+    console.print(
+        f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png, grammars/, "
+        "model.xml + motion.npz"
+    )
+    console.print(
+        f"play it: equigait simulate --age {result['age_days']:g} --gait {out / 'best_gait.toml'} "
+        f"--sd {out / 'best_sd.toml'}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"
+    )
 
 
 def calibrate_command(

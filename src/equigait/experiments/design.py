@@ -118,9 +118,12 @@ def _at_least(value: int, minimum: int, field: str) -> None:
         raise InputError(f"expected a whole number >= {minimum}, got {value!r}", source=field)
 
 
+SEED_MODULUS = 10**7  # run seeds short enough to read and type (any seed >= 0 works)
+
+
 def run_seed(base_seed: int, model: str, approach: str, run: int) -> int:
     digest = hashlib.sha256(f"equigait-experiment/{base_seed}/{model}/{approach}/{run}".encode()).digest()
-    return int.from_bytes(digest[:4], "big") % 2**31
+    return int.from_bytes(digest[:8], "big") % SEED_MODULUS
 
 
 @dataclass(frozen=True)

@@ -70,6 +70,11 @@ def _log_if_positive(ax: Any) -> None:
         ax.set_yscale("log")
 
 
+def _legend(ax: Any) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+
+
 def _save(fig: Any, path: Path) -> None:
     fig.tight_layout()
     tmp = path.with_name(path.name + ".tmp.png")
@@ -115,7 +120,7 @@ def fig3(rows: Sequence[Row], path: Path) -> None:
             ylabel="s-d fitness (lower is better)",
         )
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _legend(ax)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
@@ -146,7 +151,7 @@ def fig4(rows: Sequence[Row], averaged: Mapping[str, Mapping[str, Any]], path: P
             ylabel="s-d fitness (lower is better)",
         )
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _legend(ax)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
@@ -182,7 +187,7 @@ def fig5(rows: Sequence[Row], path: Path) -> None:
             ylabel="fitness (lower is better)",
         )
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _legend(ax)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 
@@ -210,7 +215,7 @@ def fig6(rows: Sequence[Row], path: Path) -> None:
             ylabel="fitness (lower is better)",
         )
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _legend(ax)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, path)
 

@@ -22,9 +22,11 @@ import shutil
 import tempfile
 import threading
 import time
+import traceback
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
+from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -38,7 +40,15 @@ MANIFEST = "manifest.json"
 MANIFEST_FORMAT = 1
 RUNNERS = ("inprocess", "local", "ray")
 
+FAILURES_LOG = "failures.log"
+
 OnDone = Callable[[RunSpec, dict[str, Any], int, int], None]
+
+
+@dataclass(frozen=True)
+class Failure:
+    run_id: str
+    error: str
 
 
 def run_dir(out: Path, spec: RunSpec) -> Path:
@@ -133,6 +143,15 @@ def _init_local_worker(parent: int) -> None:
 
 
 # ---------------------------------------------------------------------- dispatch
+def check_runner(runner: str, workers: int | None, address: str | None) -> None:
+    if runner not in RUNNERS:
+        raise InputError(f"expected one of {', '.join(RUNNERS)}, got {runner!r}", source="--executor")
+    if address is not None and runner != "ray":
+        raise InputError("a cluster address is only used with --executor ray", source="--address")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
+
+
 def execute(
     specs: Sequence[RunSpec],
     out: Path,
@@ -141,19 +160,14 @@ def execute(
     workers: int | None = None,
     address: str | None = None,
     on_done: OnDone | None = None,
-) -> list[RunSpec]:
-    """Run every unfinished run of `specs`; returns those that were run now."""
-    if runner not in RUNNERS:
-        raise InputError(f"expected one of {', '.join(RUNNERS)}, got {runner!r}", source="--executor")
-    if address is not None and runner != "ray":
-        raise InputError("a cluster address is only used with --executor ray", source="--address")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
+) -> list[Failure]:
+    """Run every unfinished run of `specs`. A run that raises is logged to `failures.log` and left
+    unfinished while the others go on; the failures are returned."""
+    check_runner(runner, workers, address)
     out = out.resolve()
     pending = [s for s in specs if not is_finished(out, s)]
     total, done = len(specs), len(specs) - len(pending)
-    if not pending:
-        return []
+    failures: list[Failure] = []
 
     def finished(spec: RunSpec, result: dict[str, Any]) -> None:
         nonlocal done
@@ -161,14 +175,26 @@ def execute(
         if on_done is not None:
             on_done(spec, result, done, total)
 
+    def failed(spec: RunSpec, err: BaseException) -> None:
+        # The run stays unfinished (no result.json): the next invocation retries it from its checkpoints.
+        detail = "".join(traceback.format_exception(err))
+        with open(out / FAILURES_LOG, "a", encoding="utf-8") as log:
+            log.write(f"=== {spec.run_id} ({time.strftime('%Y-%m-%d %H:%M:%S')})\n{detail}\n")
+        failures.append(Failure(spec.run_id, f"{type(err).__name__}: {err}"))
+
     if runner == "inprocess":
         for s in pending:
-            finished(s, run_one(s.to_json(), str(run_dir(out, s))))
-    elif runner == "local":
-        _run_local(pending, out, workers or available_cpus(), finished)
-    else:
-        _run_ray(pending, out, workers, address, finished)
-    return pending
+            try:
+                result = run_one(s.to_json(), str(run_dir(out, s)))
+            except Exception as err:  # noqa: BLE001 - one failed run must not stop the others
+                failed(s, err)
+                continue
+            finished(s, result)
+    elif runner == "local" and pending:
+        _run_local(pending, out, workers or available_cpus(), finished, failed)
+    elif pending:
+        _run_ray(pending, out, workers, address, finished, failed)
+    return failures
 
 
 def available_cpus() -> int:
@@ -176,7 +202,11 @@ def available_cpus() -> int:
 
 
 def _run_local(
-    pending: Sequence[RunSpec], out: Path, workers: int, finished: Callable[[RunSpec, dict[str, Any]], None]
+    pending: Sequence[RunSpec],
+    out: Path,
+    workers: int,
+    finished: Callable[[RunSpec, dict[str, Any]], None],
+    failed: Callable[[RunSpec, BaseException], None],
 ) -> None:
     pool = ProcessPoolExecutor(
         max_workers=min(workers, len(pending)),
@@ -194,9 +224,9 @@ def _run_local(
             for f in sorted(ready, key=lambda f: pending.index(futures[f])):
                 try:
                     result = f.result()
-                except Exception as err:
-                    err.add_note(f"in experiment run {futures[f].run_id} ({run_dir(out, futures[f])})")
-                    raise
+                except Exception as err:  # noqa: BLE001 - one failed run must not stop the others
+                    failed(futures[f], err)
+                    continue
                 finished(futures[f], result)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
@@ -208,6 +238,7 @@ def _run_ray(
     workers: int | None,
     address: str | None,
     finished: Callable[[RunSpec, dict[str, Any]], None],
+    failed: Callable[[RunSpec, BaseException], None],
 ) -> None:
     try:
         import ray
@@ -241,9 +272,9 @@ def _run_ray(
             for ref in ready:
                 try:
                     result = ray.get(ref)
-                except Exception as err:
-                    err.add_note(f"in experiment run {refs[ref].run_id} ({run_dir(out, refs[ref])})")
-                    raise
+                except Exception as err:  # noqa: BLE001 - one failed run must not stop the others
+                    failed(refs[ref], err)
+                    continue
                 finished(refs[ref], result)
     finally:
         if owns:
@@ -262,11 +293,15 @@ def run_experiment(
     address: str | None = None,
     on_done: OnDone | None = None,
 ) -> dict[str, Any]:
-    """Run (or finish) the experiment in `out`, then write the CSV, figures, summary and report."""
+    """Run (or finish) the experiment in `out`, then write the CSV, figures, summary and report (of the
+    finished runs). The returned summary's `failed_runs` lists runs that raised this time."""
     from equigait.experiments.report import write_outputs
 
     out = Path(out)
+    check_runner(runner, workers, address)
     specs = prepare(config, out)
     with exclusive(out):
-        execute(specs, out, runner=runner, workers=workers, address=address, on_done=on_done)
-        return write_outputs(out)
+        failures = execute(specs, out, runner=runner, workers=workers, address=address, on_done=on_done)
+        summary = write_outputs(out)
+    summary["failed_runs"] = [asdict(f) for f in failures]
+    return summary

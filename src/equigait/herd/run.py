@@ -9,7 +9,8 @@ Layout of the herd folder::
 Executors: "inprocess" does the horses one after another in this process (each simulator with the
 default rollout threads); "local" runs one horse per worker process (spawned, one rollout thread
 each); "ray" runs one Ray task per horse. A horse's result depends only on its configuration and
-seed, so every executor gives the same herd. A killed herd, rerun with the same command, skips the
+seed, so every executor gives the same herd (Ray workers run numpy with one BLAS thread, which
+changes the last bits of a few metrics; see `_run_ray`). A killed herd, rerun with the same command, skips the
 horses that are done and resumes the others from their pipeline checkpoints.
 """
 
@@ -73,12 +74,12 @@ def herd_jobs(cfg: HerdConfig, out: Path, *, nthread: int) -> list[HorseJob]:
     return jobs
 
 
-def _init_worker() -> None:
-    os.environ.update(WORKER_THREAD_ENV)
-
-
 def _run_local(jobs: Sequence[HorseJob], workers: int) -> Iterator[Entry]:
-    pool = _Pool(max_workers=workers, mp_context=get_context("spawn"), initializer=_init_worker)
+    # Workers keep this process's BLAS threading (no WORKER_THREAD_ENV): the control table's matrix
+    # product differs in its last bits with the BLAS thread count, and a local herd should equal an
+    # in-process one bit for bit. One rollout thread per worker (HorseJob.nthread) keeps the cores
+    # shared out.
+    pool = _Pool(max_workers=workers, mp_context=get_context("spawn"))
     try:
         pending: dict[Future[Entry], HorseJob] = {pool.submit(run_horse, j): j for j in jobs}
         while pending:
@@ -97,6 +98,8 @@ def _run_local(jobs: Sequence[HorseJob], workers: int) -> Iterator[Entry]:
 
 
 def _run_ray(jobs: Sequence[HorseJob], workers: int | None, address: str | None) -> Iterator[Entry]:
+    # Ray gives each 1-CPU task OMP_NUM_THREADS=1 anyway; numpy's matrix products then round their last
+    # bits differently from a multi-threaded BLAS, so metrics may differ from in-process ones by ~1e-13.
     with RayExecutor(address=address, num_workers=workers):  # starts or joins Ray, and shuts it down
         import ray
 

@@ -19,7 +19,7 @@ from equigait.anatomy import CONFORMATION_KEYS
 from equigait.errors import InputError
 from equigait.herd.variation import Spread
 
-SEED_LIMIT = 1_000_000  # per-horse seeds in [1, SEED_LIMIT): the pipeline uses seed * 100 + phase
+SEED_LIMIT = 1_000_000  # per-horse seeds in [1, SEED_LIMIT): short enough to read and type
 _REDRAWS = 100
 
 

@@ -96,7 +96,9 @@ def calibrate(
         # it: the next round is centred on the best of all rounds.
         if o.best_fitness < best:
             best = o.best_fitness
-            best_gait = gait_of(parse_phenotype(o.best_phenotype), limb_phases=gait.limb_phases, fallback=best_gait)
+            best_gait = gait_of(
+                parse_phenotype(o.best_phenotype), limb_phases=gait.limb_phases, fallback=best_gait
+            )
     gait = replace(best_gait, name="base_gait")
     result = Calibration(base_range, gait, float(best), (float(sw.best[0]), float(sw.best[1])))
     write_json(

@@ -61,5 +61,15 @@ def load_base_range(path: Path | None = None) -> BaseRange:
     return BaseRange(_pair(table, "k_multiplier", str(p)), _pair(table, "b_multiplier", str(p)))
 
 
+def load_sd_multipliers(path: Path | None = None) -> tuple[float, float]:
+    """The calibration's most stable (k, b) double: the s-d the base gait was optimised with."""
+    p = path or data_path(BASE_RANGE_FILE)
+    table = tomllib.loads(p.read_text(encoding="utf-8")).get("calibration", {})
+    v = table.get("sd_multipliers", [1.0, 1.0])
+    if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, int | float) and x > 0 for x in v)):
+        raise InputError(f"calibration.sd_multipliers: expected [k, b] > 0, got {v!r}", source=str(p))
+    return float(v[0]), float(v[1])
+
+
 def load_base_gait(path: Path | None = None) -> Gait:
     return load_gait(path or data_path(BASE_GAIT_FILE))

@@ -10,7 +10,8 @@
 
 Each phase runs in its own sub-directory with its own checkpoint and writes `phase.json` when it is
 done, so a killed run, started again with the same command, skips finished phases and resumes the
-unfinished one from its last generation. Seeds: phase i of a run with seed s uses s * 100 + i.
+unfinished one from its last generation. Seeds: phase i of a run with seed s uses
+`phase_seed(s, i)` (numpy SeedSequence([s, i]), so phases draw independent streams).
 
 The base gait is transferred to the horse by dynamic similarity: at equal Froude number the stride
 period scales with sqrt(hip height), so the base gait's period is scaled by sqrt(h / h_base).
@@ -143,8 +144,26 @@ def _json_default(o: object) -> object:
     raise TypeError(type(o))
 
 
+def _finite(o: object) -> object:
+    """JSON has no inf or NaN: a fallen horse's cost of transport (inf) is written as null."""
+    if isinstance(o, float | np.floating):
+        return float(o) if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_finite(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _finite(o.tolist())
+    return o
+
+
 def write_json(path: Path, payload: object) -> None:
-    _atomic_write(path, json.dumps(payload, indent=2, default=_json_default, allow_nan=False) + "\n")
+    _atomic_write(path, json.dumps(_finite(payload), indent=2, default=_json_default, allow_nan=False) + "\n")
+
+
+def phase_seed(seed: int, index: int) -> int:
+    """Independent seed of phase `index` of a run; below 2**31 so every optimiser (pycma) takes it."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint32)[0]) % (2**31 - 1)
 
 
 def scaled_gait(gait: Gait, hip_height_m: float, base_hip_height_m: float) -> Gait:
@@ -288,7 +307,7 @@ class Pipeline:
             _atomic_write(grammar_file, text)
         fitness = self.evaluator(mode, gait, k, b)
         params = replace(self.config.params, generations=generations)
-        seed = self.config.seed * 100 + index
+        seed = phase_seed(self.config.seed, index)
         t0 = time.perf_counter()
         n_phases = self.n_phases
 

@@ -73,7 +73,7 @@ def batch_targets(
     offset, harm, mc, ms = _coefficients(gaits, joints)
     nb, nh, nj = mc.shape
     periods = np.array([g.period_s for g in gaits], dtype=np.float64)
-    # one basis [sin, cos, 1] and one matmul; degrees -> radians folded into the coefficients
+    # one basis [sin, cos, 1]; degrees -> radians folded into the coefficients
     coef = np.concatenate([mc, ms, offset[:, None, :]], axis=1) * (np.pi / 180.0)
     basis = np.empty((nb, t.shape[0], 2 * nh + 1))
     arg = (2.0 * np.pi) * (harm / periods[:, None])[:, None, :] * t[None, :, None]  # (B, T, H)
@@ -82,7 +82,10 @@ def batch_targets(
     basis[:, :, 2 * nh] = 1.0
     if out is None:
         out = np.empty((nb, t.shape[0], nj), dtype=np.float64)
-    np.matmul(basis, coef, out=out)
+    # einsum without `optimize` runs numpy's own C loop, not BLAS: BLAS sums in an order that
+    # depends on its thread count, so a candidate's controls (and its whole run) would differ in
+    # the last bits between a 1-thread worker (process pool, Ray) and the main process.
+    np.einsum("bth,bhj->btj", basis, coef, out=out, optimize=False)
     if ramp_s is not None:
         ramp = np.asarray(ramp_s, dtype=np.float64)
         n_ramp = int(np.searchsorted(t, ramp.max(initial=0.0), side="right"))
