@@ -16,7 +16,16 @@ import numpy as np
 import pytest
 
 from equigait.errors import InputError
-from equigait.ge import INVALID_FITNESS, Engine, GEParams, load_checkpoint, load_params, parse_grammar, run_ge
+from equigait.ge import (
+    INVALID_FITNESS,
+    Engine,
+    GEParams,
+    load_checkpoint,
+    load_params,
+    map_genome,
+    parse_grammar,
+    run_ge,
+)
 from equigait.ge.problems import quartic_fitness, table1_params_path
 from equigait.ge.stats import read_stats_csv
 
@@ -212,3 +221,14 @@ def test_sigkill_mid_run_then_resume_gives_the_uninterrupted_result(tmp_path):
 def test_geparams_defaults_are_gevas():
     p = GEParams()
     assert (p.max_wraps, p.initial_chromosome_size, p.grow_probability, p.elite_size) == (3, 200, 0.5, -1)
+
+
+def test_seed_genomes_join_generation_zero_without_changing_the_random_stream() -> None:
+    plain = Engine(GRAMMAR, SMALL, seed=11)
+    plain.ask()
+    seeded = Engine(GRAMMAR, SMALL, seed=11, seed_genomes=[[1, 1]])
+    seeded.ask()
+    phen_plain, phen_seeded = plain._pending.maps, seeded._pending.maps  # type: ignore[union-attr]
+    assert phen_seeded[0].phenotype == map_genome(GRAMMAR, [1, 1], max_wraps=SMALL.max_wraps).phenotype
+    assert [m.phenotype for m in phen_seeded[1:]] == [m.phenotype for m in phen_plain[1:]]
+    assert plain.rng.bit_generator.state == seeded.rng.bit_generator.state

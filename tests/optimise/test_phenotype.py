@@ -105,3 +105,29 @@ def test_cmaes_box_decodes_to_in_bounds_phenotypes() -> None:
     centre = parse_phenotype(box.decode(box.centre()))
     assert centre.k["neck"] == pytest.approx(1000.0)
     assert centre.period_s == pytest.approx(seed.period_s)
+
+
+def test_centre_genomes_map_to_the_seed_gait_and_the_swept_sd() -> None:
+    from equigait.ge import map_genome, parse_grammar
+    from equigait.optimise.grammar_writer import combined_grammar, gait_centre_genome, sd_genome
+
+    seed = _seed()
+    gs = gait_space(seed)
+    k, b = np.arange(1, 13) * 100.0, np.arange(1, 13) * 5.0
+    ss = sd_space(k, b)
+    res = map_genome(parse_grammar(combined_grammar(ss, gs)), sd_genome(ss, k, b) + gait_centre_genome(gs))
+    assert res.valid and res.wraps == 0
+    ph = parse_phenotype(res.phenotype)
+    check_gait(ph, gs)
+    check_sd(ph, ss)
+    t = np.linspace(0, 1, 40)
+    from equigait.gait import targets
+
+    np.testing.assert_allclose(
+        targets(gait_of(ph, limb_phases=seed.limb_phases), names.joint_names(), t),
+        targets(seed, names.joint_names(), t),
+        atol=1e-5,
+    )
+    k2, b2 = sd_of(ph, ss.channels)
+    np.testing.assert_allclose(k2, k, rtol=0.02)  # the nearest of 51 grid values
+    np.testing.assert_allclose(b2, b, rtol=0.02)

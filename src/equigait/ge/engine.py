@@ -112,9 +112,18 @@ class Engine:
         out_dir: str | Path | None = None,
         *,
         resume: bool = False,
+        seed_genomes: Sequence[Sequence[int]] = (),
     ) -> None:
+        """`seed_genomes` (like PonyGE2's seed individuals; GEVA has none) replace the first
+        individuals of generation 0 after the initialiser has drawn the whole population, so the
+        random stream is the same with or without them."""
         self.grammar = grammar
         self.params = params
+        if len(seed_genomes) > params.population_size:
+            raise InputError(f"{len(seed_genomes)} seed genomes for a population of {params.population_size}")
+        self.seed_genomes = [np.asarray([int(c) for c in g], dtype=np.int64) for g in seed_genomes]
+        if any(g.size == 0 or (g < 0).any() for g in self.seed_genomes):
+            raise InputError("seed genomes must be non-empty lists of codons >= 0")
         seed = params.rng_seed if seed is None else seed
         if seed is None:
             raise InputError("no random seed: pass seed= or set rng_seed in the parameters")
@@ -265,6 +274,10 @@ class Engine:
                 m if i.ok else dataclasses.replace(m, valid=False, phenotype="")
                 for m, i in zip(maps, inds, strict=True)
             ]
+        if self.seed_genomes:
+            k = len(self.seed_genomes)
+            genomes = [*self.seed_genomes, *genomes[k:]]
+            maps = [*self._map(self.seed_genomes), *maps[k:]]
         return _Pending(genomes, maps, self._to_eval(maps), [])
 
     def _vary(self, parents: np.ndarray) -> list[np.ndarray]:
@@ -353,6 +366,7 @@ class Engine:
             "seed": self.seed,
             "params": self.params.to_dict(),
             "grammar_sha256": self._fingerprint,
+            "seed_genomes": [g.tolist() for g in self.seed_genomes],
             "generation": self.generation,
             "solved": self.solved,
             "rng": self.rng.bit_generator.state,
@@ -379,6 +393,8 @@ class Engine:
             )
         if st.get("grammar_sha256") != self._fingerprint:
             raise InputError("checkpoint was made with a different grammar", source=str(where))
+        if st.get("seed_genomes", []) != [g.tolist() for g in self.seed_genomes]:
+            raise InputError("checkpoint was made with different seed genomes", source=str(where))
         try:
             self.rng.bit_generator.state = st["rng"]
             self.generation = int(st["generation"])
@@ -413,7 +429,8 @@ def run_ge(
     resume: bool = False,
     executor: Executor | None = None,
     callbacks: Sequence[Callable[[Engine, GenerationStats], None]] = (),
+    seed_genomes: Sequence[Sequence[int]] = (),
 ) -> RunResult:
     """One call: build an Engine (resuming from `out_dir` if asked) and run it to the end."""
-    eng = Engine(grammar, params, seed, out_dir, resume=resume)
+    eng = Engine(grammar, params, seed, out_dir, resume=resume, seed_genomes=seed_genomes)
     return eng.run(fitness, executor, callbacks)

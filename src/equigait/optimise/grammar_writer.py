@@ -79,6 +79,30 @@ def _gait_rules(space: GaitSpace) -> list[str]:
     return rules
 
 
+def sd_genome(space: SDSpace, k: Iterable[float], b: Iterable[float]) -> list[int]:
+    """The GEVA genome of the s-d grammar that chooses the grid values nearest k and b (per channel)."""
+    out: list[int] = []
+    for kg, bg, kv, bv in zip(space.k, space.b, k, b, strict=True):
+        out += [kg.nearest(kv), bg.nearest(bv)]
+    return out
+
+
+def gait_centre_genome(space: GaitSpace) -> list[int]:
+    """The GEVA genome of the gait grammar whose phenotype is the space's seed gait: each codon is
+    the index of a choice, in leftmost derivation order (only rules with several choices read one)."""
+
+    def mid(g: Grid) -> int:
+        return g.nearest((g.lo + g.hi) / 2)
+
+    out = [mid(space.period)]
+    for cs in space.channels:
+        out.append(mid(cs.offset))
+        for ts in cs.seed_terms:
+            out += [mid(ts.amplitude), mid(ts.phase)]
+        out.append(0)  # <extras_c>: choice 0 ends the statement with no added term
+    return out
+
+
 def _header(title: str, lines: Iterable[str]) -> str:
     return "\n".join([f"# {title}", *(f"# {line}" for line in lines), ""])
 
@@ -86,7 +110,7 @@ def _header(title: str, lines: Iterable[str]) -> str:
 def sd_grammar(space: SDSpace) -> str:
     head = _header(
         "equigait s-d grammar: per gait channel, k (N m/rad) and b (N m s/rad)",
-        ["50 even increments over 0.5-1.25x the swept values (paper Section 5.2)."],
+        ["50 even increments (51 values) over 0.5-1.25x the swept values (paper Section 5.2)."],
     )
     return head + "\n".join(_sd_rules(space)) + "\n"
 

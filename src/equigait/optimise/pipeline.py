@@ -82,6 +82,10 @@ class OptimiseConfig:
     sd_fitness: SDFitnessConfig = field(default_factory=SDFitnessConfig)
     base_gait_file: str | None = None
     base_range_file: str | None = None
+    # GE only: generation 0 holds the grammar's centre (the seed gait, the swept s-d values) as one
+    # of its individuals, so a search can only improve on where it starts. GEVA has no seeding
+    # (PonyGE2 has seed individuals); switch off for GEVA's pure RampedFullGrow start.
+    seed_individual: bool = True
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -293,12 +297,16 @@ class Pipeline:
         if mode == "sd":
             text = grammar_writer.sd_grammar(ss)
             box = Box(gait=None, sd=ss)
+            centre = grammar_writer.sd_genome(ss, k, b)
         elif mode == "gait":
             text = grammar_writer.gait_grammar(gs)
             box = Box(gait=gs, sd=None)
+            centre = grammar_writer.gait_centre_genome(gs)
         else:
             text = grammar_writer.combined_grammar(ss, gs)
             box = Box(gait=gs, sd=ss)
+            centre = grammar_writer.sd_genome(ss, k, b) + grammar_writer.gait_centre_genome(gs)
+        written = text
         grammar_file = grammars / f"{name}.bnf"
         if grammar_file.exists():
             # The user may have edited the written grammar before (re)starting: it is theirs now.
@@ -319,12 +327,15 @@ class Pipeline:
                 )
 
         if self.config.optimiser == "ge":
+            # the centre genome belongs to the grammar as written; a grammar the user edited gets none
+            seeds = [centre] if self.config.seed_individual and text == written else []
             engine = Engine(
                 parse_grammar(text, source=str(grammar_file)),
                 params,
                 seed=seed,
                 out_dir=phase_dir,
                 resume=True,
+                seed_genomes=seeds,
             )
             for row in engine.stats:
                 report(row)

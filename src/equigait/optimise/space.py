@@ -14,7 +14,8 @@ Choices (the paper is silent on them; see also ARCHITECTURE.md):
   channel's largest seed amplitude (at least the Fourier threshold), i.e. of the size the Fourier
   analysis leaves out or just keeps.
 - s-d constants: per gait channel (left and right limb share a channel's k and b, as they share its
-  curve), 50 even increments over 0.5-1.25x the swept values (the paper's GrammarWriter range).
+  curve), 50 even increments (51 values) over 0.5-1.25x the swept values (the paper's GrammarWriter
+  range).
 """
 
 from __future__ import annotations
@@ -28,7 +29,9 @@ import numpy.typing as npt
 from equigait.anatomy import names
 from equigait.gait import Curve, Gait
 
-GRID_STEPS = 50
+# "divided into 50 even increments" (paper Section 5.2): 51 values, so a symmetric range holds its
+# centre, the seed's own value.
+GRID_STEPS = 51
 SEED_REL_RANGE = 0.25
 SD_RANGE = (0.5, 1.25)
 EXTRA_HARMONICS = tuple(range(1, 9))
@@ -54,6 +57,10 @@ class Grid:
     def from_unit(self, u: np.ndarray | float) -> np.ndarray:
         """Map [0, 1] onto [lo, hi] (the continuous relaxation CMA-ES searches)."""
         return self.lo + np.clip(u, 0.0, 1.0) * (self.hi - self.lo)
+
+    def nearest(self, x: float) -> int:
+        """Index of the grid value closest to x (the codon that chooses it)."""
+        return int(np.argmin(np.abs(self.values() - x)))
 
     def to_unit(self, x: float) -> float:
         span = self.hi - self.lo
