@@ -39,7 +39,7 @@ def _strip_times(result: dict) -> dict:
     return out
 
 
-def test_sequential_run_writes_every_output(tmp_path: Path) -> None:
+def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "run"
     result = Pipeline(tiny_config(), out).run()
     for name in (
@@ -82,6 +82,13 @@ def test_sequential_run_writes_every_output(tmp_path: Path) -> None:
         )
         == 0
     )
+    # a phenotype written by hand is checked against the run's grammar bounds, then played
+    assert main(["play", str(out), str(out / "best_phenotype.txt"), "--cycles", "2", "--json"]) == 0
+    hand = tmp_path / "hand.txt"
+    hand.write_text("k_fore_elbow = 1e9;")
+    assert "k_fore_elbow = 1e+09 is outside the grammar's bounds" in _err(capsys, ["play", str(out), str(hand)])
+    hand.write_text("period = 0.01;")
+    assert "period = 0.01 is outside the grammar's bounds" in _err(capsys, ["play", str(out), str(hand)])
     # a second run on the finished directory redoes nothing and gives the same result
     again = Pipeline(tiny_config(), out).run()
     assert _strip_times(again) == _strip_times(result)

@@ -213,6 +213,37 @@ def calibrate_command(
     console.print("written: " + ", ".join(str(x) for x in paths))
 
 
+def play_command(
+    run: Annotated[Path, typer.Argument(help="A run directory of `equigait optimise`.")],
+    phenotype: Annotated[
+        Path, typer.Argument(help="A phenotype text file (e.g. an edited best_phenotype.txt).")
+    ],
+    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles to simulate.")] = 10.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
+) -> None:
+    """Check a hand-written phenotype against the run's grammar bounds, then simulate it on the run's horse."""
+    import json
+
+    from equigait.cli.simulate_cmd import print_metrics
+    from equigait.optimise.pipeline import OptimiseConfig, Pipeline
+
+    cfg_path = run / "config.json"
+    if not cfg_path.is_file():
+        raise InputError("not a run directory (no config.json)", source=str(run))
+    try:
+        text = phenotype.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", source=str(phenotype)) from None
+    pipe = Pipeline(OptimiseConfig.from_json(json.loads(cfg_path.read_text())), run)
+    cand = pipe.load_phenotype(text, source=str(phenotype))
+    from dataclasses import replace as _replace
+
+    ev = pipe.evaluator("combined", cand.gait, cand.k, cand.b, sim=_replace(pipe.sim, cycles=cycles))
+    metrics = ev.simulate([cand]).metrics
+    print_metrics(metrics.candidate(0), as_json=as_json, title=f"{phenotype.name} on the horse of {run}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("optimise")(optimise_command)
     app.command("calibrate")(calibrate_command)
+    app.command("play")(play_command)

@@ -83,18 +83,22 @@ def simulate_cmd(
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
     metrics = simulate(spec, [g], k[None, :], b[None, :], config).metrics
-    payload = metrics.candidate(0)
+    print_metrics(metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
+
+
+def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:
+    """`Metrics.candidate(i)` as JSON (inf as null) or as a rich table."""
     if as_json:
         typer.echo(json.dumps(_json_safe(payload), indent=2))
     else:
-        _print_table(payload, g.name, age)
+        _print_table(payload, title)
 
 
-def _print_table(payload: dict[str, Any], gait_name: str, age: float) -> None:
+def _print_table(payload: dict[str, Any], title: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"{gait_name} on a {age:g}-day-old horse")
+    table = Table(title=title)
     table.add_column("metric")
     table.add_column("value", justify="right")
     for key, value in payload.items():

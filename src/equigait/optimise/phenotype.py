@@ -180,16 +180,19 @@ def _out_of_bounds(where: str, what: str, value: float, lo: float, hi: float) ->
     return InputError(f"{where}: {what} = {value:g} is outside the grammar's bounds [{lo:g}, {hi:g}]")
 
 
-def check_gait(ph: Phenotype, space: GaitSpace, *, source: str = "phenotype") -> None:
-    """Reject a gait phenotype that the gait grammar of `space` could not have produced."""
-    if ph.period_s is None:
+def check_gait(ph: Phenotype, space: GaitSpace, *, source: str = "phenotype", partial: bool = False) -> None:
+    """Reject a gait phenotype that the gait grammar of `space` could not have produced.
+    `partial`: check only the statements present (a hand-written change to a known gait)."""
+    if ph.period_s is None and not partial:
         raise InputError(f"{source}: missing 'period = ...'")
-    if not space.period.contains(ph.period_s):
+    if ph.period_s is not None and not space.period.contains(ph.period_s):
         raise _out_of_bounds(source, "period", ph.period_s, space.period.lo, space.period.hi)
     for cs in space.channels:
         where = f"{source}: {cs.channel}"
         curve = ph.curves.get(cs.channel)
         if curve is None:
+            if partial:
+                continue
             raise InputError(f"{source}: missing the curve of channel {cs.channel!r}")
         if not cs.offset.contains(curve.offset_deg):
             raise _out_of_bounds(where, "offset", curve.offset_deg, cs.offset.lo, cs.offset.hi)
@@ -224,11 +227,14 @@ def check_gait(ph: Phenotype, space: GaitSpace, *, source: str = "phenotype") ->
         raise InputError(f"{source}: curves for channels outside the search space: {sorted(extra)}")
 
 
-def check_sd(ph: Phenotype, space: SDSpace, *, source: str = "phenotype") -> None:
-    """Reject s-d constants the s-d grammar of `space` could not have produced."""
+def check_sd(ph: Phenotype, space: SDSpace, *, source: str = "phenotype", partial: bool = False) -> None:
+    """Reject s-d constants the s-d grammar of `space` could not have produced.
+    `partial`: check only the constants present."""
     for i, ch in enumerate(space.channels):
         for label, table, grid in (("k", ph.k, space.k[i]), ("b", ph.b, space.b[i])):
             if ch not in table:
+                if partial:
+                    continue
                 raise InputError(f"{source}: missing '{label}_{ch} = ...'")
             if not grid.contains(table[ch]):
                 raise _out_of_bounds(source, f"{label}_{ch}", table[ch], grid.lo, grid.hi)

@@ -48,7 +48,15 @@ from equigait.optimise.cmaes_search import run_cmaes
 from equigait.optimise.encoding import Box
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
 from equigait.optimise.horse import HorseRef
-from equigait.optimise.phenotype import format_gait, format_sd, gait_of, parse_phenotype, sd_of
+from equigait.optimise.phenotype import (
+    check_gait,
+    check_sd,
+    format_gait,
+    format_sd,
+    gait_of,
+    parse_phenotype,
+    sd_of,
+)
 from equigait.optimise.space import (
     channel_gains_to_joints,
     gait_space,
@@ -104,6 +112,20 @@ class OptimiseConfig:
         d["params"] = asdict(self.params)
         d["conformation"] = dict(self.conformation)
         return d
+
+    @classmethod
+    def from_json(cls, d: Mapping[str, Any]) -> OptimiseConfig:
+        """The inverse of `to_json` (a run directory's config.json)."""
+        from equigait.ge import params_from_mapping
+
+        kw = dict(d)
+        kw["params"] = params_from_mapping(dict(d["params"]), "config.json params")
+        kw["conformation"] = tuple(sorted(dict(d["conformation"]).items()))
+        kw["gait_fitness"] = GaitFitnessConfig(
+            **{k: tuple(v) if isinstance(v, list) else v for k, v in d["gait_fitness"].items()}
+        )
+        kw["sd_fitness"] = SDFitnessConfig(**d["sd_fitness"])
+        return cls(**kw)
 
 
 @dataclass(frozen=True)
@@ -387,6 +409,35 @@ class Pipeline:
             if mode in ("gait", "combined"):
                 gait = gait_of(ph, limb_phases=gait.limb_phases, fallback=gait)
         return self.finish(sw, outcomes, gait, k, b)
+
+    def load_phenotype(self, text: str, *, source: str) -> Candidate:
+        """A phenotype a user wrote by hand, checked against the bounds of this run's first grammars
+        (gait around the seed gait, s-d around the sweep's values); parts it leaves out come from the
+        run's best result, or from the seed gait and the sweep when the run has not finished."""
+        sweep_path = self.out / "sweep.json"
+        if not sweep_path.exists():
+            raise InputError(
+                "the run has no s-d sweep yet: run `equigait optimise` first", source=str(self.out)
+            )
+        sw = SweepResult.from_json(json.loads(sweep_path.read_text()))
+        ph = parse_phenotype(text, source=source)
+        gait, k, b = self.seed_gait, np.array(sw.k), np.array(sw.b)
+        best = self.out / "best_phenotype.txt"
+        if best.exists():
+            bp = parse_phenotype(best.read_text(), source=str(best))
+            gait = gait_of(bp, limb_phases=gait.limb_phases, fallback=gait)
+            k, b = sd_of(bp, gait_channels())
+        if ph.has_gait():
+            check_gait(ph, gait_space(self.seed_gait), source=source, partial=True)
+            gait = gait_of(ph, limb_phases=gait.limb_phases, fallback=gait)
+        if ph.has_sd():
+            check_sd(ph, sd_space(sw.k, sw.b), source=source, partial=True)
+            chans = gait_channels()
+            k = np.array([ph.k.get(c, k[i]) for i, c in enumerate(chans)])
+            b = np.array([ph.b.get(c, b[i]) for i, c in enumerate(chans)])
+        if not ph.has_gait() and not ph.has_sd():
+            raise InputError("holds no statement", source=source)
+        return Candidate(gait, k, b)
 
     # ------------------------------------------------------------------ outputs
     def finish(
