@@ -26,8 +26,9 @@ from equigait.optimise.space import gait_space, sd_space
 
 
 def _seed() -> Gait:
+    # a subtracted term (negative amplitude) and a cosine, as optimised gaits hold them
     curves = {
-        ch: Curve(1.0 + i, (Term(10.0 + i, 1, 0.3 * i), Term(2.0, 2, -0.5)))
+        ch: Curve(1.0 + i, (Term(10.0 + i, 1, 0.3 * i), Term(2.0, 2, -0.5), Term(-1.5, 3, 0.0, "cos")))
         for i, ch in enumerate(names.gait_channels())
     }
     return Gait(1.1, curves)

@@ -42,7 +42,7 @@ class Candidate:
 @dataclass(frozen=True)
 class PhenotypeFitness:
     """mode "sd": phenotypes hold k and b, the gait is `gait`; "gait": phenotypes hold the gait, k and
-    b are fixed; "combined": phenotypes hold both and the score is gait fitness + s-d fitness."""
+    b are fixed; "combined": phenotypes hold both. See `score` for what each mode minimises."""
 
     horse: HorseRef
     sim: SimConfig
@@ -82,8 +82,10 @@ class PhenotypeFitness:
         return sim.run([c.gait for c in candidates], kp, kv, record_qpos=record_qpos)
 
     def score(self, metrics: Metrics) -> np.ndarray:
-        if self.mode == "sd":
-            return sd_fitness(metrics, self.sd_config)
+        """Gait search: the gait fitness (Section 5.1). s-d search and combined search: the gait
+        fitness plus the s-d component, as Section 6.1 scores the s-d optimisation ("the fitness
+        function described in Section 5.1", with the extra s-d component of Section 5.1's end); the
+        tracking-only s-d fitness of Section 5.2 scores the rapid range sweep (`sweep`)."""
         g = gait_fitness(metrics, self.gait_config, cycles=self.measured_cycles)
         if self.mode == "gait":
             return g

@@ -22,7 +22,7 @@ import numpy as np
 from equigait.anatomy import names
 from equigait.errors import InputError
 from equigait.gait import Curve, Gait, Term
-from equigait.optimise.space import EXTRA_HARMONICS, GaitSpace, SDSpace
+from equigait.optimise.space import EXTRA_HARMONICS, GaitSpace, SDSpace, positive_amplitude
 
 _NAME = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(.*?)\s*$", re.S)
 _TOKEN = re.compile(
@@ -267,12 +267,15 @@ def format_value(v: float) -> str:
 def format_curve(channel: str, curve: Curve, *, n_seed: int) -> str:
     parts = [f"{channel} = {format_value(curve.offset_deg)}"]
     for i, t in enumerate(curve.terms):
-        sign = "-" if t.amplitude_deg < 0 else "+"
+        amp, phase = t.amplitude_deg, t.phase_rad
+        if i < n_seed:  # seed terms are added: a negative amplitude becomes a phase shift of pi
+            amp, phase = positive_amplitude(amp, phase)
+        sign = "-" if amp < 0 else "+"
         arg = f"{format_value(t.harmonic)}*w*t"
         if i < n_seed:
-            ps = "-" if t.phase_rad < 0 else "+"
-            arg += f" {ps} {format_value(abs(t.phase_rad))}"
-        parts.append(f"{sign} {format_value(abs(t.amplitude_deg))}*{t.kind}({arg})")
+            ps = "-" if phase < 0 else "+"
+            arg += f" {ps} {format_value(abs(phase))}"
+        parts.append(f"{sign} {format_value(abs(amp))}*{t.kind}({arg})")
     return " ".join(parts) + ";"
 
 

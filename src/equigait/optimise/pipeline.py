@@ -2,7 +2,8 @@
 
     base-model calibration (shipped)  ->  horse of the requested age
       -> s-d range sweep  -> GrammarWriter  -> phases of the chosen approach:
-           sequential: s-d search (base gait, s-d fitness), then gait search (best s-d, gait fitness)
+           sequential: s-d search (base gait; gait fitness + s-d component, as Section 6.1), then
+                       gait search (best s-d, gait fitness)
            parallel:   one search on the combined grammar (gait fitness + s-d fitness)
            hybrid:     s-d, gait, s-d, gait phases of half the generations each, every phase
                        re-centred on the best so far (the paper's proposed future work)

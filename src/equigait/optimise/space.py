@@ -114,6 +114,16 @@ def _peak_to_peak(curve: Curve) -> float:
     return float(v.max() - v.min())
 
 
+def positive_amplitude(amplitude: float, phase: float) -> tuple[float, float]:
+    """A*f(x + p) with A < 0 equals |A|*f(x + p + pi) for f = sin and cos: seed terms are written
+    with a positive amplitude (the grammar's seed terms are added), the sign moved into the phase,
+    which is kept in (-pi, pi]."""
+    if amplitude >= 0:
+        return float(amplitude), float(phase)
+    p = float(np.mod(phase + 2 * np.pi, 2 * np.pi) - np.pi)  # phase + pi, wrapped
+    return float(-amplitude), p if p > -np.pi else float(np.pi)
+
+
 def gait_space(seed: Gait, *, fourier_threshold_deg: float = 1.0, steps: int = GRID_STEPS) -> GaitSpace:
     channels = []
     for ch in names.gait_channels():
@@ -122,15 +132,13 @@ def gait_space(seed: Gait, *, fourier_threshold_deg: float = 1.0, steps: int = G
         off_half = max(1.0, SEED_REL_RANGE * ptp)
         terms = []
         for t in curve.terms:
-            a = abs(t.amplitude_deg)
+            a, phase = positive_amplitude(t.amplitude_deg, t.phase_rad)
             terms.append(
                 SeedTermSpace(
                     harmonic=t.harmonic,
                     kind=t.kind,
                     amplitude=Grid(a * (1 - SEED_REL_RANGE), a * (1 + SEED_REL_RANGE), steps),
-                    phase=Grid(
-                        t.phase_rad - SEED_REL_RANGE * np.pi, t.phase_rad + SEED_REL_RANGE * np.pi, steps
-                    ),
+                    phase=Grid(phase - SEED_REL_RANGE * np.pi, phase + SEED_REL_RANGE * np.pi, steps),
                 )
             )
         biggest = max((abs(t.amplitude_deg) for t in curve.terms), default=0.0)
