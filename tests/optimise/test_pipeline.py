@@ -58,6 +58,14 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     saved = json.loads((out / "result.json").read_text())
     assert saved["best_fitness"] == pytest.approx(result["best_fitness"])
     assert [p["name"] for p in saved["phases"]] == ["sd", "gait"]
+    # the final answer is re-checked over the validation cycles among the search's best phenotypes
+    sel = saved["selection"]
+    assert 1 <= len(sel["candidates"]) <= 8 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
+    fits = [c["fitness"] for c in sel["candidates"]]
+    assert fits == sorted(fits) and saved["best_fitness"] == fits[sel["chosen_rank"]]
+    walks = [c["walks_validation"] for c in sel["candidates"]]
+    assert sel["chosen_rank"] == (walks.index(True) if any(walks) else 0)
+    assert saved["validation"]["fallen"] == (not any(walks))
     rows = (out / "stats.csv").read_text().strip().splitlines()
     assert rows[0].startswith("phase,mode,step,generation,best,mean")
     assert len(rows) == 1 + 2 * 2  # two phases of generation 0 + 1 generation

@@ -7,6 +7,8 @@
            parallel:   one search on the combined grammar (gait fitness + s-d fitness)
            hybrid:     s-d, gait, s-d, gait phases of half the generations each, every phase
                        re-centred on the best so far (the paper's proposed future work)
+      -> final selection: of the last search's 8 best phenotypes, the best that walks the
+         validation cycles (10) without falling (`Pipeline.select_robust`)
       -> best_sd.toml, best_gait.toml, result.json, stats.csv, fitness.png
 
 Each phase runs in its own sub-directory with its own checkpoint and writes `phase.json` when it is
@@ -72,6 +74,7 @@ APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 EXECUTORS = ("inprocess", "local", "ray")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
+SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
 
 
 @dataclass(frozen=True)
@@ -403,6 +406,8 @@ class Pipeline:
             phase_plan(self.config.approach, self.config.params.generations)
         ):
             o = self.run_phase(index, name, mode, gens, gait, k, b)
+            if index == self.n_phases - 1 and mode != "sd":
+                o = self.select_robust(index, o, gait, k, b)
             outcomes.append(o)
             ph = parse_phenotype(o.best_phenotype, source=f"{name} best phenotype")
             if mode in ("sd", "combined"):
@@ -410,6 +415,48 @@ class Pipeline:
             if mode in ("gait", "combined"):
                 gait = gait_of(ph, limb_phases=gait.limb_phases, fallback=gait)
         return self.finish(sw, outcomes, gait, k, b)
+
+    def select_robust(
+        self, index: int, o: PhaseOutcome, gait: Gait, k: np.ndarray, b: np.ndarray
+    ) -> PhaseOutcome:
+        """The final answer: of the last search's `SELECTION_CANDIDATES` best distinct phenotypes (by
+        fitness, from every generation), the best one that also walks the validation cycles without
+        falling; the search's best if none does. Open-loop gaits optimised on a few cycles can drift
+        and fall later, and a near-best one that stays up is what a user wants to play."""
+        phase_dir = self.out / "phases" / f"{index}_{o.name}"
+        path = phase_dir / "selection.json"
+        if path.exists():
+            return PhaseOutcome(**json.loads(path.read_text())["outcome"])
+        ck = phase_dir / "checkpoint.json"
+        if not ck.exists():  # CMA-ES keeps no phenotype table: its best stands
+            return o
+        cache: dict[str, float] = json.loads(ck.read_text())["cache"]
+        ranked = sorted(cache.items(), key=lambda kv: (kv[1], kv[0]))[:SELECTION_CANDIDATES]
+        ev = self.evaluator(o.mode, gait, k, b, sim=self.sim_validation)
+        metrics = ev.simulate([ev.candidate(p) for p, _ in ranked]).metrics
+        walks = ~(np.asarray(metrics.fallen) | np.asarray(metrics.diverged))
+        rank = int(np.argmax(walks)) if walks.any() else 0
+        chosen = replace(o, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
+        write_json(
+            path,
+            {
+                "outcome": asdict(chosen),
+                "candidates": [
+                    {"fitness": f, "walks_validation": bool(w)}
+                    for (_, f), w in zip(ranked, walks, strict=True)
+                ],
+                "chosen_rank": rank,
+                "validation_cycles": self.config.validation_cycles,
+            },
+        )
+        return chosen
+
+    def _selection_summary(self, index: int, name: str) -> dict[str, Any] | None:
+        path = self.out / "phases" / f"{index}_{name}" / "selection.json"
+        if not path.exists():
+            return None
+        d = json.loads(path.read_text())
+        return {k: v for k, v in d.items() if k != "outcome"}
 
     def load_phenotype(self, text: str, *, source: str) -> Candidate:
         """A phenotype a user wrote by hand, checked against the bounds of this run's first grammars
@@ -488,6 +535,7 @@ class Pipeline:
             "validation_cycles": self.config.validation_cycles,
             "validation": mv.candidate(0),
             "phases": [asdict(o) for o in outcomes],
+            "selection": self._selection_summary(len(outcomes) - 1, outcomes[-1].name),
             "evaluations": int(sum(o.evaluations for o in outcomes))
             + len(sw.k_multipliers) * len(sw.b_multipliers),
             "cache_hits": int(sum(o.cache_hits for o in outcomes)),
