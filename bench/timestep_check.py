@@ -35,6 +35,8 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--spread", type=float, default=0.15)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--dt", type=float, default=0.002, help="the timestep to check")
+    ap.add_argument("--reference-dt", type=float, default=0.0005)
     ap.add_argument("--k-mult", type=float, default=1.0)
     ap.add_argument("--b-mult", type=float, default=1.0)
     args = ap.parse_args()
@@ -44,12 +46,12 @@ def main() -> None:
     kp, kv = kp * args.k_mult, kv * args.b_mult
     gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread)
     results = {}
-    for dt in (0.002, 0.0005):
+    for dt in (args.dt, args.reference_dt):
         start = time.perf_counter()
         with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt)) as sim:
             results[dt] = sim.run(gaits, kp, kv).metrics
         print(f"dt {dt * 1e3:g} ms: {time.perf_counter() - start:.1f} s")
-    coarse, fine = results[0.002], results[0.0005]
+    coarse, fine = results[args.dt], results[args.reference_dt]
 
     measured = int(round(args.cycles - SimConfig().warmup_cycles))
 
@@ -63,18 +65,18 @@ def main() -> None:
     ).statistic
     falls_c, falls_f = coarse.fallen | coarse.diverged, fine.fallen | fine.diverged
     top_c, top_f = set(np.argsort(-score(coarse))[:5]), set(np.argsort(-score(fine))[:5])
-    print(" i  dist2ms  dist0.5ms  duty2ms duty0.5ms fall2 fall0.5")
+    print(" i  dist_dt  dist_ref  duty_dt  duty_ref fall_dt fall_ref")
     for i in range(len(gaits)):
         print(
             f"{i:2d} {coarse.distance_m[i]:8.3f} {fine.distance_m[i]:9.3f} {coarse.duty_factor[i]:8.3f} "
             f"{fine.duty_factor[i]:8.3f} {int(falls_c[i]):5d} {int(falls_f[i]):5d}"
         )
-    print(f"mean |duty 2ms - duty 0.5ms| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
+    print(f"mean |duty dt - duty reference| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
     print(
         f"candidates={len(gaits)} spearman_score={rho_score:.3f} spearman_distance={rho_dist:.3f} "
         f"spearman_cot={rho_cot:.3f} top5_overlap={len(top_c & top_f)} "
         f"fall_agreement={int((falls_c == falls_f).sum())}/{len(gaits)} "
-        f"falls_2ms={int(falls_c.sum())} falls_0.5ms={int(falls_f.sum())}"
+        f"falls_dt={int(falls_c.sum())} falls_reference={int(falls_f.sum())}"
     )
 
 
