@@ -94,7 +94,9 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert main(["play", str(out), str(out / "best_phenotype.txt"), "--cycles", "2", "--json"]) == 0
     hand = tmp_path / "hand.txt"
     hand.write_text("k_fore_elbow = 1e9;")
-    assert "k_fore_elbow = 1e+09 is outside the grammar's bounds" in _err(capsys, ["play", str(out), str(hand)])
+    assert "k_fore_elbow = 1e+09 is outside the grammar's bounds" in _err(
+        capsys, ["play", str(out), str(hand)]
+    )
     hand.write_text("period = 0.01;")
     assert "period = 0.01 is outside the grammar's bounds" in _err(capsys, ["play", str(out), str(hand)])
     # a second run on the finished directory redoes nothing and gives the same result
