@@ -125,10 +125,12 @@ class OptimiseConfig:
         kw = dict(d)
         kw["params"] = params_from_mapping(dict(d["params"]), "config.json params")
         kw["conformation"] = tuple(sorted(dict(d["conformation"]).items()))
-        kw["gait_fitness"] = GaitFitnessConfig(
-            **{k: tuple(v) if isinstance(v, list) else v for k, v in d["gait_fitness"].items()}
-        )
-        kw["sd_fitness"] = SDFitnessConfig(**d["sd_fitness"])
+        gait_kw: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in d["gait_fitness"].items()
+        }
+        kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
+        sd_kw: dict[str, Any] = dict(d["sd_fitness"])
+        kw["sd_fitness"] = SDFitnessConfig(**sd_kw)
         return cls(**kw)
 
 
