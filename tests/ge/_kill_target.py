@@ -15,8 +15,16 @@ GRAMMAR = (
 )
 
 
+CALLS = [0]
+
+
 def slow_fitness(phenotypes):
-    time.sleep(float(sys.argv[3]))
+    # With a delay, the fifth evaluation (generation 4) blocks for a long time, so a kill sent once
+    # the checkpoint shows generation 3 lands mid-run however slowly the test process polls.
+    delay = float(sys.argv[3])
+    CALLS[0] += 1
+    if delay > 0:
+        time.sleep(delay if CALLS[0] < 5 else 120.0)
     return quartic_fitness(phenotypes)
 
 
