@@ -15,22 +15,27 @@ GRAMMAR = (
 )
 
 
-CALLS = [0]
-
-
 def slow_fitness(phenotypes):
-    # With a delay, the fifth evaluation (generation 4) blocks for a long time, so a kill sent once
-    # the checkpoint shows generation 3 lands mid-run however slowly the test process polls.
-    delay = float(sys.argv[3])
-    CALLS[0] += 1
-    if delay > 0:
-        time.sleep(delay if CALLS[0] < 5 else 120.0)
+    time.sleep(float(sys.argv[3]))
     return quartic_fitness(phenotypes)
+
+
+def stall_after_generation_3(engine, stats):
+    # The checkpoint of generation 3 is on disk when callbacks run: stalling here makes a kill sent
+    # once the test sees it land mid-run, however slowly the test process polls.
+    if float(sys.argv[3]) > 0 and stats.generation == 3:
+        time.sleep(120.0)
 
 
 if __name__ == "__main__":
     params = dataclasses.replace(load_params(table1_params_path()), generations=12, population_size=30)
     res = run_ge(
-        parse_grammar(GRAMMAR), params, slow_fitness, seed=int(sys.argv[2]), out_dir=sys.argv[1], resume=True
+        parse_grammar(GRAMMAR),
+        params,
+        slow_fitness,
+        seed=int(sys.argv[2]),
+        out_dir=sys.argv[1],
+        resume=True,
+        callbacks=[stall_after_generation_3],
     )
     print(json.dumps({"best": res.best_fitness, "phen": res.best_phenotype, "evals": res.total_evaluations}))

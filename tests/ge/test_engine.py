@@ -203,7 +203,7 @@ def test_sigkill_mid_run_then_resume_gives_the_uninterrupted_result(tmp_path):
     proc.wait()
     assert proc.returncode == -signal.SIGKILL
     gen_at_kill = json.loads((killed_dir / "checkpoint.json").read_text())["generation"]
-    assert 3 <= gen_at_kill < 12
+    assert gen_at_kill == 3
     res = subprocess.run(
         [sys.executable, str(target), str(killed_dir), "4", "0"],
         capture_output=True,
