@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 from equigait.anatomy import names
-from equigait.anatomy.toml_fields import Num, check_table, read_toml
+from equigait.anatomy.toml_fields import Num, load_data_file
 
 DEFAULT_BASE_FILE = "base_warmblood.toml"
 
@@ -119,18 +118,7 @@ def _segment(raw: Mapping[str, float]) -> SegmentData:
 
 def load_base_model(path: Path | None = None) -> BaseModel:
     """Read and validate a base-model TOML file (default: the shipped Dutch Warmblood)."""
-    if path is None:
-        ref = resources.files("equigait.data").joinpath(DEFAULT_BASE_FILE)
-        source, raw = str(ref), read_toml(Path(str(ref)))
-    else:
-        source, raw = str(path), read_toml(Path(path))
-    data = check_table(raw, _SCHEMA, source=source)
-    if data["format_version"] != 1:
-        from equigait.errors import InputError
-
-        raise InputError(
-            f"field 'format_version' = {data['format_version']} is not supported (expected 1)", source=source
-        )
+    source, data = load_data_file(path, DEFAULT_BASE_FILE, _SCHEMA)
     segments: dict[str, SegmentData] = {"neck": _segment(data["neck"]), "head": _segment(data["head"])}
     for limb in names.LIMBS:
         for seg in names.limb_segments(limb):

@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from equigait.anatomy.toml_fields import Num, check_table, read_toml
+from equigait.anatomy.toml_fields import Num, load_data_file
 from equigait.errors import InputError
 
 DEFAULT_GROWTH_FILE = "growth_thoroughbred.toml"
@@ -80,16 +79,7 @@ def mature_age_days(growth: GrowthCurves) -> float:
 
 def load_growth(path: Path | None = None) -> GrowthCurves:
     """Read and validate a growth TOML file (default: the shipped Thoroughbred curves)."""
-    if path is None:
-        ref = resources.files("equigait.data").joinpath(DEFAULT_GROWTH_FILE)
-        source, raw = str(ref), read_toml(Path(str(ref)))
-    else:
-        source, raw = str(path), read_toml(Path(path))
-    data = check_table(raw, _SCHEMA, source=source)
-    if data["format_version"] != 1:
-        raise InputError(
-            f"field 'format_version' = {data['format_version']} is not supported (expected 1)", source=source
-        )
+    source, data = load_data_file(path, DEFAULT_GROWTH_FILE, _SCHEMA)
     laws = {t: PowerLaw(data[t]["a"], data[t]["b"]) for t in TRAITS}
     d = data["distal_limb"]
     laws["distal_limb"] = PowerLaw(d["a"], d["b"], d["plateau_age_days"])

@@ -33,6 +33,24 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise InputError(f"not valid TOML: {exc}", source=str(path)) from None
 
 
+def load_data_file(
+    path: Path | None, default_name: str, schema: Mapping[str, Any]
+) -> tuple[str, dict[str, Any]]:
+    """(source, checked table) of a user's data file, or of the shipped `default_name`; every
+    equigait data file carries `format_version = 1`."""
+    if path is None:
+        from importlib import resources
+
+        path = Path(str(resources.files("equigait.data").joinpath(default_name)))
+    source = str(path)
+    data = check_table(read_toml(Path(path)), schema, source=source)
+    if data["format_version"] != 1:
+        raise InputError(
+            f"field 'format_version' = {data['format_version']} is not supported (expected 1)", source=source
+        )
+    return source, data
+
+
 def check_table(table: Any, schema: Mapping[str, Any], *, source: str, prefix: str = "") -> dict[str, Any]:
     """Check `table` against `schema` (key -> Num | str | nested schema dict) and return a plain copy.
 
