@@ -26,7 +26,6 @@ import numpy as np
 from equigait.anatomy import build_spec
 from equigait.gait import Curve, Gait, Term
 from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
-from equigait.physics.metrics import compute_metrics
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
@@ -114,19 +113,7 @@ def python_side_ms(
     parts = {
         "gains": lambda: sim.models_for(kp_b, kv_b),
         "control table": lambda: sim.control_table(gaits, nstep, out=control),
-        "metrics": lambda: compute_metrics(
-            sensordata,
-            state,
-            control,
-            sim.layout,
-            windows,
-            sim.config,
-            dt=sim.config.timestep,
-            t0=sim.t0,
-            mass_kg=sim.mass_kg,
-            hip_height_m=sim.hip_height_m,
-            standing_height_m=sim.standing_height_m,
-        ),
+        "metrics": lambda: sim.metrics_of(sensordata, state, control, windows),
     }
     out = {}
     for name, fn in parts.items():

@@ -14,7 +14,6 @@ from equigait.anatomy import build_spec
 from equigait.anatomy.names import gait_channels, joint_names
 from equigait.gait import Curve, Gait, Term, seed_gait, targets
 from equigait.physics.control_table import batch_targets
-from equigait.physics.metrics import compute_metrics
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import build_model, default_gains, set_gains
 from equigait.physics.rollout import FULL_PHYSICS, BatchSimulator
@@ -100,19 +99,7 @@ def reference_loop(model, gaits, kp_b, kv_b, sim: BatchSimulator):
             mujoco.mj_step(mb, d)
             mujoco.mj_getState(mb, d, state[b, t], FULL_PHYSICS)
             sensordata[b, t] = d.sensordata
-    return compute_metrics(
-        sensordata,
-        state,
-        control,
-        sim.layout,
-        windows,
-        sim.config,
-        dt=sim.config.timestep,
-        t0=sim.t0,
-        mass_kg=sim.mass_kg,
-        hip_height_m=sim.hip_height_m,
-        standing_height_m=sim.standing_height_m,
-    )
+    return sim.metrics_of(sensordata, state, control, windows)
 
 
 def test_rollout_metrics_equal_a_python_mj_step_loop(model, gains, sim2):

@@ -202,7 +202,17 @@ class BatchSimulator:
                 state=state,
                 sensordata=sensordata,
             )
-        metrics = compute_metrics(
+        metrics = self.metrics_of(sensordata, state, control, windows)
+        if not record_qpos:
+            return BatchResult(metrics=metrics)
+        return self._with_frames(metrics, state, windows, nstep)
+
+    def metrics_of(
+        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
+    ) -> Metrics:
+        """Metrics of recorded runs of this simulator's horse (from `run`, or any loop that records
+        the same state and sensor arrays)."""
+        return compute_metrics(
             sensordata,
             state,
             control,
@@ -215,9 +225,6 @@ class BatchSimulator:
             hip_height_m=self.hip_height_m,
             standing_height_m=self.standing_height_m,
         )
-        if not record_qpos:
-            return BatchResult(metrics=metrics)
-        return self._with_frames(metrics, state, windows, nstep)
 
     def _with_frames(self, metrics: Metrics, state: np.ndarray, windows: Windows, nstep: int) -> BatchResult:
         dt = self.config.timestep
