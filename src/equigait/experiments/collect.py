@@ -14,13 +14,13 @@ import csv
 import io
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from equigait.experiments.design import RunSpec
 from equigait.experiments.runner import is_finished, run_dir
+from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.stats import STATS_COLUMNS
 
 CSV_NAME = "all_generations.csv"
@@ -60,12 +60,6 @@ class RunRecord:
     @property
     def total_wall_s(self) -> float:
         return float(self.rows[-1]["run_wall_s"]) if self.rows else 0.0
-
-
-def atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _typed(col: str, value: str) -> Any:
@@ -129,7 +123,7 @@ def write_csv(path: Path, records: list[RunRecord]) -> None:
     for rec in records:
         for row in rec.rows:
             w.writerow([_cell(row[c]) for c in COLUMNS])
-    atomic_write(path, buf.getvalue())
+    atomic_write_text(path, buf.getvalue())
 
 
 def read_csv(path: Path) -> list[dict[str, Any]]:

@@ -20,7 +20,6 @@ from equigait.experiments.collect import (
     CSV_NAME,
     WALL_COLUMNS,
     RunRecord,
-    atomic_write,
     load_records,
     write_csv,
 )
@@ -29,6 +28,7 @@ from equigait.experiments.models import model_info
 from equigait.experiments.runner import load_manifest
 from equigait.experiments.sd_average import averaged_sd_scores
 from equigait.experiments.tables import COST, QUALITY, labels, table
+from equigait.ge.checkpoint import atomic_write_text
 
 SUMMARY = "summary.json"
 REPORT = "report.html"
@@ -78,8 +78,8 @@ def write_outputs(out: Path) -> dict[str, Any]:
         ],
     }
     summary = json_safe(summary)
-    atomic_write(out / SUMMARY, json.dumps(summary, indent=2, allow_nan=False) + "\n")
-    atomic_write(out / REPORT, render_html(summary, records, figures))
+    atomic_write_text(out / SUMMARY, json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(out / REPORT, render_html(summary, records, figures))
     return summary
 
 

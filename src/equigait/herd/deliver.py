@@ -27,6 +27,7 @@ from equigait.errors import EquigaitError, InputError
 from equigait.export.motion import Motion, motion_from_qpos
 from equigait.export.motion_io import MODEL_FILE, MOTION_FILE, load_motion, save_motion
 from equigait.gait.io import load_gait
+from equigait.ge.checkpoint import atomic_write_text
 from equigait.optimise.horse import HorseRef
 from equigait.physics.model import GRAVITY, build_mjcf
 from equigait.physics.rollout import simulate
@@ -73,12 +74,6 @@ def is_prepared(run_dir: str | Path, horse_id: str | None = None) -> bool:
     except InputError:
         return False  # a motion file cut short by a kill: made again
     return bool(meta.get("source_digest") == source_digest(run, hid))
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _finite_or_none(x: float) -> float | None:
@@ -165,7 +160,7 @@ def prepare_run(run_dir: str | Path, *, horse_id: str | None = None) -> Path:
     hid = str(motion.metadata["horse_id"])
     motion = replace(motion, metadata={**motion.metadata, "source_digest": source_digest(run, hid)})
     # Model first, motion last: the motion's digest is what marks the pair as complete.
-    _atomic_text(run / MODEL_FILE, mjcf)
+    atomic_write_text(run / MODEL_FILE, mjcf)
     tmp = run / (MOTION_FILE + ".tmp")
     save_motion(tmp, motion)
     os.replace(tmp, run / MOTION_FILE)

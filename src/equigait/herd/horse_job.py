@@ -8,7 +8,6 @@ are redone only when missing, and `entry.json` (written last, atomically) marks 
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from equigait.export.manifest_entry import manifest_entry
 from equigait.export.motion import Motion
 from equigait.export.motion_io import load_run
 from equigait.export.video import render_video
+from equigait.ge.checkpoint import atomic_write_text
 from equigait.herd.deliver import prepare_run
 from equigait.herd.sample import HorseDraw
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline, Progress
@@ -60,12 +60,6 @@ def read_done_entry(horse_dir: Path) -> dict[str, Any] | None:
     if not files or not all((herd_dir / p).is_file() for p in files.values()):
         return None
     return dict(entry)
-
-
-def _atomic_json(path: Path, payload: object) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _render(model: mujoco.MjModel, motion: Motion, path: Path) -> tuple[Path | None, str | None]:
@@ -114,5 +108,5 @@ def run_horse(job: HorseJob, progress: Callable[[Progress], None] | None = None)
         else:
             extra["skipped"] = {VIDEO: f"offscreen rendering failed ({why})"}
     entry = manifest_entry(motion, files, job.herd_dir, **extra)
-    _atomic_json(job.horse_dir / ENTRY_FILE, entry)
+    atomic_write_text(job.horse_dir / ENTRY_FILE, json.dumps(entry, indent=1, allow_nan=False) + "\n")
     return entry

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from equigait.errors import EquigaitError, InputError
+from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.executors import EXECUTOR_KINDS, WORKER_THREAD_ENV, RayExecutor
 from equigait.herd.config import HerdConfig, check_out_dir
 from equigait.herd.horse_job import HorseJob, read_done_entry, run_horse
@@ -56,11 +57,7 @@ def herd_manifest(cfg: HerdConfig, entries: Sequence[Entry]) -> dict[str, Any]:
 
 def write_manifest(out: Path, cfg: HerdConfig, entries: Sequence[Entry]) -> Path:
     path = out / MANIFEST_NAME
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(
-        json.dumps(herd_manifest(cfg, entries), indent=1, allow_nan=False) + "\n", encoding="utf-8"
-    )
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(herd_manifest(cfg, entries), indent=1, allow_nan=False) + "\n")
     return path
 
 

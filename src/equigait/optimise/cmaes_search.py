@@ -12,7 +12,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -23,7 +22,8 @@ import numpy as np
 
 from equigait.errors import EquigaitError
 from equigait.ge import GenerationStats
-from equigait.ge.stats import STATS_COLUMNS
+from equigait.ge.checkpoint import atomic_write_text
+from equigait.ge.stats import write_stats_csv
 from equigait.optimise.encoding import Box
 
 LOG_NAME = "cmaes_log.json"
@@ -42,27 +42,6 @@ class CMAESResult:
 
 def _fingerprint(x: Sequence[np.ndarray]) -> str:
     return hashlib.sha256(np.ascontiguousarray(np.asarray(x, dtype=np.float64)).tobytes()).hexdigest()[:16]
-
-
-def _atomic_json(path: Path, payload: object) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w") as f:
-        json.dump(payload, f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def _write_stats(path: Path, rows: Sequence[GenerationStats]) -> None:
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w") as f:
-        f.write(",".join(STATS_COLUMNS) + "\n")
-        for r in rows:
-            d = r.to_dict()
-            f.write(
-                ",".join(repr(d[c]) if isinstance(d[c], float) else str(d[c]) for c in STATS_COLUMNS) + "\n"
-            )
-    os.replace(tmp, path)
 
 
 def run_cmaes(
@@ -110,7 +89,9 @@ def run_cmaes(
             values = [v if math.isfinite(v) else 1e8 for v in (float(v) for v in run(fitness, phen))]
             wall = time.perf_counter() - t0
             log.append({"fingerprint": _fingerprint(xs), "fitness": values, "wall_s": wall})
-            _atomic_json(log_path, {"seed": seed, "population": population, "generations": log})
+            atomic_write_text(
+                log_path, json.dumps({"seed": seed, "population": population, "generations": log})
+            )
         es.tell(xs, values)
         total += len(values)
         arr = np.asarray(values)
@@ -133,7 +114,8 @@ def run_cmaes(
             wall_s=wall,
         )
         stats.append(row)
-        _write_stats(out_dir / STATS_NAME, stats)
+        # rebuilt from the log on resume, so a plain rewrite is enough
+        write_stats_csv(out_dir / STATS_NAME, stats)
         if on_generation is not None:
             on_generation(row)
     return CMAESResult(best[1], best[0], generations, total, tuple(stats))

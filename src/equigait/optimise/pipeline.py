@@ -25,7 +25,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field, replace
@@ -43,6 +42,7 @@ from equigait.gait import Gait
 from equigait.gait.io import save_gait
 from equigait.gait.seed import seed_gait
 from equigait.ge import Engine, GEParams, parse_grammar
+from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.executors import Executor, make_executor
 from equigait.ge.stats import STATS_COLUMNS, GenerationStats
 from equigait.optimise import grammar_writer
@@ -157,15 +157,6 @@ class Progress:
     evaluations_per_s: float
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def _json_default(o: object) -> object:
     if isinstance(o, np.integer):
         return int(o)
@@ -190,7 +181,9 @@ def _finite(o: object) -> object:
 
 
 def write_json(path: Path, payload: object) -> None:
-    _atomic_write(path, json.dumps(_finite(payload), indent=2, default=_json_default, allow_nan=False) + "\n")
+    atomic_write_text(
+        path, json.dumps(_finite(payload), indent=2, default=_json_default, allow_nan=False) + "\n"
+    )
 
 
 def phase_seed(seed: int, index: int) -> int:
@@ -340,7 +333,7 @@ class Pipeline:
             # The user may have edited the written grammar before (re)starting: it is theirs now.
             text = grammar_file.read_text(encoding="utf-8")
         else:
-            _atomic_write(grammar_file, text)
+            atomic_write_text(grammar_file, text)
         fitness = self.evaluator(mode, gait, k, b)
         params = replace(self.config.params, generations=generations)
         seed = phase_seed(self.config.seed, index)
@@ -503,7 +496,7 @@ class Pipeline:
         save_sd(self.out / "best_sd.toml", kp, kv, name="best_sd", age_days=float(self.config.age_days))
         gs = gait_space(self.seed_gait)
         best_text = format_sd(k, b, gait_channels()) + "\n" + format_gait(gait, gs)
-        _atomic_write(self.out / "best_phenotype.txt", best_text + "\n")
+        atomic_write_text(self.out / "best_phenotype.txt", best_text + "\n")
 
         opt = self.evaluator("combined", gait, k, b)
         val = self.evaluator("combined", gait, k, b, sim=self.sim_validation)
@@ -559,7 +552,7 @@ class Pipeline:
             offset += len(phase_rows)
         cols = ["phase", "mode", "step", *STATS_COLUMNS]
         lines = [",".join(cols)] + [",".join(str(r[c]) for c in cols) for r in rows]
-        _atomic_write(self.out / "stats.csv", "\n".join(lines) + "\n")
+        atomic_write_text(self.out / "stats.csv", "\n".join(lines) + "\n")
         from equigait.optimise.plots import fitness_plot
 
         fitness_plot(
