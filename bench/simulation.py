@@ -31,8 +31,10 @@ from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
 
 
-def perturbed_seeds(n: int, rng: np.random.Generator, spread: float = 0.05) -> list[Gait]:
-    seed = load_base_gait()
+def perturbed_seeds(
+    n: int, rng: np.random.Generator, spread: float = 0.05, base: Gait | None = None
+) -> list[Gait]:
+    seed = base or load_base_gait()
     gaits = []
     for i in range(n):
         curves = {

@@ -1,12 +1,16 @@
 """Does a 2 ms timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
 
-Simulates the same perturbations of the shipped base-model gait at both timesteps, on the horse's
-default gains times --k-mult / --b-mult, and compares the gait fitness GE minimises (fallen and
-diverged candidates rank last). Prints the Spearman rank correlation of the scores and of the
-distances, the top-5 overlap and the fall agreement.
+Simulates the same perturbations of each horse's start gait (the shipped base gait moved to it by
+dynamic similarity) at both timesteps, on the gains the pipeline actually uses: the horse's own
+mass-scaled defaults times the calibrated multipliers (or --k-mult / --b-mult), or a run's best
+gait and gains (--run DIR, ages taken from it). Compares the gait fitness GE minimises (with its
+credible-walk terms; fallen and diverged candidates rank last). Prints, per horse, the Spearman
+rank correlation of the scores and of the distances, the top-5 overlap and the fall agreement; the
+last line is the smallest correlation over the horses (models II 180 d, I 540 d and the adult by
+default).
 
-    python bench/timestep_check.py [--age 300] [--candidates 24] [--cycles 4] [--spread 0.15]
-                                   [--k-mult 1] [--b-mult 1]
+    python bench/timestep_check.py [--ages 180,540,10000] [--candidates 24] [--cycles 4]
+                                   [--spread 0.15] [--k-mult K --b-mult B] [--run DIR ...]
 """
 
 from __future__ import annotations
@@ -22,30 +26,57 @@ from scipy.stats import spearmanr
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import build_spec  # noqa: E402
 from equigait.fitness import GaitFitnessConfig, gait_fitness  # noqa: E402
+from equigait.gait.io import load_gait  # noqa: E402
+from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
+from equigait.physics.sd_io import load_sd  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
 from simulation import perturbed_seeds  # noqa: E402
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--age", type=float, default=300.0)
+    ap.add_argument("--ages", type=str, default="180,540,10000")
+    ap.add_argument("--run", type=Path, action="append", default=[], help="use a run's best gait and gains")
     ap.add_argument("--candidates", type=int, default=24)
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--spread", type=float, default=0.15)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dt", type=float, default=0.002, help="the timestep to check")
     ap.add_argument("--reference-dt", type=float, default=0.0005)
-    ap.add_argument("--k-mult", type=float, default=1.0)
-    ap.add_argument("--b-mult", type=float, default=1.0)
+    ap.add_argument("--k-mult", type=float, default=None)
+    ap.add_argument("--b-mult", type=float, default=None)
     args = ap.parse_args()
 
-    spec = build_spec(args.age)
-    kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
-    kp, kv = kp * args.k_mult, kv * args.b_mult
-    gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread)
+    horses = []
+    if args.run:
+        import json
+
+        for run in args.run:
+            age = float(json.loads((run / "config.json").read_text())["age_days"])
+            kp, kv = load_sd(run / "best_sd.toml")
+            horses.append((age, load_gait(run / "best_gait.toml"), kp, kv))
+    else:
+        for age in (float(a) for a in args.ages.split(",")):
+            spec = build_spec(age)
+            walk = default_walk(spec)
+            kp, kv = walk.kp, walk.kv
+            if args.k_mult is not None or args.b_mult is not None:
+                k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+                kp = k0 * (args.k_mult if args.k_mult is not None else walk.multipliers[0])
+                kv = b0 * (args.b_mult if args.b_mult is not None else walk.multipliers[1])
+            horses.append((age, walk.gait, kp, kv))
+    rhos = []
+    for age, gait, kp, kv in horses:
+        rhos.append(check(build_spec(age), gait, kp, kv, args))
+    print(f"horses={len(rhos)} min_spearman_score={min(rhos):.3f}")
+
+
+def check(spec, gait, kp, kv, args) -> float:  # type: ignore[no-untyped-def]
+    gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread, base=gait)
     results = {}
+    print(f"\n## {spec.age_days:g} d ({spec.mass_kg:.0f} kg)")
     for dt in (args.dt, args.reference_dt):
         start = time.perf_counter()
         with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt)) as sim:
@@ -55,29 +86,21 @@ def main() -> None:
 
     measured = int(round(args.cycles - SimConfig().warmup_cycles))
 
-    def score(m):  # higher is better: minus the gait fitness (fallen/diverged score worst)
+    def score(m):  # type: ignore[no-untyped-def]  # higher is better: minus the gait fitness
         return -gait_fitness(m, GaitFitnessConfig(), cycles=measured)
 
     rho_score = spearmanr(score(coarse), score(fine)).statistic
     rho_dist = spearmanr(coarse.distance_m, fine.distance_m).statistic
-    rho_cot = spearmanr(
-        np.minimum(coarse.cost_of_transport, 1e6), np.minimum(fine.cost_of_transport, 1e6)
-    ).statistic
     falls_c, falls_f = coarse.fallen | coarse.diverged, fine.fallen | fine.diverged
     top_c, top_f = set(np.argsort(-score(coarse))[:5]), set(np.argsort(-score(fine))[:5])
-    print(" i  dist_dt  dist_ref  duty_dt  duty_ref fall_dt fall_ref")
-    for i in range(len(gaits)):
-        print(
-            f"{i:2d} {coarse.distance_m[i]:8.3f} {fine.distance_m[i]:9.3f} {coarse.duty_factor[i]:8.3f} "
-            f"{fine.duty_factor[i]:8.3f} {int(falls_c[i]):5d} {int(falls_f[i]):5d}"
-        )
     print(f"mean |duty dt - duty reference| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
     print(
-        f"candidates={len(gaits)} spearman_score={rho_score:.3f} spearman_distance={rho_dist:.3f} "
-        f"spearman_cot={rho_cot:.3f} top5_overlap={len(top_c & top_f)} "
+        f"age={spec.age_days:g} candidates={len(gaits)} spearman_score={rho_score:.3f} "
+        f"spearman_distance={rho_dist:.3f} top5_overlap={len(top_c & top_f)} "
         f"fall_agreement={int((falls_c == falls_f).sum())}/{len(gaits)} "
         f"falls_dt={int(falls_c.sum())} falls_reference={int(falls_f.sum())}"
     )
+    return float(rho_score)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import numpy as np
 from equigait.anatomy import build_spec
 from equigait.anatomy.names import HOOVES
 from equigait.cli.main import main
-from equigait.physics.model import default_gains
+from equigait.optimise.default_walk import default_walk
 from equigait.physics.sd_io import save_sd
 
 KEYS = (
@@ -41,9 +41,10 @@ def test_json_metrics_default_and_sd_file_agree(capsys, tmp_path: Path):
         assert key in payload, key
     assert set(payload["duty_factors"]) == set(HOOVES)
     assert isinstance(payload["fallen"], bool)
-    # the defaults written out as a per-joint file give the same numbers
-    k, b = default_gains(build_spec(300))
-    save_sd(tmp_path / "sd.toml", np.asarray(k, float), np.asarray(b, float))
+    # the defaults (own mass-scaled gains x the calibrated multipliers) written out as a per-joint
+    # file give the same numbers
+    w = default_walk(build_spec(300))
+    save_sd(tmp_path / "sd.toml", np.asarray(w.kp, float), np.asarray(w.kv, float))
     assert run_json(capsys, "--sd", str(tmp_path / "sd.toml")) == payload
     # uniform, much softer joints walk differently
     softer = run_json(capsys, "--kp", "50", "--kv", "5")

@@ -34,6 +34,12 @@ def test_each_error_raises_the_score() -> None:
         "cost_of_transport": np.array([0.9]),
         "footfall_phases": np.array([[0.5, 0.75, 0.0, 0.5]]),
         "support_fraction": np.array([0.8]),
+        "planted_duty_factors": np.array([[0.3, 0.6, 0.6, 0.6]]),
+        "slip_per_stance_m": np.array([[0.0, 0.05, 0.0, 0.0]]),
+        "touchdowns_per_cycle": np.array([[1.0, 1.0, 2.0, 1.0]]),
+        "peak_hoof_load_n_per_kg": np.array([[12.0, 4.7]]),
+        "lateral_drift_m": np.array([0.4]),
+        "crab_angle_deg": np.array([-3.0]),
     }
     for key, value in worse.items():
         s = float(gait_fitness(ideal_metrics(**{key: value}), cfg, cycles=CYCLES)[0])
@@ -130,3 +136,26 @@ def test_fallen_ranked_by_distance() -> None:
     m2 = dataclasses.replace(m, diverged=np.array([False, True, False]))
     s2 = gait_fitness(m2, cfg, cycles=CYCLES)
     assert s2[2] < s2[0] < s2[1]
+
+
+def test_credible_walk_terms_known_answers() -> None:
+    cfg = GaitFitnessConfig()
+    m = ideal_metrics(
+        planted_duty_factors=np.array([[0.25, 0.5, 0.6, 0.0]]),
+        slip_per_stance_m=np.array([[0.03, 0.06, 0.0, np.nan]]),
+        touchdowns_per_cycle=np.array([[1.0, 2.0, 1.0, 1.0]]),
+        peak_hoof_load_n_per_kg=np.array([[14.2, 9.0]]),
+        lateral_drift_m=np.array([-0.15]),
+        crab_angle_deg=np.array([4.0]),
+    )
+    t = gait_fitness_terms(m, cfg, cycles=CYCLES)
+    # planted: shortfalls below 0.5, relative: (0.5 + 0 + 0 + 1) / 4
+    assert t["planted"][0] == pytest.approx(1.0 * (0.5 + 0.0 + 0.0 + 1.0) / 4)
+    # slip: 1, 2, 0 and the cap (10) for an unmeasurable stance, in units of 3 cm
+    assert t["slip"][0] == pytest.approx(0.5 * (1.0 + 2.0 + 0.0 + 10.0) / 4)
+    assert t["touchdown"][0] == pytest.approx(0.5 * 1.0 / 4)
+    assert t["load"][0] == pytest.approx(0.5 * (14.2 - 7.1) / 7.1)  # only the fore peak counts
+    assert t["straight"][0] == pytest.approx(0.5 * 0.5 * (1.0 + 2.0))
+    ideal = gait_fitness_terms(ideal_metrics(), cfg, cycles=CYCLES)
+    for k in ("planted", "slip", "touchdown", "load", "straight"):
+        assert ideal[k][0] == 0.0, k

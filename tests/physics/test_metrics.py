@@ -20,9 +20,11 @@ LAYOUT = SensorLayout(
     touch=slice(3 * NJ, 3 * NJ + 4),
     trunk_pos=slice(3 * NJ + 4, 3 * NJ + 7),
     trunk_quat=slice(3 * NJ + 7, 3 * NJ + 11),
+    hoof_contact=slice(3 * NJ + 11, 3 * NJ + 35),
+    hoof_kinematics=slice(3 * NJ + 35, 3 * NJ + 71),
     qvel=slice(1 + NQ, 1 + NQ + NV),
 )
-NSENSOR = 3 * NJ + 11
+NSENSOR = 3 * NJ + 71
 CONFIG = SimConfig(cycles=3.0, warmup_cycles=1.0)
 PERIOD = 1.0
 T_STEPS = int(round(3 * PERIOD / DT)) + 1

@@ -111,6 +111,23 @@ def pos_sensor(joint: str) -> str:
     return f"pos_{joint}"
 
 
+def hoof_contact_sensor(hoof: str) -> str:
+    """Net ground contact of a hoof's sole: world-frame force and force-weighted contact point."""
+    return f"contact_{hoof}"
+
+
+def hoof_pos_sensor(hoof: str) -> str:
+    return f"hoof_pos_{hoof}"
+
+
+def hoof_linvel_sensor(hoof: str) -> str:
+    return f"hoof_linvel_{hoof}"
+
+
+def hoof_angvel_sensor(hoof: str) -> str:
+    return f"hoof_angvel_{hoof}"
+
+
 TRUNK_POS_SENSOR: Final = "trunk_pos"
 TRUNK_QUAT_SENSOR: Final = "trunk_quat"
 TRUNK_VEL_SENSOR: Final = "trunk_linvel"

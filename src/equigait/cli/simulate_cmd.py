@@ -27,10 +27,28 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+def _perturbation(text: str | None, flag: str, unit: str, limit: float) -> tuple[float, float]:
+    """'VALUE@CYCLE' -> (value, cycle)."""
+    if text is None:
+        return 0.0, 2.0
+    value, sep, cycle = text.partition("@")
+    try:
+        v, c = float(value), float(cycle) if sep else 2.0
+    except ValueError:
+        raise InputError(f"{flag}: expected {unit}@CYCLE, e.g. {flag} 0.1@2, got {text!r}") from None
+    if not (math.isfinite(v) and abs(v) <= limit and math.isfinite(c) and c >= 0):
+        raise InputError(f"{flag}: expected |{unit}| <= {limit:g} and a cycle >= 0, got {text!r}")
+    return v, c
+
+
 def simulate_cmd(
     age: Annotated[float, typer.Option("--age", help="Age of the horse in days.")],
     gait: Annotated[
-        Path | None, typer.Option("--gait", help="Gait TOML file (default: the shipped seed walk).")
+        Path | None,
+        typer.Option(
+            "--gait",
+            help="Gait TOML file (default: the shipped base gait, moved to this horse by dynamic similarity).",
+        ),
     ] = None,
     kp: Annotated[
         float | None, typer.Option("--kp", help="Uniform joint stiffness k for every joint, N m/rad.")
@@ -40,25 +58,51 @@ def simulate_cmd(
     ] = None,
     sd: Annotated[
         Path | None,
-        typer.Option("--sd", help="Spring-damper TOML with per-joint k and b ([joints.<name>] k=.. b=..)."),
+        typer.Option(
+            "--sd",
+            help="Spring-damper TOML with per-joint k and b ([joints.<name>] k=.. b=..); default: the horse's "
+            "own mass-scaled gains times the calibrated multipliers.",
+        ),
     ] = None,
     cycles: Annotated[
         float, typer.Option("--cycles", help="Gait cycles to simulate; the first is start-up, not measured.")
     ] = 4.0,
     timestep: Annotated[float, typer.Option("--timestep", help="Physics timestep in seconds.")] = 0.002,
+    friction: Annotated[
+        float | None,
+        typer.Option(
+            "--friction", help="Hoof-floor sliding friction coefficient (default 0.8, an estimate)."
+        ),
+    ] = None,
+    kick: Annotated[
+        str | None,
+        typer.Option("--kick", help="DV@CYCLE: change the horse's lateral velocity by DV m/s at that cycle."),
+    ] = None,
+    push: Annotated[
+        str | None,
+        typer.Option("--push", help="NEWTONS@CYCLE: push the trunk sideways for 0.2 s from that cycle."),
+    ] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(
+            "--record",
+            help="Write DIR/model.xml (the exact model simulated) and DIR/trajectory.npz "
+            "(time, qpos, qvel, ctrl, hoof_force).",
+        ),
+    ] = None,
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the metrics as JSON instead of a table.")
     ] = False,
 ) -> None:
-    """Simulate a gait on a horse of the given age (k and b default to its mass-scaled defaults)."""
+    """Simulate a gait on a horse of the given age and print its gait metrics."""
     import numpy as np
 
     from equigait.anatomy import build_spec
-    from equigait.gait import load_gait, seed_gait
-    from equigait.physics.model import default_gains
+    from equigait.gait import load_gait
+    from equigait.optimise.default_walk import default_walk
     from equigait.physics.rollout import simulate
     from equigait.physics.sd_io import load_sd
-    from equigait.physics.sim_config import SimConfig
+    from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_KICK_MPS, MAX_PUSH_N, SimConfig
 
     if sd is not None and (kp is not None or kv is not None):
         raise InputError("--sd gives per-joint k and b; do not combine it with --kp/--kv")
@@ -69,21 +113,43 @@ def simulate_cmd(
             )
     if not math.isfinite(age) or age <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")
+    kick_v, kick_c = _perturbation(kick, "--kick", "DV", MAX_KICK_MPS)
+    push_v, push_c = _perturbation(push, "--push", "NEWTONS", MAX_PUSH_N)
     try:
-        config = SimConfig(cycles=cycles, timestep=timestep)
+        config = SimConfig(
+            cycles=cycles,
+            timestep=timestep,
+            friction=DEFAULT_FRICTION if friction is None else friction,
+            kick_mps=kick_v,
+            kick_cycle=kick_c,
+            push_n=push_v,
+            push_cycle=push_c,
+        )
     except ValueError as exc:
-        raise InputError(f"--cycles/--timestep: {exc}") from None
+        raise InputError(
+            str(exc)
+            .replace("SimConfig.cycles", "--cycles")
+            .replace("SimConfig.timestep", "--timestep")
+            .replace("SimConfig.friction", "--friction")
+            .replace("SimConfig.kick_cycle", "--kick cycle")
+            .replace("SimConfig.push_cycle", "--push cycle")
+        ) from None
 
     spec = build_spec(age)
-    g = load_gait(gait) if gait is not None else seed_gait()
-    k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+    walk = default_walk(spec)
+    g = load_gait(gait) if gait is not None else walk.gait
+    k0, b0 = walk.kp, walk.kv
     if sd is not None:
         k, b = load_sd(sd)
     else:
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
-    metrics = simulate(spec, [g], k[None, :], b[None, :], config).metrics
-    print_metrics(metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
+    result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+    if record is not None:
+        from equigait.physics.record import write_recording
+
+        write_recording(record, spec, k, b, config, result)
+    print_metrics(result.metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
 
 
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:

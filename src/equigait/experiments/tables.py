@@ -18,7 +18,35 @@ QUALITY: tuple[tuple[str, str, Callable[[RunRecord], float]], ...] = (
     ("speed_mps", "speed (m/s)", lambda r: float(r.result["metrics"]["speed_mps"])),
     ("duty_factor", "duty factor", lambda r: float(r.result["metrics"]["duty_factor"])),
     ("fallen_rate", "fallen at validation", lambda r: float(bool(r.result["validation"]["fallen"]))),
+    # credible-walk measures of the validation walk (physics/walk_metrics.py); NaN where a run
+    # predates them
+    ("planted_duty_min", "planted duty factor (worst hoof)", lambda r: _walk(r, "planted_duty_factors", min)),
+    ("slip_max_cm", "slip per stance, worst hoof (cm)", lambda r: 100.0 * _walk(r, "slip_per_stance_m", max)),
+    (
+        "peak_fore_load",
+        "peak fore-hoof load (N/kg)",
+        lambda r: _walk(r, "peak_hoof_load_n_per_kg", None, "fore"),
+    ),
+    ("drift_m", "|lateral drift| per 10 cycles (m)", lambda r: abs(_walk(r, "lateral_drift_m"))),
+    ("crab_deg", "|crab angle| (deg)", lambda r: abs(_walk(r, "crab_angle_deg"))),
+    ("cot", "per-joint cost of transport", lambda r: _walk(r, "cost_of_transport")),
 )
+
+
+def _walk(
+    r: RunRecord, key: str, reduce: Callable[..., float] | None = None, part: str | None = None
+) -> float:
+    v = r.result.get("validation", {}).get(key)
+    if v is None:
+        return float("nan")
+    if part is not None:
+        return float(v[part])
+    if isinstance(v, dict):
+        vals = [float(x) for x in v.values()]
+        return float(reduce(vals)) if reduce else float("nan")
+    return float(v)
+
+
 COST: tuple[tuple[str, str, Callable[[RunRecord], float]], ...] = (
     ("wall_s", "search wall time (s)", measures.wall_s),
     ("evaluations", "search evaluations", lambda r: float(measures.evaluations(r))),

@@ -6,6 +6,11 @@
           + w_energy    * COT / reference_cot         always > 0 for a moving horse: no zero score
           + w_footfall  * mean over hooves circular |phase_i - target_i| / 0.5
           + w_support   * (1 - fraction of time on >= 2 hooves)
+          + w_planted   * mean over hooves max(0, planted* - planted_i) / planted*
+          + w_slip      * mean over hooves slip_i / slip_scale_m
+          + w_touchdown * mean over hooves |touchdowns_i - 1|
+          + w_load      * max(0, fore peak load - load*) / load*
+          + w_straight  * (|lateral drift per 10 cycles| / drift_scale_m + |crab| / crab_scale_deg) / 2
 
 Every component is capped at `error_cap`; NaN (nothing measured) counts as the cap. Fallen and
 diverged candidates score above every walker (see `failure`).
@@ -26,6 +31,22 @@ Defaults, all [ESTIMATE]s (the paper gives no weights):
 - w_support 0.5: walking-notes found bouncing gaits that pass the duty-factor band; time on fewer
   than 2 hooves costs up to 0.5.
 - error_cap 10 (1000 % error): large enough never to bind for a gait that walks at all.
+
+Credible-walk terms (the kinematic terms above are met by gaits whose hooves skate, bounce and
+drift; definitions of each measure in physics/walk_metrics.py). Defaults [ESTIMATE]s, chosen so a
+gait that misses a credibility check by its own margin costs about as much as a 10-30 % kinematic
+error, which the optimiser then trades against them:
+- w_planted 1, planted_duty 0.5: a hoof should be loaded and still for at least half the cycle
+  (a walking horse's stance is 0.6-0.65 of it and its hoof stays put after touchdown).
+- w_slip 0.5, slip_scale_m 0.03: 3 cm of sliding per stance costs 0.5 (real hooves slide a few mm
+  to a few cm at touchdown on firm ground, walking-notes.md).
+- w_touchdown 0.5: one extra touchdown per cycle on every hoof costs 0.5.
+- w_load 0.5, load_n_per_kg 7.1: forelimb peak vertical force at the walk, Bobbert et al. 2007
+  (equine-data.md, H confidence); only loads above it cost.
+- w_straight 0.5, drift_scale_m 0.15 (per 10 cycles), crab_scale_deg 2: half the walk checks'
+  limits (0.3 m per 20 cycles, 2 deg) cost 0.25 each.
+- energy now counts joint by joint (physics/walk_metrics.py), so reference_cot 0.137 is compared
+  with a figure that cannot cancel one joint's work against another's.
 """
 
 from __future__ import annotations
@@ -59,8 +80,30 @@ _RULES: Mapping[str, Rule] = {
     "reference_cot": Rule(low_open=True, high=1e6),
     "duty_factor": Rule(low_open=True, high=1.0, high_open=True, optional=True),
     "error_cap": Rule(low_open=True, high=MAX_CAP),
+    "w_planted": _WEIGHT,
+    "w_slip": _WEIGHT,
+    "w_touchdown": _WEIGHT,
+    "w_load": _WEIGHT,
+    "w_straight": _WEIGHT,
+    "planted_duty": Rule(low_open=True, high=1.0),
+    "slip_scale_m": Rule(low_open=True, high=10.0),
+    "load_n_per_kg": Rule(low_open=True, high=1e3),
+    "drift_scale_m": Rule(low_open=True, high=1e3),
+    "crab_scale_deg": Rule(low_open=True, high=180.0),
 }
-_WEIGHTS = ("w_distance", "w_stride", "w_duty", "w_energy", "w_footfall", "w_support")
+_WEIGHTS = (
+    "w_distance",
+    "w_stride",
+    "w_duty",
+    "w_energy",
+    "w_footfall",
+    "w_support",
+    "w_planted",
+    "w_slip",
+    "w_touchdown",
+    "w_load",
+    "w_straight",
+)
 
 
 @dataclass(frozen=True)
@@ -76,6 +119,16 @@ class GaitFitnessConfig:
     duty_factor: float | None = None  # None: the Froude-table prediction
     error_cap: float = 10.0
     footfall_phases: tuple[float, ...] = field(default=WALK_FOOTFALL)  # order HOOVES
+    w_planted: float = 1.0
+    w_slip: float = 0.5
+    w_touchdown: float = 0.5
+    w_load: float = 0.5
+    w_straight: float = 0.5
+    planted_duty: float = 0.5
+    slip_scale_m: float = 0.03
+    load_n_per_kg: float = 7.1
+    drift_scale_m: float = 0.15
+    crab_scale_deg: float = 2.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -144,6 +197,16 @@ def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: i
         circ = np.abs(np.mod(metrics.footfall_phases - target_phase + 0.5, 1.0) - 0.5) / 0.5
         footfall_err = np.mean(capped(circ, cap), axis=1)
         support_err = 1.0 - np.asarray(metrics.support_fraction, dtype=np.float64)
+        planted = np.asarray(metrics.planted_duty_factors, dtype=np.float64)
+        planted_err = np.mean(np.maximum(0.0, config.planted_duty - planted) / config.planted_duty, axis=1)
+        slip_err = np.mean(capped(np.asarray(metrics.slip_per_stance_m) / config.slip_scale_m, cap), axis=1)
+        td_err = np.mean(capped(np.abs(np.asarray(metrics.touchdowns_per_cycle) - 1.0), cap), axis=1)
+        fore_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64)[:, 0]
+        load_err = np.maximum(0.0, fore_load - config.load_n_per_kg) / config.load_n_per_kg
+        straight_err = 0.5 * (
+            capped(np.abs(np.asarray(metrics.lateral_drift_m)) / config.drift_scale_m, cap)
+            + capped(np.abs(np.asarray(metrics.crab_angle_deg)) / config.crab_scale_deg, cap)
+        )
 
     return {
         "distance": config.w_distance * capped(d_err, cap),
@@ -152,6 +215,11 @@ def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: i
         "energy": config.w_energy * capped(energy_err, cap),
         "footfall": config.w_footfall * capped(footfall_err, cap),
         "support": config.w_support * capped(support_err, cap),
+        "planted": config.w_planted * capped(planted_err, cap),
+        "slip": config.w_slip * capped(slip_err, cap),
+        "touchdown": config.w_touchdown * capped(td_err, cap),
+        "load": config.w_load * capped(load_err, cap),
+        "straight": config.w_straight * capped(straight_err, cap),
     }
 
 

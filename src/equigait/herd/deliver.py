@@ -76,6 +76,19 @@ def is_prepared(run_dir: str | Path, horse_id: str | None = None) -> bool:
     return bool(meta.get("source_digest") == source_digest(run, hid))
 
 
+WALK_KEYS = (
+    "planted_duty_factors",
+    "slip_per_stance_m",
+    "touchdowns_per_cycle",
+    "peak_hoof_load_n_per_kg",
+    "lateral_drift_m",
+    "heading_change_deg",
+    "crab_angle_deg",
+    "positive_work_cot",
+    "mechanical_power_w_per_kg",
+)
+
+
 def _finite_or_none(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
@@ -104,6 +117,8 @@ def horse_metadata(
         "duty_factors": metrics["duty_factors"],
         "footfall_phases": metrics["footfall_phases"],
         "footfall_order": metrics["footfall_order"],
+        # credible-walk measures of the validation walk (definitions: physics/walk_metrics.py)
+        **{key: metrics[key] for key in WALK_KEYS if key in metrics},
         "froude": speed**2 / (GRAVITY * spec.hip_height_m),
         "fallen": bool(metrics["fallen"]),
         "diverged": bool(metrics["diverged"]),

@@ -2,7 +2,12 @@
 
 1. s-d base range: a wide geometric sweep of uniform (k, b) multiplier doubles of the adult's
    default gains, playing the seed walk; the adult "can move" with a double when it neither falls
-   nor diverges. The base range is the span of the doubles it can move with.
+   nor diverges. The base range is the largest rectangle of grid doubles that all move, inside the
+   largest connected region of moving doubles -- never the hull of a patchy set, inside which the
+   adult may fall. The wide box's top k keeps every joint's omega*dt <= 1 at 2 ms
+   (omega = sqrt(k / I), I the joint-space inertia plus armature at the stand pose): about 3.1x the
+   default gains at every age (physics/stability.py). Calibration fails loudly if the sweep's best
+   double sits on the wide box's edge: the box would then be cutting off the optimum.
 2. Base-model gait: GE gait optimisation of the seed walk on the adult, with the sweep's most
    stable double, in `rounds` successive GE runs (Table 1 each); every round's grammar is written
    around the best gait so far, so the gait may move further than one +-25 % box.
@@ -26,7 +31,29 @@ from equigait.optimise.calibration_data import BaseRange
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import ADULT_AGE_DAYS, OptimiseConfig, Pipeline, Progress, write_json
 
-WIDE_RANGE = BaseRange(k_multiplier=(0.25, 8.0), b_multiplier=(0.5, 4.0))
+WIDE_RANGE = BaseRange(k_multiplier=(0.25, 3.0), b_multiplier=(0.25, 4.0))
+
+
+def largest_rectangle(ok: np.ndarray) -> tuple[slice, slice] | None:
+    """Index ranges of the largest-area all-True rectangle of a small 2-D grid (ties: first found)."""
+    best: tuple[int, tuple[slice, slice]] | None = None
+    n, m = ok.shape
+    for i0 in range(n):
+        for i1 in range(i0 + 1, n + 1):
+            rows = np.asarray(ok[i0:i1].all(axis=0))
+            j = 0
+            while j < m:
+                if not rows[j]:
+                    j += 1
+                    continue
+                j1 = j
+                while j1 < m and rows[j1]:
+                    j1 += 1
+                area = (i1 - i0) * (j1 - j)
+                if best is None or area > best[0]:
+                    best = (area, (slice(i0, i1), slice(j, j1)))
+                j = j1
+    return None if best is None else best[1]
 
 
 @dataclass(frozen=True)
@@ -74,19 +101,23 @@ def calibrate(
         raise InputError(
             "the adult falls with every s-d double of the wide range; check the model", source=str(out_dir)
         )
-    ki, bi = np.nonzero(moving)
     km, bm = np.array(sw.k_multipliers), np.array(sw.b_multipliers)
+    rect = largest_rectangle(moving)
+    assert rect is not None  # moving.any()
+    rk, rb = rect
+    if rk.stop - rk.start < 2 or rb.stop - rb.start < 2:
+        raise InputError(
+            "the adult moves on no 2 x 2 block of the wide s-d grid; the base range would be a line",
+            source=str(out_dir),
+        )
     base_range = BaseRange(
-        (float(km[ki].min()), float(km[ki].max())), (float(bm[bi].min()), float(bm[bi].max()))
+        (float(km[rk.start]), float(km[rk.stop - 1])), (float(bm[rb.start]), float(bm[rb.stop - 1]))
     )
-    if (
-        base_range.k_multiplier[0] == base_range.k_multiplier[1]
-        or base_range.b_multiplier[0] == base_range.b_multiplier[1]
-    ):
-        # A single moving double: widen to its neighbours so the sweep of a generated model has a range.
-        base_range = BaseRange(
-            (float(km[max(ki.min() - 1, 0)]), float(km[min(ki.max() + 1, len(km) - 1)])),
-            (float(bm[max(bi.min() - 1, 0)]), float(bm[min(bi.max() + 1, len(bm) - 1)])),
+    if sw.on_edge:
+        raise InputError(
+            f"the sweep's best s-d double (k x{sw.best[0]:.3g}, b x{sw.best[1]:.3g}) sits on the wide box's "
+            "edge: the box cuts off the optimum",
+            source=str(out_dir),
         )
     gait, k, b = seed_gait(), np.array(sw.k), np.array(sw.b)
     best, best_gait = np.inf, gait

@@ -48,6 +48,7 @@ from equigait.ge.stats import STATS_COLUMNS, GenerationStats
 from equigait.optimise import grammar_writer
 from equigait.optimise.calibration_data import BaseRange, load_base_gait, load_base_range
 from equigait.optimise.cmaes_search import run_cmaes
+from equigait.optimise.default_walk import ADULT_AGE_DAYS, scaled_gait
 from equigait.optimise.encoding import Box
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
 from equigait.optimise.horse import HorseRef
@@ -73,7 +74,7 @@ from equigait.physics.sim_config import SimConfig
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 EXECUTORS = ("inprocess", "local", "ray")
-ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
+
 SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
 
 
@@ -98,6 +99,11 @@ class OptimiseConfig:
     # of its individuals, so a search can only improve on where it starts. GEVA has no seeding
     # (PonyGE2 has seed individuals); switch off for GEVA's pure RampedFullGrow start.
     seed_individual: bool = True
+    # Final selection: a candidate must also walk the validation cycles at this floor friction and
+    # after lateral kicks of +-this velocity at cycle 2 (walking-notes: optimising the worst of a
+    # nominal and two kicked rollouts raised push tolerance from 100 N to 500 N). [ESTIMATE]s.
+    selection_friction: float = 0.6
+    selection_kick_mps: float = 0.1
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -191,11 +197,6 @@ def phase_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint32)[0]) % (2**31 - 1)
 
 
-def scaled_gait(gait: Gait, hip_height_m: float, base_hip_height_m: float) -> Gait:
-    """Dynamic similarity: the same Froude number means period proportional to sqrt(hip height)."""
-    return replace(gait, period_s=gait.period_s * math.sqrt(hip_height_m / base_hip_height_m), name="seed")
-
-
 def phase_plan(approach: str, generations: int) -> list[tuple[str, str, int]]:
     """(phase name, mode, generations) in order."""
     if approach == "sequential":
@@ -237,7 +238,8 @@ class Pipeline:
             base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
         self.seed_gait = scaled_gait(base_gait, self.spec.hip_height_m, self.base_spec.hip_height_m)
         self.walk_seed = scaled_gait(seed_gait(), self.spec.hip_height_m, self.base_spec.hip_height_m)
-        self.base_kp, self.base_kv = default_gains(self.base_spec)
+        # the sweep's multipliers scale this horse's own mass-scaled defaults (k = c m g h)
+        self.base_kp, self.base_kv = default_gains(self.spec)
         self._prepare_dir()
 
     @property
@@ -428,23 +430,50 @@ class Pipeline:
         cache: dict[str, float] = json.loads(ck.read_text())["cache"]
         ranked = sorted(cache.items(), key=lambda kv: (kv[1], kv[0]))[:SELECTION_CANDIDATES]
         ev = self.evaluator(o.mode, gait, k, b, sim=self.sim_validation)
-        metrics = ev.simulate([ev.candidate(p) for p, _ in ranked]).metrics
+        cands = [ev.candidate(p) for p, _ in ranked]
+        metrics = ev.simulate(cands).metrics
         walks = ~(np.asarray(metrics.fallen) | np.asarray(metrics.diverged))
-        rank = int(np.argmax(walks)) if walks.any() else 0
+        validation_fitness = gait_fitness(metrics, self.config.gait_fitness, cycles=ev.measured_cycles)
+        robust = walks.copy()
+        for cond in self.selection_conditions():
+            ec = self.evaluator(o.mode, gait, k, b, sim=replace(self.sim_validation, **cond))
+            mc = ec.simulate(cands).metrics
+            robust &= ~(np.asarray(mc.fallen) | np.asarray(mc.diverged))
+        # the robust candidate that walks the validation run best; else the best that walks it
+        pool = robust if robust.any() else walks
+        rank = int(np.argmin(np.where(pool, validation_fitness, np.inf))) if pool.any() else 0
         chosen = replace(o, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
         write_json(
             path,
             {
                 "outcome": asdict(chosen),
                 "candidates": [
-                    {"fitness": f, "walks_validation": bool(w)}
-                    for (_, f), w in zip(ranked, walks, strict=True)
+                    {
+                        "fitness": f,
+                        "walks_validation": bool(w),
+                        "robust": bool(r),
+                        "validation_fitness": float(v),
+                    }
+                    for (_, f), w, r, v in zip(ranked, walks, robust, validation_fitness, strict=True)
                 ],
+                "conditions": self.selection_conditions(),
                 "chosen_rank": rank,
                 "validation_cycles": self.config.validation_cycles,
             },
         )
         return chosen
+
+    def selection_conditions(self) -> list[dict[str, Any]]:
+        """The harder conditions a final candidate must also walk (validation cycles each)."""
+        conds: list[dict[str, Any]] = []
+        if self.config.selection_friction > 0:
+            conds.append({"friction": self.config.selection_friction})
+        if self.config.selection_kick_mps > 0:
+            conds += [
+                {"kick_mps": v, "kick_cycle": 2.0}
+                for v in (self.config.selection_kick_mps, -self.config.selection_kick_mps)
+            ]
+        return conds
 
     def _selection_summary(self, index: int, name: str) -> dict[str, Any] | None:
         path = self.out / "phases" / f"{index}_{name}" / "selection.json"
@@ -520,6 +549,7 @@ class Pipeline:
             "hip_height_m": self.spec.hip_height_m,
             "froude_target": asdict(pred),
             "sweep_best_multipliers": list(sw.best),
+            "sweep_on_edge": sw.on_edge,
             "best_fitness": outcomes[-1].best_fitness,
             "gait_fitness": float(g[0]),
             "sd_fitness": float(s[0]),

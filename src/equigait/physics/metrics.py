@@ -16,6 +16,7 @@ from scipy.ndimage import maximum_filter1d, minimum_filter1d
 from equigait.anatomy import names
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
+from equigait.physics.walk_metrics import contact_point_speed, walk_measures
 
 GRAVITY = 9.81
 # Finite placeholder for the tracking error of a candidate whose simulation blew up.
@@ -45,6 +46,8 @@ class SensorLayout:
     touch: slice | np.ndarray  # HOOVES order
     trunk_pos: slice | np.ndarray
     trunk_quat: slice | np.ndarray
+    hoof_contact: slice | np.ndarray  # per hoof (HOOVES order): world force (3), contact point (3)
+    hoof_kinematics: slice | np.ndarray  # per hoof: body position (3), linear (3), angular velocity (3)
     qvel: slice  # columns of qvel in a mjSTATE_FULLPHYSICS row
 
     @staticmethod
@@ -57,6 +60,15 @@ class SensorLayout:
             touch=_columns(model, [names.touch_sensor(h) for h in names.HOOVES]),
             trunk_pos=_columns(model, [names.TRUNK_POS_SENSOR]),
             trunk_quat=_columns(model, [names.TRUNK_QUAT_SENSOR]),
+            hoof_contact=_columns(model, [names.hoof_contact_sensor(h) for h in names.HOOVES]),
+            hoof_kinematics=_columns(
+                model,
+                [
+                    s(h)
+                    for h in names.HOOVES
+                    for s in (names.hoof_pos_sensor, names.hoof_linvel_sensor, names.hoof_angvel_sensor)
+                ],
+            ),
             qvel=slice(1 + model.nq, 1 + model.nq + model.nv),  # time, qpos, qvel, ...
         )
 
@@ -85,6 +97,15 @@ def _debounce(contact: np.ndarray, n: int) -> np.ndarray:
     c = minimum_filter1d(maximum_filter1d(c, n, axis=1, mode="nearest"), n, axis=1, mode="nearest")
     c = maximum_filter1d(minimum_filter1d(c, n, axis=1, mode="nearest"), n, axis=1, mode="nearest")
     return c.astype(bool)
+
+
+def margin_samples(config: SimConfig, dt: float) -> int:
+    """Samples simulated past every window's end so that each candidate's metrics depend on its own
+    run only: the debounce (closing then opening, each 2 x half a window wide) and the 20 ms load
+    smoothing look ahead of the window's end; with fewer samples after it than they reach, the
+    array's edge (which sits wherever the batch's longest candidate ends) would change the result."""
+    half = int(np.ceil(round(config.debounce_s / dt) / 2))
+    return 4 * half + int(round(0.02 / dt)) + 2
 
 
 def divergence_step(
@@ -165,11 +186,7 @@ def compute_metrics(
     rows = np.arange(nb)
     distance = x[rows, end] - x[rows, start]
     speed = distance / duration
-    power = np.abs(np.einsum("btj,btj->bt", sensordata[:, :, layout.force], sensordata[:, :, layout.vel]))
-    energy = np.einsum("bt,bt->b", mask, power) * dt
     weight_n = mass_kg * GRAVITY
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cot = np.where(distance > 0, energy / (weight_n * distance), np.inf)
     stride = speed * windows.period_s
 
     # contact, duty factors, support, footfalls
@@ -182,6 +199,26 @@ def compute_metrics(
     touchdown[:, 1:] = contact[:, 1:] & ~contact[:, :-1]
     touchdown &= mask_b[:, :, None]
     phases, orders = _footfalls(touchdown, dt, windows.period_s)
+
+    wrench = sensordata[:, :, layout.hoof_contact].reshape(nb, nt, len(names.HOOVES), 6)
+    kin = sensordata[:, :, layout.hoof_kinematics].reshape(nb, nt, len(names.HOOVES), 9)
+    walk = walk_measures(
+        contact=contact,
+        normal_force=wrench[..., 2],
+        slip_speed=contact_point_speed(kin[..., 0:3], kin[..., 3:6], kin[..., 6:9], wrench[..., 3:6]),
+        trunk_xy=sensordata[:, :, layout.trunk_pos][:, :, 0:2],
+        trunk_quat=sensordata[:, :, layout.trunk_quat],
+        joint_power=sensordata[:, :, layout.force] * sensordata[:, :, layout.vel],
+        mask=mask,
+        start=start,
+        end=end,
+        period_s=windows.period_s,
+        distance_m=distance,
+        dt=dt,
+        mass_kg=mass_kg,
+        measured_cycles=int(round(config.cycles - config.warmup_cycles)),
+        gravity=GRAVITY,
+    )
 
     # tracking
     err = sensordata[:, :, layout.pos] - targets
@@ -208,8 +245,10 @@ def compute_metrics(
     return Metrics(
         distance_m=fix(distance, 0.0),
         speed_mps=fix(speed, 0.0),
-        energy_j=fix(energy, 0.0),
-        cost_of_transport=fix(cot, np.inf),
+        energy_j=fix(walk.energy_j, 0.0),
+        cost_of_transport=fix(walk.cost_of_transport, np.inf),
+        positive_work_cot=fix(walk.positive_work_cot, np.inf),
+        mechanical_power_w_per_kg=fix(walk.mechanical_power_w_per_kg, 0.0),
         stride_length_m=fix(stride, 0.0),
         relative_stride_length=fix(stride / hip_height_m, 0.0),
         duty_factor=fix(duty.mean(axis=1), 0.0),
@@ -217,6 +256,13 @@ def compute_metrics(
         footfall_phases=fix(phases, 0.0),
         footfall_order=tuple("" if d else o for d, o in zip(diverged, orders, strict=True)),
         support_fraction=fix(support, 0.0),
+        planted_duty_factors=fix(walk.planted_duty_factors, 0.0),
+        slip_per_stance_m=fix(walk.slip_per_stance_m, np.nan),
+        touchdowns_per_cycle=fix(walk.touchdowns_per_cycle, 0.0),
+        peak_hoof_load_n_per_kg=fix(walk.peak_hoof_load_n_per_kg, 0.0),
+        lateral_drift_m=fix(walk.lateral_drift_m, 0.0),
+        heading_change_deg=fix(walk.heading_change_deg, 0.0),
+        crab_angle_deg=fix(walk.crab_angle_deg, 0.0),
         tracking_rms_deg=fix(rms, DIVERGED_TRACKING_DEG),
         tracking_rms_per_joint_deg=fix(rms_joint, DIVERGED_TRACKING_DEG),
         fallen=fallen,

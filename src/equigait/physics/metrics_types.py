@@ -13,13 +13,23 @@ import numpy as np
 
 from equigait.anatomy.names import HOOVES
 
+PER_HOOF = (
+    "duty_factors",
+    "footfall_phases",
+    "planted_duty_factors",
+    "slip_per_stance_m",
+    "touchdowns_per_cycle",
+)
+
 
 @dataclass(frozen=True)
 class Metrics:
     distance_m: np.ndarray  # (B,) forward (+x) displacement of the trunk over the measured window
     speed_mps: np.ndarray  # (B,) distance_m / measured duration
-    energy_j: np.ndarray  # (B,) sum |tau * qdot| dt over the measured window, all actuators
+    energy_j: np.ndarray  # (B,) integral of sum_j |tau_j qdot_j| dt over the window (joint by joint)
     cost_of_transport: np.ndarray  # (B,) energy_j / (m g distance); inf where distance <= 0
+    positive_work_cot: np.ndarray  # (B,) integral of sum_j max(tau_j qdot_j, 0) dt / (m g distance)
+    mechanical_power_w_per_kg: np.ndarray  # (B,) energy_j / (duration m)
     stride_length_m: np.ndarray  # (B,) speed * gait period
     relative_stride_length: np.ndarray  # (B,) stride_length_m / hip height
     duty_factor: np.ndarray  # (B,) mean of duty_factors
@@ -29,6 +39,14 @@ class Metrics:
     footfall_phases: np.ndarray  # (B, 4) touchdown phase of each hoof relative to LH, in [0, 1), order HOOVES
     footfall_order: tuple[str, ...]  # (B,) e.g. "LH,LF,RH,RF": hooves in order of touchdown phase from LH
     support_fraction: np.ndarray  # (B,) fraction of time with at least 2 hooves loaded
+    # credible-walk measures (definitions: physics/walk_metrics.py)
+    planted_duty_factors: np.ndarray  # (B, 4) fraction of the cycle loaded AND contact point still
+    slip_per_stance_m: np.ndarray  # (B, 4) median distance the contact point slides per stance
+    touchdowns_per_cycle: np.ndarray  # (B, 4)
+    peak_hoof_load_n_per_kg: np.ndarray  # (B, 2) fore, hind: mean per-cycle peak of 20 ms smoothed load
+    lateral_drift_m: np.ndarray  # (B,) sideways trunk displacement per 10 cycles (+ = left)
+    heading_change_deg: np.ndarray  # (B,) trunk yaw change over the window
+    crab_angle_deg: np.ndarray  # (B,) trunk heading minus direction of travel, mean over cycles
     tracking_rms_deg: np.ndarray  # (B,) RMS of q - q_target over all driven joints
     tracking_rms_per_joint_deg: np.ndarray  # (B, n_joints), joints in anatomy.names.joint_names() order
     fallen: np.ndarray  # (B,) bool: trunk too low or tipped at any time
@@ -49,8 +67,10 @@ class Metrics:
         out: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name == "duty_factors" or f.name == "footfall_phases":
+            if f.name in PER_HOOF:
                 out[f.name] = {h: float(v) for h, v in zip(HOOVES, value[i], strict=True)}
+            elif f.name == "peak_hoof_load_n_per_kg":
+                out[f.name] = {"fore": float(value[i][0]), "hind": float(value[i][1])}
             elif f.name == "tracking_rms_per_joint_deg":
                 from equigait.anatomy.names import joint_names
 

@@ -5,7 +5,10 @@ hinges (names from anatomy.names), a box sole under each coffin joint as the onl
 touches the ground plane, one `position` actuator per hinge (the spring-damper muscle: torque
 exactly -kp (q - ctrl) - kv qdot, no force or control clamping), a keyframe `stand` and the
 sensors of the names contract in this order: pos_*, vel_*, force_*, touch_LF/RF/LH/RH, trunk_pos,
-trunk_quat, trunk_linvel (world frame; of the trunk body frame, so trunk_pos = qpos[0:3]).
+trunk_quat, trunk_linvel (world frame; of the trunk body frame, so trunk_pos = qpos[0:3]), then per
+hoof contact_<hoof> (world-frame ground reaction force on the sole and the force-weighted contact
+point, 6 values) and hoof_pos/hoof_linvel/hoof_angvel_<hoof> (the hoof body frame, world frame), from
+which the contact point's own sliding speed is computed.
 
 Default gains (`default_gains`): kp_j = c_j * m * g * h_hip with the per-joint factors C_KP below
 (adult 538 kg, h 1.34 m: m g h = 7.1 kN m, so kp 1.4-5.7 kN m/rad, the 2-2.8 x of 500-4000 N m/rad
@@ -25,6 +28,7 @@ import numpy as np
 
 from equigait.anatomy import names
 from equigait.anatomy.spec import HorseSpec, SegmentSpec
+from equigait.physics.sim_config import DEFAULT_FRICTION
 
 STAND_KEY = "stand"
 ROOT_JOINT = "root"
@@ -88,17 +92,32 @@ def set_gains(model: mujoco.MjModel, kp: np.ndarray, kv: np.ndarray) -> None:
 
 
 def build_model(
-    spec: HorseSpec, *, kp: np.ndarray | None = None, kv: np.ndarray | None = None, timestep: float = 0.002
+    spec: HorseSpec,
+    *,
+    kp: np.ndarray | None = None,
+    kv: np.ndarray | None = None,
+    timestep: float = 0.002,
+    friction: float = DEFAULT_FRICTION,
 ) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(build_mjcf(spec, kp=kp, kv=kv, timestep=timestep))
+    return mujoco.MjModel.from_xml_string(
+        build_mjcf(spec, kp=kp, kv=kv, timestep=timestep, friction=friction)
+    )
 
 
 def build_mjcf(
-    spec: HorseSpec, *, kp: np.ndarray | None = None, kv: np.ndarray | None = None, timestep: float = 0.002
+    spec: HorseSpec,
+    *,
+    kp: np.ndarray | None = None,
+    kv: np.ndarray | None = None,
+    timestep: float = 0.002,
+    friction: float = DEFAULT_FRICTION,
 ) -> str:
-    """MJCF text of the horse; kp/kv default to default_gains(spec)."""
+    """MJCF text of the horse; kp/kv default to default_gains(spec); `friction` is the hoof-floor
+    sliding friction (floor and soles; see physics/sim_config.py for the default's source)."""
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be > 0 s, got {timestep}")
+    if not (math.isfinite(friction) and friction > 0):
+        raise ValueError(f"friction must be > 0, got {friction}")
     dkp, dkv = default_gains(spec)
     kp_a, kv_a = _gain_arrays(dkp if kp is None else kp, dkv if kv is None else kv, len(names.joint_names()))
     armature = dict(zip(names.joint_names(), dkp / OMEGA_ARMATURE**2, strict=True))
@@ -137,7 +156,7 @@ def build_mjcf(
     ET.SubElement(world, "light", name="sun", pos="0 0 6", dir="0 0 -1", directional="true")
     ET.SubElement(
         world, "geom", name=FLOOR_GEOM, type="plane", size="0 0 0.05", material="grid", contype="1", conaffinity="1",
-        friction="1 0.005 0.0001", rgba="1 1 1 1",
+        friction=f"{_f(friction)} 0.005 0.0001", rgba="1 1 1 1",
     )  # fmt: skip
     bodies: dict[str, ET.Element] = {"world": world}
     joint_of_child = {j.child: j for j in spec.joints}
@@ -164,6 +183,7 @@ def build_mjcf(
             ET.SubElement(
                 body, "geom", name=sole_geom(hoof), type="box", pos=_v(seg.sole.center_m),
                 size=_v(seg.sole.half_size_m), contype="2", conaffinity="1", condim="3", mass="0", rgba=_HOOF_RGBA,
+                friction=f"{_f(friction)} 0.005 0.0001",
             )  # fmt: skip
             hx, hy, hz = seg.sole.half_size_m
             cx, cy, cz = seg.sole.center_m
@@ -189,6 +209,18 @@ def build_mjcf(
     ET.SubElement(sens, "framepos", name=names.TRUNK_POS_SENSOR, objtype="xbody", objname="trunk")
     ET.SubElement(sens, "framequat", name=names.TRUNK_QUAT_SENSOR, objtype="xbody", objname="trunk")
     ET.SubElement(sens, "framelinvel", name=names.TRUNK_VEL_SENSOR, objtype="xbody", objname="trunk")
+    for hoof in names.HOOVES:
+        # Ground reaction on the sole (geom2 = sole: the force the floor exerts on the hoof), summed
+        # over its contacts, world frame, at the force-weighted centroid of the contact points.
+        ET.SubElement(
+            sens, "contact", name=names.hoof_contact_sensor(hoof), geom2=sole_geom(hoof),
+            data="force pos", reduce="netforce", num="1",
+        )  # fmt: skip
+    for hoof in names.HOOVES:
+        hb = names.hoof_body(hoof)
+        ET.SubElement(sens, "framepos", name=names.hoof_pos_sensor(hoof), objtype="xbody", objname=hb)
+        ET.SubElement(sens, "framelinvel", name=names.hoof_linvel_sensor(hoof), objtype="xbody", objname=hb)
+        ET.SubElement(sens, "frameangvel", name=names.hoof_angvel_sensor(hoof), objtype="xbody", objname=hb)
 
     key = ET.SubElement(root, "keyframe")
     n = len(names.joint_names())

@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
@@ -21,11 +21,13 @@ from mujoco import rollout as mj_rollout
 from equigait.anatomy import names
 from equigait.gait.model import Gait
 from equigait.physics.control_table import batch_targets
-from equigait.physics.metrics import SensorLayout, Windows, compute_metrics
+from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
 
 FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
+XFRC = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 STAND_KEY = "stand"
 
 
@@ -35,6 +37,23 @@ class BatchResult:
     qpos: np.ndarray | None = None  # (B, F, nq) at SimConfig.frame_rate, from t = 0
     frame_times: np.ndarray | None = None  # (F,) seconds
     frames_valid: np.ndarray | None = None  # (B,) frames within each candidate's own run
+    trajectory: Trajectory | None = None  # every step of every candidate (record_trajectory=True)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Every simulated step, sample k at time t0 + k dt (the state the step from it starts with).
+
+    hoof_force: world-frame ground reaction force on each hoof's sole (order HOOVES: LF, RF, LH, RH),
+    summed over its contacts. end: each candidate's own last sample (its window's end)."""
+
+    time: np.ndarray  # (T,)
+    qpos: np.ndarray  # (B, T, nq)
+    qvel: np.ndarray  # (B, T, nv)
+    ctrl: np.ndarray  # (B, T, nu)
+    hoof_force: np.ndarray  # (B, T, 4, 3)
+    start: np.ndarray  # (B,) first sample of each candidate's measurement window
+    end: np.ndarray  # (B,)
 
 
 @contextmanager
@@ -96,11 +115,12 @@ class BatchSimulator:
         else:
             from equigait.physics.model import build_model
 
-            base = build_model(spec_or_model, timestep=self.config.timestep)
+            base = build_model(spec_or_model, timestep=self.config.timestep, friction=self.config.friction)
             mass_kg = mass_kg if mass_kg is not None else float(spec_or_model.mass_kg)
             hip_height_m = hip_height_m if hip_height_m is not None else float(spec_or_model.hip_height_m)
         base.opt.timestep = self.config.timestep
         base.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{self.config.integrator.upper()}")
+        set_ground_friction(base, self.config.friction)
         self.model = base
         self.joints = names.joint_names()
         if base.nu != len(self.joints):
@@ -152,8 +172,11 @@ class BatchSimulator:
         periods = np.array([g.period_s for g in gaits], dtype=np.float64)
         start = np.rint(self.config.warmup_cycles * periods / dt).astype(np.int64)
         end = np.maximum(np.rint(self.config.cycles * periods / dt).astype(np.int64), start + 1)
-        # one step past the longest window, so the end sample exists for every candidate
-        return Windows(start=start, end=end, period_s=periods), int(end.max()) + 1
+        # past the longest window by the metrics' look-ahead, so every candidate's metrics depend on
+        # its own samples only, never on the batch it shares (see metrics.margin_samples)
+        return Windows(start=start, end=end, period_s=periods), int(end.max()) + margin_samples(
+            self.config, dt
+        )
 
     def models_for(self, kp: np.ndarray, kv: np.ndarray) -> list[mujoco.MjModel]:
         """One model copy per candidate with its gains; copies are kept and reused between calls."""
@@ -178,6 +201,7 @@ class BatchSimulator:
         kv: np.ndarray,
         *,
         record_qpos: bool = False,
+        record_trajectory: bool = False,
     ) -> BatchResult:
         """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order)."""
         if self._pool is None:
@@ -190,7 +214,17 @@ class BatchSimulator:
         windows, nstep = self.schedule(gaits)
         models = self.models_for(kp_b, kv_b)
 
-        control = self.control_table(gaits, nstep, out=self._control.view(nb, nstep, nj))
+        control_spec = CTRL
+        if self.config.perturbed:
+            # controls plus the applied body forces of the kick and the push (mjSTATE_XFRC_APPLIED)
+            width = nj + 6 * self.model.nbody
+            control = self._control.view(nb, nstep, width)
+            control[:] = 0.0
+            control[:, :, :nj] = self.control_table(gaits, nstep)
+            control[:, :, nj:] = self.perturbation_forces(windows, nstep).reshape(nb, nstep, -1)
+            control_spec = CTRL | XFRC
+        else:
+            control = self.control_table(gaits, nstep, out=self._control.view(nb, nstep, nj))
         state = self._state.view(nb, nstep, self.initial_state.size)
         sensordata = self._sensordata.view(nb, nstep, self.model.nsensordata)
         with _quiet_mujoco():
@@ -199,13 +233,53 @@ class BatchSimulator:
                 self._datas,
                 self.initial_state[None, :],
                 control,
+                control_spec=control_spec,
                 state=state,
                 sensordata=sensordata,
             )
+        control = control[:, :, :nj]
         metrics = self.metrics_of(sensordata, state, control, windows)
+        trajectory = self._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
-            return BatchResult(metrics=metrics)
-        return self._with_frames(metrics, state, windows, nstep)
+            return BatchResult(metrics=metrics, trajectory=trajectory)
+        return replace(self._with_frames(metrics, state, windows, nstep), trajectory=trajectory)
+
+    def _trajectory(
+        self, state: np.ndarray, sensordata: np.ndarray, control: np.ndarray, windows: Windows
+    ) -> Trajectory:
+        nb, nt = state.shape[:2]
+        nq, nv = self.model.nq, self.model.nv
+        full = np.empty((nb, nt, state.shape[2]))
+        full[:, 0] = self.initial_state
+        full[:, 1:] = state[:, :-1]
+        force = sensordata[:, :, self.layout.hoof_contact].reshape(nb, nt, len(names.HOOVES), 6)[..., 0:3]
+        return Trajectory(
+            time=self.t0 + self.config.timestep * np.arange(nt),
+            qpos=full[:, :, 1 : 1 + nq].copy(),
+            qvel=full[:, :, 1 + nq : 1 + nq + nv].copy(),
+            ctrl=np.array(control),
+            hoof_force=np.array(force),
+            start=windows.start.copy(),
+            end=windows.end.copy(),
+        )
+
+    def perturbation_forces(self, windows: Windows, nstep: int) -> np.ndarray:
+        """(B, nstep, nbody, 6) applied forces (world frame, at each body's centre of mass) of the
+        configured kick and push; each candidate's cycles are counted in its own period."""
+        cfg, dt = self.config, self.config.timestep
+        nb = windows.period_s.shape[0]
+        xfrc = np.zeros((nb, nstep, self.model.nbody, 6))
+        if cfg.kick_mps != 0.0:
+            # m_i dv / dt on every body for one step: the whole horse's lateral velocity changes by dv
+            k = np.rint(cfg.kick_cycle * windows.period_s / dt).astype(np.int64)
+            xfrc[np.arange(nb), np.minimum(k, nstep - 1), :, 1] = self.model.body_mass * (cfg.kick_mps / dt)
+        if cfg.push_n != 0.0:
+            trunk = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+            k0 = np.rint(cfg.push_cycle * windows.period_s / dt).astype(np.int64)
+            n = max(1, int(round(cfg.push_duration_s / dt)))
+            for b in range(nb):
+                xfrc[b, k0[b] : k0[b] + n, trunk, 1] = cfg.push_n
+        return xfrc
 
     def metrics_of(
         self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
@@ -240,6 +314,17 @@ class BatchSimulator:
         )
 
 
+def set_ground_friction(model: mujoco.MjModel, mu: float) -> None:
+    """Sliding friction of the floor and of every hoof sole (MuJoCo uses the larger of a pair's)."""
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    ids = [floor] + [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
+    ]
+    for i in ids:
+        if i >= 0:
+            model.geom_friction[i, 0] = mu
+
+
 def simulate(
     spec_or_model: Any,
     gaits: Sequence[Gait],
@@ -248,7 +333,8 @@ def simulate(
     config: SimConfig | None = None,
     *,
     record_qpos: bool = False,
+    record_trajectory: bool = False,
 ) -> BatchResult:
     """One-off convenience: build a simulator, run one batch, release its threads."""
     with BatchSimulator(spec_or_model, config) as sim:
-        return sim.run(gaits, kp, kv, record_qpos=record_qpos)
+        return sim.run(gaits, kp, kv, record_qpos=record_qpos, record_trajectory=record_trajectory)

@@ -14,6 +14,16 @@ Policy (why each default):
 - Contact: a hoof is loaded when its touch force exceeds `contact_fraction_bw` of body weight;
   contact blips and gaps shorter than `debounce_s` are removed (walking notes: at most ~20 ms, a
   longer debounce hides bouncing gaits).
+- Ground: `friction` is the hoof-floor sliding friction coefficient (set on the floor and on every
+  sole; MuJoCo takes the larger of the two geoms'). Default 0.8 [ESTIMATE]: an unshod hoof on dry,
+  firm ground. Vos & Riemersma 2006 (Equine and Comparative Exercise Physiology) measured
+  hoof-ground friction of shod and unshod hooves on concrete, tarmac and rubber and found bare
+  hooves grip hard surfaces better than shod ones; their values were not available here, so 0.8 is
+  an estimate, and every walk is also checked at 0.6 (`bench/walk_quality.py`).
+- Perturbations (robustness checks, off by default): `kick_mps` changes the whole horse's lateral
+  (world y) velocity by that much at the start of cycle `kick_cycle` (a force m_i dv / dt on every
+  body for one step); `push_n` pushes the trunk sideways with that force for `push_duration_s`
+  from the start of cycle `push_cycle`.
 """
 
 from __future__ import annotations
@@ -25,6 +35,13 @@ from dataclasses import dataclass
 def default_nthread() -> int:
     """Two threads: the project's machines have 2 cores, and callers may run several simulators."""
     return max(1, min(2, os.cpu_count() or 1))
+
+
+DEFAULT_FRICTION = 0.8  # [ESTIMATE], see the module docstring
+MAX_CYCLES = 200.0  # a 200-cycle run of a 1.3 s gait at 0.5 ms is ~520k steps: bounded memory
+MAX_FRICTION = 5.0
+MAX_KICK_MPS = 5.0
+MAX_PUSH_N = 1e5
 
 
 @dataclass(frozen=True)
@@ -41,10 +58,30 @@ class SimConfig:
     contact_fraction_bw: float = 0.02
     debounce_s: float = 0.02
     frame_rate: float = 30.0  # frames per second of recorded qpos for exporters
+    friction: float = DEFAULT_FRICTION
+    kick_mps: float = 0.0
+    kick_cycle: float = 2.0
+    push_n: float = 0.0
+    push_cycle: float = 2.0
+    push_duration_s: float = 0.2
 
     def __post_init__(self) -> None:
-        if not self.timestep > 0:
-            raise ValueError(f"SimConfig.timestep must be > 0 s, got {self.timestep}")
+        if not 1e-5 <= self.timestep <= 0.02:
+            raise ValueError(f"SimConfig.timestep must be in [1e-05, 0.02] s, got {self.timestep}")
+        if not self.cycles <= MAX_CYCLES:
+            raise ValueError(f"SimConfig.cycles must be <= {MAX_CYCLES:g}, got {self.cycles}")
+        if not 0.0 < self.friction <= MAX_FRICTION:
+            raise ValueError(f"SimConfig.friction must be in (0, {MAX_FRICTION:g}], got {self.friction}")
+        if not abs(self.kick_mps) <= MAX_KICK_MPS:
+            raise ValueError(f"SimConfig.kick_mps must be within +-{MAX_KICK_MPS:g} m/s, got {self.kick_mps}")
+        if not abs(self.push_n) <= MAX_PUSH_N:
+            raise ValueError(f"SimConfig.push_n must be within +-{MAX_PUSH_N:g} N, got {self.push_n}")
+        for name, active in (("kick_cycle", self.kick_mps != 0.0), ("push_cycle", self.push_n != 0.0)):
+            v = getattr(self, name)
+            if not (0.0 <= v < self.cycles or (not active and v >= 0.0)):
+                raise ValueError(f"SimConfig.{name} must be in [0, cycles={self.cycles:g}), got {v}")
+        if not 0.0 < self.push_duration_s <= 10.0:
+            raise ValueError(f"SimConfig.push_duration_s must be in (0, 10] s, got {self.push_duration_s}")
         if not 0 <= self.ramp_cycles <= self.warmup_cycles:
             raise ValueError(
                 f"SimConfig.ramp_cycles must be in [0, warmup_cycles={self.warmup_cycles}], got {self.ramp_cycles}"
@@ -61,6 +98,10 @@ class SimConfig:
             raise ValueError(f"SimConfig.nthread must be >= 0, got {self.nthread}")
         if not self.frame_rate > 0:
             raise ValueError(f"SimConfig.frame_rate must be > 0, got {self.frame_rate}")
+
+    @property
+    def perturbed(self) -> bool:
+        return self.kick_mps != 0.0 or self.push_n != 0.0
 
     @property
     def threads(self) -> int:

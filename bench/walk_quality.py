@@ -1,0 +1,70 @@
+"""The credible-walk checks for run directories: one table per run, then the total.
+
+    python bench/walk_quality.py RUN_DIR [RUN_DIR ...] [--cycles 20]
+
+A RUN_DIR is an `equigait optimise` run (config.json, best_gait.toml, best_sd.toml) or a herd folder
+(herd.json; every horse's run under horses/). Each best gait is replayed for 20 cycles nominally, at
+floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (definitions
+and limits: equigait.fitness.walk_checks). The last line reads walk_checks_passed=<passed>/<total>.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from equigait.fitness.walk_checks import check_walk
+from equigait.gait.io import load_gait
+from equigait.optimise.pipeline import OptimiseConfig
+from equigait.physics.sd_io import load_sd
+
+
+def run_dirs(path: Path) -> list[Path]:
+    if (path / "best_gait.toml").is_file() and (path / "config.json").is_file():
+        return [path]
+    found = sorted(p.parent for p in path.rglob("best_gait.toml") if (p.parent / "config.json").is_file())
+    if not found:
+        raise SystemExit(f"{path}: no optimise run (config.json + best_gait.toml) in it")
+    return found
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dirs", nargs="+", type=Path)
+    ap.add_argument("--cycles", type=float, default=20.0)
+    args = ap.parse_args()
+    passed = total = 0
+    for d in args.dirs:
+        for run in run_dirs(d):
+            cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
+            gait = load_gait(run / "best_gait.toml")
+            kp, kv = load_sd(run / "best_sd.toml")
+            on_edge = None
+            sweep = run / "sweep.json"
+            if sweep.is_file():
+                sw = json.loads(sweep.read_text(encoding="utf-8"))
+                km, bm, best = sw["k_multipliers"], sw["b_multipliers"], sw["best"]
+                on_edge = best[0] in (km[0], km[-1]) or best[1] in (bm[0], bm[-1])
+            report = check_walk(
+                cfg.horse.spec(),
+                gait,
+                kp,
+                kv,
+                cycles=args.cycles,
+                froude=cfg.gait_fitness.froude,
+                sweep_on_edge=on_edge,
+            )
+            print(f"\n## {run}  (age {cfg.age_days:g} d, conformation {dict(cfg.conformation) or '-'})")
+            print("| check | passed | value |\n|---|---|---|")
+            for c in report.checks:
+                print(f"| {c.name} | {'yes' if c.passed else 'NO'} | {c.value} |")
+            print(f"passed {report.passed}/{report.total}")
+            passed += report.passed
+            total += report.total
+    print(f"walk_checks_passed={passed}/{total}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

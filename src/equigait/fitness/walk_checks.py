@@ -1,0 +1,164 @@
+"""The credible-walk checks: does a gait on a horse walk as a biomechanist and an animator expect?
+
+Each best gait is replayed for `cycles` (20) cycles, nominally and under harder conditions, and
+checked against fixed limits (the walks issue's list; limits are data, in `LIMITS`):
+
+- nominal run: never falls; lateral-sequence footfall (LH, LF, RH, RF); every hoof's duty factor in
+  [0.55, 0.70]; speed within 10 % of its Froude target; exactly one touchdown per hoof per cycle;
+  planted duty factor >= 0.5 and median slip per stance <= 3 cm for every hoof; lateral drift
+  <= 0.3 m per 20 cycles and |crab angle| <= 2 deg; peak fore-hoof load <= 10 N/kg; per-joint cost
+  of transport <= 0.6; every joint's omega*dt <= 1 at the gains used;
+- still walks (does not fall) at floor friction 0.6, after a +-0.1 m/s lateral kick and after a
+  +-300 N x 0.2 s lateral push (at cycle 2);
+- at 1 ms and 0.5 ms: does not fall, same footfall order, speed within 5 % and every duty factor
+  within 0.03 of the 2 ms run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from equigait.anatomy import HorseSpec
+from equigait.fitness.froude import DEFAULT_FROUDE, predict
+from equigait.gait import Gait
+from equigait.physics.metrics_types import Metrics
+from equigait.physics.rollout import simulate
+from equigait.physics.sim_config import SimConfig
+from equigait.physics.stability import omega_dt
+
+LATERAL_SEQUENCE = "LH,LF,RH,RF"
+LIMITS: Mapping[str, float] = MappingProxyType(
+    {
+        "duty_low": 0.55,
+        "duty_high": 0.70,
+        "speed_rel": 0.10,
+        "planted": 0.50,
+        "slip_m": 0.03,
+        "drift_m_per_20": 0.3,
+        "crab_deg": 2.0,
+        "fore_load_n_per_kg": 10.0,
+        "cot": 0.6,
+        "omega_dt": 1.0,
+        "low_friction": 0.6,
+        "kick_mps": 0.1,
+        "push_n": 300.0,
+        "dt_speed_rel": 0.05,
+        "dt_duty": 0.03,
+    }
+)
+
+
+@dataclass(frozen=True)
+class Check:
+    name: str
+    passed: bool
+    value: str  # the measured figure(s), formatted
+
+
+@dataclass(frozen=True)
+class WalkReport:
+    checks: tuple[Check, ...]
+    nominal: Metrics
+
+    @property
+    def passed(self) -> int:
+        return sum(c.passed for c in self.checks)
+
+    @property
+    def total(self) -> int:
+        return len(self.checks)
+
+
+def _walks(m: Metrics) -> bool:
+    return not (bool(m.fallen[0]) or bool(m.diverged[0]))
+
+
+def check_walk(
+    spec: HorseSpec,
+    gait: Gait,
+    kp: np.ndarray,
+    kv: np.ndarray,
+    *,
+    cycles: float = 20.0,
+    froude: float = DEFAULT_FROUDE,
+    base: SimConfig | None = None,
+    sweep_on_edge: bool | None = None,
+) -> WalkReport:
+    base = replace(base or SimConfig(), cycles=cycles)
+    kp_b, kv_b = np.asarray(kp)[None, :], np.asarray(kv)[None, :]
+
+    def run(**kw: Any) -> Metrics:
+        return simulate(spec, [gait], kp_b, kv_b, replace(base, **kw)).metrics
+
+    L = LIMITS
+    m = run()
+    checks: list[Check] = []
+
+    def add(name: str, ok: bool, value: str) -> None:
+        checks.append(Check(name, bool(ok), value))
+
+    target = predict(m.hip_height_m, froude).speed_mps
+    n_cycles = cycles - base.warmup_cycles
+    add("never falls", _walks(m), f"fallen={bool(m.fallen[0])} diverged={bool(m.diverged[0])}")
+    add("lateral footfall", m.footfall_order[0] == LATERAL_SEQUENCE, m.footfall_order[0] or "-")
+    duty = m.duty_factors[0]
+    add("duty factor 0.55-0.70", bool(np.all((duty >= L["duty_low"]) & (duty <= L["duty_high"]))), _fmt(duty))
+    rel = abs(float(m.speed_mps[0]) - target) / target
+    add("speed within 10% of Froude", rel <= L["speed_rel"], f"{m.speed_mps[0]:.3f} vs {target:.3f} m/s")
+    td = m.touchdowns_per_cycle[0]
+    add("1 touchdown per hoof per cycle", bool(np.all(np.abs(td - 1.0) < 0.5 / n_cycles)), _fmt(td))
+    planted = m.planted_duty_factors[0]
+    add("planted duty >= 0.50", bool(np.all(planted >= L["planted"])), _fmt(planted))
+    slip = m.slip_per_stance_m[0]
+    add("slip per stance <= 3 cm", bool(np.all(slip <= L["slip_m"])), _fmt(slip * 100.0, "cm"))
+    drift20 = abs(float(m.lateral_drift_m[0])) * 2.0
+    add("drift <= 0.3 m / 20 cycles", drift20 <= L["drift_m_per_20"], f"{drift20:.3f} m")
+    crab = float(m.crab_angle_deg[0])
+    add("|crab| <= 2 deg", abs(crab) <= L["crab_deg"], f"{crab:.2f} deg")
+    fore = float(m.peak_hoof_load_n_per_kg[0, 0])
+    add("peak fore load <= 10 N/kg", fore <= L["fore_load_n_per_kg"], f"{fore:.2f} N/kg")
+    cot = float(m.cost_of_transport[0])
+    add("per-joint CoT <= 0.6", cot <= L["cot"], f"{cot:.3f}")
+    from equigait.physics.model import build_model
+
+    wdt = omega_dt(build_model(spec), kp, base.timestep)
+    add("omega*dt <= 1 every joint", float(wdt.max()) <= L["omega_dt"], f"max {wdt.max():.2f}")
+    if sweep_on_edge is not None:
+        add("sweep double not on box edge", not sweep_on_edge, "on edge" if sweep_on_edge else "interior")
+
+    low = run(friction=L["low_friction"])
+    add("walks at friction 0.6", _walks(low), f"speed {low.speed_mps[0]:.3f}")
+    for sign in (1.0, -1.0):
+        k = run(kick_mps=sign * L["kick_mps"], kick_cycle=2.0)
+        add(
+            f"walks after {sign * L['kick_mps']:+.1f} m/s kick",
+            _walks(k),
+            f"drift {k.lateral_drift_m[0]:.2f} m",
+        )
+    for sign in (1.0, -1.0):
+        p = run(push_n=sign * L["push_n"], push_cycle=2.0)
+        add(f"walks after {sign * L['push_n']:+.0f} N push", _walks(p), f"drift {p.lateral_drift_m[0]:.2f} m")
+    for dt in (0.001, 0.0005):
+        f = run(timestep=dt)
+        same = (
+            _walks(f)
+            and f.footfall_order[0] == m.footfall_order[0]
+            and abs(float(f.speed_mps[0]) - float(m.speed_mps[0]))
+            <= L["dt_speed_rel"] * abs(float(m.speed_mps[0]))
+            and bool(np.all(np.abs(f.duty_factors[0] - duty) <= L["dt_duty"]))
+        )
+        add(
+            f"same walk at {dt * 1000:g} ms",
+            same,
+            f"{f.footfall_order[0] or '-'} speed {f.speed_mps[0]:.3f} duty {_fmt(f.duty_factors[0])}",
+        )
+    return WalkReport(tuple(checks), m)
+
+
+def _fmt(values: np.ndarray, unit: str = "") -> str:
+    return " ".join(f"{v:.2f}" for v in np.asarray(values)) + (f" {unit}" if unit else "")
