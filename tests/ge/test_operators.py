@@ -50,17 +50,38 @@ def test_crossover_probability_and_odd_pairing():
         assert [len(g) for g in out] == [50] * 6
     # P(changed) = 0.6 * P(point > 0) = 0.6 * 49/50
     assert abs(changed / trials - 0.6 * 49 / 50) < 0.04
-    # odd count: the last genome is crossed with one random other, which may now hold 3 sources
+
+
+def test_odd_population_crossover_is_gevas():
+    """GEVA's CrossoverModule with an odd count: the last individual is never crossed and the
+    pair before it goes through the crossover twice (the list handed to the operator still holds
+    that pair), after GEVA draws the partner it never uses."""
     odd = [np.full(50, i) for i in range(7)]
-    partner_seen, last_changed = set(), 0
+    sandwiches = 0
     for s in range(200):
         out = crossover_population(np.random.default_rng(s), odd, 1.0, True)
-        last_changed += bool(set(out[6].tolist()) - {6})  # unchanged only when the point is 0
-        mixed = [i for i in range(6) if 6 in set(out[i].tolist())]
-        assert len(mixed) <= 1
-        partner_seen.update(mixed)
-    assert partner_seen == set(range(6))
-    assert last_changed > 180
+        assert np.array_equal(out[6], odd[6])
+        assert all(6 not in set(g.tolist()) for g in out[:6])
+        # pairs (0,1) and (2,3) are crossed once: a prefix from the partner, then their own
+        for i, j in ((0, 1), (2, 3)):
+            v = out[i].tolist()
+            p = v.count(j)
+            assert v == [j] * p + [i] * (50 - p)
+        # pair (4,5) twice: prefixes [0,p1) and [0,p2) swapped in turn leave 4s, 5s, 4s
+        v = out[4].tolist()
+        lo = next((k for k, x in enumerate(v) if x == 5), 50)
+        hi = lo + v[lo:].count(5)
+        assert v == [4] * lo + [5] * (hi - lo) + [4] * (50 - hi)
+        sandwiches += lo > 0 and hi > lo
+        # the draw order, replayed by hand
+        rng = np.random.default_rng(s)
+        exp = list(odd)
+        for i in (0, 2, 4):
+            exp[i], exp[i + 1] = crossover_pair(rng, exp[i], exp[i + 1], 1.0, True)
+        rng.integers(6)
+        exp[4], exp[5] = crossover_pair(rng, exp[4], exp[5], 1.0, True)
+        assert all(np.array_equal(a, b) for a, b in zip(out, exp, strict=True))
+    assert sandwiches > 100  # one crossover alone can never leave a 4 before a 5
 
 
 def test_mutation_rate_close_to_p():

@@ -27,7 +27,8 @@ convention), bnf (file syntax), checkpoint.
 
 from equigait.ge.checkpoint import load_checkpoint, save_checkpoint
 from equigait.ge.engine import DirectExecutor, Engine, Executor, FitnessFn, RunResult, run_ge
-from equigait.ge.grammar import Grammar, Production, Rule, Symbol, load_grammar, parse_grammar
+from equigait.ge.grammar import Grammar, Production, Rule, Symbol
+from equigait.ge.grammar_reader import load_grammar, parse_grammar
 from equigait.ge.mapper import MapResult, map_genome, map_genomes
 from equigait.ge.params import GEParams, load_params, params_from_mapping
 from equigait.ge.stats import INVALID_FITNESS, GenerationStats

@@ -1,20 +1,42 @@
-"""BNF text -> raw rules (names, alternatives, positions); no semantic checks here.
+r"""BNF text -> raw rules (names, alternatives, positions); no semantic checks here.
 
-Syntax, as GEVA and PonyGE2 read it:
+Two dialects, which differ in quotes, backslashes and comments (`DIALECTS`; `dialect_for` gives
+the one that goes with a codon-consumption mode: GEVA consumption -> "geva", eager -> "ponyge2",
+and `parse_grammar` defaults to "geva", like the default consumption):
+
+* ``"geva"``, as GEVA 1.2's `ContextFreeGrammar.readBNFString` reads a grammar:
+  - ``"..."`` is one literal (spaces, ``|``, ``<``, ``#`` kept); ``'`` is an ordinary character,
+    so ``'a'`` stays ``'a'``;
+  - a backslash escapes the next character everywhere, in bare text and inside quotes:
+    ``\n \t \r \0 \a \b \f \v`` are control characters, ``\\`` a backslash, and any other
+    character stands for itself (``\w`` is ``w``, ``\"`` a quote, ``\|`` a bar, ``\ `` a space);
+    a backslash that ends a line joins the next line on;
+  - ``#`` starts a comment only as the first character of a line (after blanks); elsewhere it
+    is an ordinary character (``x # y`` is the terminals ``x``, ``#``, ``y``).
+* ``"ponyge2"``, as PonyGE2's `representation/grammar.py` reads one:
+  - ``"..."`` and ``'...'`` are literals; a quote cannot be escaped (a literal ends at its first
+    closing quote);
+  - bare and quoted text are decoded as Python's ``unicode-escape`` (``\n \t \\ \xhh \uXXXX``
+    ...); an unknown escape stays as written (``\w`` is ``\w``); a bad or trailing escape is an
+    error;
+  - ``#`` outside quotes starts a comment, anywhere on a line.
+
+PonyGE2 decodes the UTF-8 bytes of the text, so it garbles non-ASCII characters; here they are
+kept. (Earlier versions of this reader took both quote kinds and trailing comments, as PonyGE2
+does, but kept backslashes outside quotes as written: such a grammar reads as before with
+``dialect="ponyge2"`` unless it has backslashes.) Common to both:
 
 * ``<name> ::= alt1 | alt2 | ...``; a rule starts on a line whose first symbols are a non-terminal
   and ``::=``; any other line continues the current rule (alternatives may start with ``|`` on the
   next line, and a line may end with ``|``). The first rule is the start rule.
-* ``# ...`` outside quotes is a comment to the end of the line.
-* Symbols are separated by whitespace, which is dropped (GEVA's `getStringNoSpace` form): the
-  mapper writes terminals with nothing between them. ``x + 1`` yields ``x+1``.
-* ``"..."`` or ``'...'`` is one literal terminal, spaces and special characters kept
-  (``" + "`` yields `` + ``; ``"|"``, ``"<"``, ``"#"`` are literals). Escapes inside quotes:
-  ``\\\\ \\" \\' \\n \\t``. ``""`` is the empty terminal.
+* Symbols are separated by whitespace, which is dropped (GEVA's `getStringNoSpace` form; PonyGE2
+  would keep the spaces written between symbols): the mapper writes terminals with nothing between
+  them. ``x + 1`` yields ``x+1``; quote (or, in GEVA's dialect, escape) a space to keep it:
+  ``" + "`` yields `` + ``. ``""`` is the empty terminal.
 * Non-terminal names are ``<`` + characters other than whitespace, quotes, ``<``, ``>``, ``|`` + ``>``.
   A bare ``<`` that does not start such a name is an error (quote it for a literal).
-* Numeric-range shorthand, alone in its alternative, expands in place into one alternative per
-  value (PonyGE2's GE_RANGE plus readable forms):
+* Numeric-range shorthand, alone in its alternative and not quoted, expands in place into one
+  alternative per value (PonyGE2's GE_RANGE plus readable forms):
   - ``GE_RANGE:n``: the integers 0 .. n-1.
   - ``GE_RANGE:lo..hi``: the integers lo .. hi inclusive.
   - ``GE_RANGE:lo..hi:step``: lo, lo+step, ... up to hi inclusive (within 1e-9 of a step),
@@ -22,24 +44,50 @@ Syntax, as GEVA and PonyGE2 read it:
   - ``GE_RANGE:lo..hi/n``: n evenly spaced values from lo to hi inclusive (``%.12g``).
   At most 1,000,000 values per range.
 * Duplicate rule definitions are an error (GEVA would merge them silently).
+
+The grammars equigait ships and writes (`optimise.grammar_writer`) use only double quotes and
+line-start comments, so they read the same in both dialects (a test checks it).
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
+from typing import Literal
 
 from equigait.errors import InputError
 
 MAX_RANGE_VALUES = 1_000_000
 
+Dialect = Literal["geva", "ponyge2"]
+DIALECTS: tuple[Dialect, ...] = ("geva", "ponyge2")
+
 _NT_RE = re.compile(r"<[^\s<>|\"']+>")
-_BARE_STOP = frozenset(" \t\r\n\f\v<|\"'#")
-_ESCAPES = {"\\": "\\", '"': '"', "'": "'", "n": "\n", "t": "\t"}
+_WS = " \t\r\f\v"
+# Characters that end a bare (unquoted) terminal, per dialect.
+_BARE_STOP = {"geva": frozenset(_WS + '<|"\\'), "ponyge2": frozenset(_WS + "<|\"'#")}
+_QUOTES = {"geva": '"', "ponyge2": "\"'"}
+# GEVA ContextFreeGrammar.readBNFString: escapes it translates; any other escaped char is itself.
+_GEVA_ESCAPES = {"'": "'", "\\": "\\", "0": "\0", "a": "\a", "b": "\b", "f": "\f", "n": "\n", "r": "\r"}
+_GEVA_ESCAPES |= {"t": "\t", "v": "\v"}
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _RANGE_N = re.compile(r"GE_RANGE:(\d+)")
 _RANGE_LOHI = re.compile(rf"GE_RANGE:({_NUM})\.\.({_NUM})(?::({_NUM})|/(\d+))?")
+
+
+def dialect_for(consumption: str) -> Dialect:
+    """The grammar dialect that goes with a codon-consumption mode ("geva" or "eager")."""
+    return "ponyge2" if consumption == "eager" else "geva"
+
+
+def check_dialect(dialect: str) -> Dialect:
+    if dialect == "geva":
+        return "geva"
+    if dialect == "ponyge2":
+        return "ponyge2"
+    raise InputError(f"grammar dialect: expected 'geva' or 'ponyge2', got {dialect!r}", source="dialect")
 
 
 @dataclass(frozen=True)
@@ -70,61 +118,116 @@ def _err(source: str, line: int, col: int, msg: str) -> InputError:
     return InputError(msg, source=f"{source}:{line}:{col}")
 
 
-def _tokenise_line(s: str, lineno: int, source: str) -> list[_Tok]:
+@dataclass(frozen=True)
+class _Line:
+    """One logical line: its text and the (line, column) in the file of each of its characters."""
+
+    text: str
+    pos: tuple[tuple[int, int], ...]
+
+
+def _logical_lines(text: str, dialect: Dialect, source: str) -> list[_Line]:
+    """Physical lines, with GEVA's escaped newlines joined (the backslash and newline dropped)."""
+    out: list[_Line] = []
+    buf: list[str] = []
+    pos: list[tuple[int, int]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        continued = False
+        if dialect == "geva" and not (not buf and line.lstrip(_WS).startswith("#")):
+            i = 0
+            while i < len(line):  # escapes pair up left to right, quotes or not (GEVA's order)
+                if line[i] == "\\":
+                    if i + 1 == len(line):
+                        continued = True
+                        break
+                    i += 2
+                else:
+                    i += 1
+        body = line[:-1] if continued else line
+        buf.append(body)
+        pos.extend((lineno, c) for c in range(1, len(body) + 1))
+        if not continued:
+            out.append(_Line("".join(buf), tuple(pos)))
+            buf, pos = [], []
+    if buf:
+        raise _err(source, *(pos[-1] if pos else (1, 1)), "a backslash at the end of the grammar escapes nothing")
+    return out
+
+
+def _ponyge2_unescape(raw: str, source: str, where: tuple[int, int]) -> str:
+    """PonyGE2's `part.encode().decode('unicode-escape')`, without garbling non-ASCII text."""
+    if "\\" not in raw:
+        return raw
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # "\w": kept as written, as in PonyGE2
+            return raw.encode("latin-1", "backslashreplace").decode("unicode-escape")
+    except UnicodeDecodeError as exc:
+        raise _err(
+            source, *where, f"bad backslash escape in {raw!r} ({exc.reason}); write \\\\ for a backslash"
+        ) from exc
+
+
+def _tokenise_line(ln: _Line, source: str, dialect: Dialect) -> list[_Tok]:
+    s, pos = ln.text, ln.pos
+    geva = dialect == "geva"
+    stop, quotes = _BARE_STOP[dialect], _QUOTES[dialect]
     toks: list[_Tok] = []
     i, n = 0, len(s)
+    if geva and s.lstrip(_WS).startswith("#"):
+        return toks  # GEVA: a comment is a line that starts with '#'
     while i < n:
         c = s[i]
-        col = i + 1
-        if c in " \t\r\f\v":
+        at = pos[i]
+        if c in _WS:
             i += 1
-        elif c == "#":
+        elif c == "#" and not geva:
             break
         elif c == "|":
-            toks.append(_Tok("bar", "|", lineno, col))
+            toks.append(_Tok("bar", "|", *at))
             i += 1
         elif c == "<":
             m = _NT_RE.match(s, i)
             if m is None:
                 raise _err(
-                    source,
-                    lineno,
-                    col,
-                    "'<' does not start a non-terminal like <name>; quote it for a literal '<'",
+                    source, *at, "'<' does not start a non-terminal like <name>; quote it for a literal '<'"
                 )
-            toks.append(_Tok("nt", m.group(0), lineno, col))
+            toks.append(_Tok("nt", m.group(0), *at))
             i = m.end()
-        elif c in "\"'":
-            quote, j, buf = c, i + 1, []
+        elif c in quotes:
+            j, buf = i + 1, []
             while True:
                 if j >= n:
-                    raise _err(source, lineno, col, f"unterminated quoted literal (missing closing {quote})")
+                    raise _err(source, *at, f"unterminated quoted literal (missing closing {c})")
                 d = s[j]
-                if d == "\\":
-                    if j + 1 >= n or s[j + 1] not in _ESCAPES:
-                        raise _err(
-                            source,
-                            lineno,
-                            j + 1,
-                            "unknown escape in quoted literal; use \\\\ \\\" \\' \\n or \\t",
-                        )
-                    buf.append(_ESCAPES[s[j + 1]])
+                if d == "\\" and geva and j + 1 < n:
+                    buf.append(_GEVA_ESCAPES.get(s[j + 1], s[j + 1]))
                     j += 2
-                elif d == quote:
+                elif d == c:
                     break
                 else:
                     buf.append(d)
                     j += 1
-            toks.append(_Tok("lit", "".join(buf), lineno, col))
+            text = "".join(buf)
+            toks.append(_Tok("lit", text if geva else _ponyge2_unescape(text, source, at), *at))
             i = j + 1
         elif s.startswith("::=", i):
-            toks.append(_Tok("def", "::=", lineno, col))
+            toks.append(_Tok("def", "::=", *at))
             i += 3
         else:
-            j = i
-            while j < n and s[j] not in _BARE_STOP and not s.startswith("::=", j):
+            j, buf = i, []
+            while j < n and not s.startswith("::=", j):
+                d = s[j]
+                if geva and d == "\\":  # j + 1 < n: a line-final backslash joined the next line
+                    buf.append(_GEVA_ESCAPES.get(s[j + 1], s[j + 1]))
+                    j += 2
+                    continue
+                if d in stop:
+                    break
+                buf.append(d)
                 j += 1
-            toks.append(_Tok("bare", s[i:j], lineno, col))
+            text = "".join(buf)
+            toks.append(_Tok("bare", text if geva else _ponyge2_unescape(text, source, at), *at))
             i = j
     return toks
 
@@ -195,8 +298,9 @@ def _is_int(text: str) -> bool:
     return re.fullmatch(r"[-+]?\d+", text) is not None
 
 
-def parse_rules(text: str, source: str) -> list[RawRule]:
-    """Tokenise and group into rules; raise InputError with file:line:column on syntax errors."""
+def parse_rules(text: str, source: str, dialect: Dialect = "geva") -> list[RawRule]:
+    """Tokenise (in `dialect`) and group into rules; raise InputError with file:line:column."""
+    dialect = check_dialect(dialect)
     rules: list[RawRule] = []
     seen: dict[str, RawRule] = {}
     cur_name: str | None = None
@@ -235,10 +339,11 @@ def parse_rules(text: str, source: str) -> list[RawRule]:
         seen[cur_name] = rule
         cur_name = None
 
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        toks = _tokenise_line(line, lineno, source)
+    for ln in _logical_lines(text, dialect, source):
+        toks = _tokenise_line(ln, source, dialect)
         if not toks:
             continue
+        lineno = toks[0].line
         if len(toks) >= 2 and toks[0].kind == "nt" and toks[1].kind == "def":
             close_rule()
             name = toks[0].text

@@ -50,6 +50,23 @@ def _merge_terminals(items: list[str | int]) -> list[str | int]:
     return out
 
 
+_CACHE_ATTR = "_equigait_compiled"
+
+
+def compiled_of(g: Grammar) -> CompiledGrammar:
+    """The tables of `g`, built on first use and kept on the grammar object.
+
+    Kept in the instance's ``__dict__`` (the way `functools.cached_property` stores its value)
+    rather than as a property of `Grammar`, so the data model does not import its compiler;
+    a dict keyed by grammar would hash every rule on each lookup.
+    """
+    cg: CompiledGrammar | None = g.__dict__.get(_CACHE_ATTR)
+    if cg is None:
+        cg = compile_grammar(g)
+        object.__setattr__(g, _CACHE_ATTR, cg)  # frozen dataclass: bypass its __setattr__
+    return cg
+
+
 def compile_grammar(g: Grammar) -> CompiledGrammar:
     idx = g.index
     n_choices = tuple(len(r.productions) for r in g.rules)

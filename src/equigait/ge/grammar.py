@@ -1,4 +1,4 @@
-"""Context-free grammars for GE: the data model and the two ways to build one.
+"""Context-free grammars for GE: the data model (built by `grammar_reader.parse_grammar`).
 
 A `Grammar` is immutable and fully checked when it exists: every non-terminal is defined, every
 rule is reachable from the start rule (the first rule in the file), every rule has a terminating
@@ -20,13 +20,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from pathlib import Path
-from typing import TYPE_CHECKING
-
-from equigait.errors import InputError
-
-if TYPE_CHECKING:
-    from equigait.ge.compiled import CompiledGrammar
 
 
 @dataclass(frozen=True)
@@ -43,7 +36,8 @@ class Production:
 
     symbols: tuple[Symbol, ...]
     min_depth: int
-    recursive: bool
+    recursive: bool  # the production can derive its own rule again
+    geva_recursive: bool = False  # GEVA's flag for its Full initialiser (see grammar_analysis)
 
     @property
     def text(self) -> str:
@@ -81,31 +75,3 @@ class Grammar:
 
     def rule(self, name: str) -> Rule:
         return self.rules[self.index[name]]
-
-    @cached_property
-    def compiled(self) -> CompiledGrammar:
-        """Integer tables the mapper runs on (built once per grammar)."""
-        from equigait.ge.compiled import compile_grammar
-
-        return compile_grammar(self)
-
-
-def parse_grammar(text: str, source: str = "<grammar>") -> Grammar:
-    """Parse BNF text (see `equigait.ge.bnf` for the syntax); raise InputError naming `source`."""
-    from equigait.ge.bnf import parse_rules
-    from equigait.ge.grammar_analysis import analyse
-
-    raw = parse_rules(text, source)
-    return analyse(raw, source)
-
-
-def load_grammar(path: str | Path) -> Grammar:
-    """Read and parse a BNF file."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read grammar file: {exc.strerror or exc}", source=str(p)) from exc
-    except UnicodeDecodeError as exc:
-        raise InputError(f"grammar file is not UTF-8 text ({exc.reason})", source=str(p)) from exc
-    return parse_grammar(text, str(p))

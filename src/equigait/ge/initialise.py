@@ -10,10 +10,16 @@ Codon values live in GEVA's range [0, 2**31 - 1). RampedFullGrow follows
   (so P(grow) = 1 - grow_probability);
 * at a non-terminal on level L (root = 0) fail if L > depth; otherwise the candidates are the
   productions with L + production.min_depth <= depth (Full: only the recursive ones if any
-  candidate is recursive); draw the candidate uniformly, then draw t in [0, 2**31 - 1 - n) and
+  candidate is recursive, "recursive" meaning GEVA's flag `Production.geva_recursive`, which
+  marks only the first recursive production of a rule, see `grammar_analysis`); draw the candidate uniformly, then draw t in [0, 2**31 - 1 - n) and
   write t - t % n + choice, so codon % n == choice. The second draw happens for unit rules too
   but their codon is not written (in "eager" consumption it is, so the genome still lines up);
 * no tail codons, no duplicate removal; a failed branch stops the individual, which is invalid.
+
+The same initialiser serves both codon-consumption modes ("eager" only adds the unit-rule
+codons). PonyGE2 has no RampedFullGrow: its ramped half-and-half (`rhh`) differs in ramp, split,
+depth convention and tails, and calls a production recursive when any of its non-terminals
+reaches a cycle, so there is no PonyGE2 behaviour to copy here; eager mode uses GEVA's flag too.
 
 Draw order per individual: u, then for each non-terminal in leftmost depth-first order
 (choice index, t).
@@ -72,7 +78,7 @@ def grow_genome(
         rule = grammar.rules[ri]
         cands = [j for j, p in enumerate(rule.productions) if level + p.min_depth <= depth_limit]
         if full:
-            rec = [j for j in cands if rule.productions[j].recursive]
+            rec = [j for j in cands if rule.productions[j].geva_recursive]
             if rec:
                 cands = rec
         if not cands:

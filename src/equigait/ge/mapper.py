@@ -33,7 +33,7 @@ from typing import Literal
 
 import numpy as np
 
-from equigait.ge.compiled import LEAF, TERMINAL
+from equigait.ge.compiled import LEAF, TERMINAL, compiled_of
 from equigait.ge.flatten import FlatPlans
 from equigait.ge.grammar import Grammar
 
@@ -70,7 +70,7 @@ def map_genome(
 ) -> MapResult:
     """Map one genome (any sequence of non-negative ints)."""
     min_choices = _check(max_wraps, consumption)
-    return _map_one(grammar, grammar.compiled.fast[min_choices], genome, max_wraps)
+    return _map_one(grammar, compiled_of(grammar).fast[min_choices], genome, max_wraps)
 
 
 def map_genomes(
@@ -81,7 +81,7 @@ def map_genomes(
     consumption: Consumption = "geva",
 ) -> list[MapResult]:
     """Map many genomes with the same settings (same results as `map_genome` on each)."""
-    plans = grammar.compiled.fast[_check(max_wraps, consumption)]
+    plans = compiled_of(grammar).fast[_check(max_wraps, consumption)]
     return [_map_one(grammar, plans, g, max_wraps) for g in genomes]
 
 
@@ -209,7 +209,7 @@ def _map_fast(plans: FlatPlans, genome: list[int] | tuple[int, ...], max_wraps: 
 
 
 def _map_reference(grammar: Grammar, genome: list[int], max_wraps: int, min_choices: int) -> MapResult:
-    cg = grammar.compiled
+    cg = compiled_of(grammar)
     n_choices, leaf, plans = cg.n_choices, cg.leaf, cg.plans
     n = len(genome)
     # The genome repeated once per allowed read: index = used codons, no modulo in the loop.

@@ -7,8 +7,9 @@ Draw orders (all from the one Generator passed in):
   `random()` < 0.5 is GEVA's `nextBoolean` picking which parent is c1, then the point(s):
   fixed: one `integers(min(m1, m2))`; variable: `integers(m1)`, `integers(m2)`, where m is the
   genome length (or, with codons_used_sensitive, used % length when that is > 0). With an odd
-  count the last genome is then paired with `integers(N - 1)` (a random other), which is crossed a
-  second time.
+  count N >= 3, GEVA's quirk: one `integers(N - 1)` draw (the "random other" partner GEVA picks
+  and never uses), then the pair (N - 3, N - 2) goes through the crossover a second time (all of
+  its draws again) and the last genome is never crossed.
 * `int_flip_mutation`: one `random(total codons)` block over all genomes in order, then one
   `integers(0, 2**31 - 1, flips)` block for the new values.
 """
@@ -76,7 +77,15 @@ def crossover_population(
     fixed_point: bool,
     used: Sequence[int] | None = None,
 ) -> list[np.ndarray]:
-    """GEVA `CrossoverModule`: consecutive pairs, odd last one crossed with a random other."""
+    """GEVA `CrossoverModule.perform`: consecutive pairs (0, 1), (2, 3), ...
+
+    With an odd count GEVA means to cross the last individual with a random other, but the list
+    it hands to `SinglePointCrossover.doOperation` is not cleared after the loop, so it holds
+    [N-3, N-2, last, other] and only the first two are crossed (again); `getRandomNotThis` still
+    draws the partner. This is copied as is (GEVA v1.2 `Operator/CrossoverModule.java`), so the
+    last of an odd population goes to mutation as a plain copy of its tournament winner.
+    (Population 1 never reaches here: GEParams needs at least 2.)
+    """
     out = list(genomes)
     u: list[int | None] = list(used) if used is not None else [None] * len(out)
     n = len(out)
@@ -85,10 +94,9 @@ def crossover_population(
             rng, out[i], out[i + 1], probability, fixed_point, (u[i], u[i + 1])
         )
     if n % 2 == 1 and n > 1:
-        j = int(rng.integers(n - 1))
-        out[n - 1], out[j] = crossover_pair(
-            rng, out[n - 1], out[j], probability, fixed_point, (u[n - 1], u[j])
-        )
+        rng.integers(n - 1)  # GEVA's unused random partner for the last individual
+        a, b = n - 3, n - 2
+        out[a], out[b] = crossover_pair(rng, out[a], out[b], probability, fixed_point, (u[a], u[b]))
     return out
 
 
