@@ -23,6 +23,7 @@ from equigait.ge import (
     load_checkpoint,
     load_params,
     map_genome,
+    open_run,
     parse_grammar,
     run_ge,
 )
@@ -157,16 +158,19 @@ def test_steady_state_runs_and_keeps_best():
 def test_checkpoint_is_plain_json_and_resume_continues(tmp_path):
     out = tmp_path / "run"
     full = run_ge(GRAMMAR, SMALL, quartic_fitness, seed=8)
-    eng = Engine(GRAMMAR, SMALL, seed=8, out_dir=out)
-    for _ in range(4):
-        eng.tell(quartic_fitness(eng.ask()))
+    eng, observers = open_run(GRAMMAR, SMALL, 8, out)
+    for _ in range(4):  # ask/tell: the caller hands each finished generation to the observers
+        row = eng.tell(quartic_fitness(eng.ask()))
+        assert row is not None
+        for ob in observers:
+            ob.on_generation(eng, row)
     ck = json.loads((out / "checkpoint.json").read_text())
     assert ck["generation"] == 3 and isinstance(ck["rng"]["state"]["state"], int)
     assert load_checkpoint(out / "checkpoint.json")["genomes"] == [g.tolist() for g in eng.genomes]
     with pytest.raises(InputError, match="already holds"):
-        Engine(GRAMMAR, SMALL, seed=8, out_dir=out)
+        open_run(GRAMMAR, SMALL, 8, out)
     with pytest.raises(InputError, match="different seed"):
-        Engine(GRAMMAR, SMALL, seed=9, out_dir=out, resume=True)
+        open_run(GRAMMAR, SMALL, 9, out, resume=True)
     resumed = run_ge(GRAMMAR, SMALL, quartic_fitness, seed=8, out_dir=out, resume=True)
     assert (resumed.best_genome, resumed.best_fitness, resumed.total_evaluations) == (
         full.best_genome,
@@ -232,3 +236,41 @@ def test_seed_genomes_join_generation_zero_without_changing_the_random_stream() 
     assert phen_seeded[0].phenotype == map_genome(GRAMMAR, [1, 1], max_wraps=SMALL.max_wraps).phenotype
     assert [m.phenotype for m in phen_seeded[1:]] == [m.phenotype for m in phen_plain[1:]]
     assert plain.rng.bit_generator.state == seeded.rng.bit_generator.state
+
+
+def test_the_engine_writes_nothing_and_observers_see_every_generation(tmp_path, monkeypatch):
+    """Persistence is the observers' job: a run without them leaves the directory empty, and
+    `run` calls each observer once per finished generation, before the callbacks."""
+    monkeypatch.chdir(tmp_path)
+    seen: list[tuple[str, int]] = []
+
+    class Recorder:
+        def on_generation(self, engine, stats):
+            assert engine.stats[-1] is stats
+            seen.append(("observer", stats.generation))
+
+    res = Engine(GRAMMAR, SMALL, seed=4).run(
+        quartic_fitness, observers=[Recorder()], callbacks=[lambda _e, s: seen.append(("callback", s.generation))]
+    )
+    assert list(tmp_path.iterdir()) == []
+    assert seen == [(who, g) for g in range(9) for who in ("observer", "callback")]
+    assert len(res.stats) == 9
+
+
+def test_from_state_continues_bit_for_bit():
+    full = run_ge(GRAMMAR, SMALL, quartic_fitness, seed=13)
+    eng = Engine(GRAMMAR, SMALL, seed=13)
+    for _ in range(3):
+        eng.tell(quartic_fitness(eng.ask()))
+    state = json.loads(json.dumps(eng.state()))  # through JSON, as a checkpoint goes
+    again = Engine.from_state(GRAMMAR, SMALL, state, 13).run(quartic_fitness)
+    assert (again.best_genome, again.best_fitness, again.total_evaluations) == (
+        full.best_genome,
+        full.best_fitness,
+        full.total_evaluations,
+    )
+    assert [dataclasses.replace(s, wall_s=0.0) for s in again.stats] == [
+        dataclasses.replace(s, wall_s=0.0) for s in full.stats
+    ]
+    with pytest.raises(InputError, match="different seed"):
+        Engine.from_state(GRAMMAR, SMALL, state, 14)

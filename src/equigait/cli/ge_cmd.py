@@ -41,13 +41,13 @@ def map_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Map one genome with a grammar and print validity, phenotype, used codons, wraps and depth."""
-    from equigait.ge import load_grammar, map_genome
+    from equigait.ge import dialect_for, load_grammar, map_genome
 
     if consumption not in ("geva", "eager"):
         raise InputError(f"--consumption: expected geva or eager, got {consumption!r}")
     if max_wraps < 0:
         raise InputError("--max-wraps: expected an integer >= 0")
-    g = load_grammar(grammar)
+    g = load_grammar(grammar, dialect=dialect_for(consumption))  # the reader of the same system
     r = map_genome(g, _parse_genome(genome), max_wraps=max_wraps, consumption=consumption)  # type: ignore[arg-type]
     out = dataclasses.asdict(r)
     if as_json:
@@ -76,14 +76,13 @@ def run_cmd(
     quiet: Annotated[bool, typer.Option("--quiet", help="No per-generation progress lines.")] = False,
 ) -> None:
     """Run GE on a benchmark problem, checkpointing every generation (resumable with --resume)."""
-    from equigait.ge import Engine, load_grammar, load_params
+    from equigait.ge import Engine, dialect_for, load_grammar, load_params, open_run
     from equigait.ge.problems import PROBLEMS, quartic_grammar_path, table1_params_path
 
     if problem not in PROBLEMS:
         raise InputError(f"--problem: expected one of {', '.join(PROBLEMS)}, got {problem!r}")
     if seed < 0:
         raise InputError("--seed: expected an integer >= 0")
-    g = load_grammar(grammar or quartic_grammar_path())
     p = load_params(params or table1_params_path())
     overrides: dict[str, Any] = {}
     if generations is not None:
@@ -94,7 +93,8 @@ def run_cmd(
         p = dataclasses.replace(p, **overrides)
     except InputError as exc:
         raise InputError(f"command-line override: {exc}") from exc
-    eng = Engine(g, p, seed, out, resume=resume)
+    g = load_grammar(grammar or quartic_grammar_path(), dialect=dialect_for(p.codon_consumption))
+    eng, observers = open_run(g, p, seed, out, resume=resume)
 
     def progress(_e: Engine, s: object) -> None:
         if not quiet:
@@ -106,7 +106,7 @@ def run_cmd(
                 err=True,
             )
 
-    result = eng.run(PROBLEMS[problem], callbacks=[progress])
+    result = eng.run(PROBLEMS[problem], callbacks=[progress], observers=observers)
     typer.echo(
         json.dumps(
             {

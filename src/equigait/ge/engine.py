@@ -1,4 +1,4 @@
-"""The GE engine: GEVA's generational (or steady-state) loop, ask/tell, checkpoints and resume.
+"""The GE engine: GEVA's generational (or steady-state) loop, ask/tell, state for resume.
 
 Generational step (GEVA `Main/Run` pipeline), from population P of size N:
 
@@ -22,60 +22,46 @@ Randomness: one `numpy.random.Generator(PCG64(seed))`. Draw order: initialisatio
 `initialise`), then per generation: tournament block, crossover draws per pair, mutation blocks
 (see `operators`). Evaluation draws nothing, so any executor gives the same run.
 
-Checkpoints: after every finished generation (generation 0 included) `out_dir/checkpoint.json`
-is replaced atomically, `out_dir/stats.csv` gets one row (append + flush) and
-`out_dir/best.json` is rewritten. A run killed at any moment and resumed from its out_dir
-continues from the last checkpoint and ends with exactly the result of an uninterrupted run.
+The engine does no file I/O (pycma-style: logging lives outside the optimiser). `run` hands each
+finished generation to the observers passed to it (anything with
+``on_generation(engine, stats)``), then to the plain callbacks; with ask/tell, call the observers
+yourself after each `tell` that returns statistics. `state()` is the whole run as plain data and
+`Engine.from_state` continues it bit for bit. `equigait.ge.rundir` holds the persistence
+observers (checkpoint, stats CSV, best.json), `open_run` (a run directory, fresh or resumed) and
+`run_ge`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
 from equigait.errors import InputError
-from equigait.ge.checkpoint import (
-    CHECKPOINT_NAME,
-    atomic_write_text,
-    grammar_fingerprint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from equigait.ge.checkpoint import grammar_fingerprint
+from equigait.ge.executors import Executor, Fitness, InProcessExecutor
 from equigait.ge.grammar import Grammar
 from equigait.ge.initialise import ramped_full_grow, random_genomes
 from equigait.ge.mapper import Consumption, MapResult, map_genomes
 from equigait.ge.operators import crossover_population, int_flip_mutation, tournament_select
 from equigait.ge.params import GEParams
-from equigait.ge.stats import (
-    INVALID_FITNESS,
-    GenerationStats,
-    append_stats_csv,
-    population_stats,
-    write_stats_csv,
-)
+from equigait.ge.stats import INVALID_FITNESS, GenerationStats, population_stats
 
-FitnessFn = Callable[[Sequence[str]], Sequence[float]]
-STATS_NAME = "stats.csv"
-BEST_NAME = "best.json"
+FitnessFn = Fitness  # a batch fitness: phenotypes -> one float each (minimised)
 
 
-class Executor(Protocol):
-    def evaluate(self, fitness: FitnessFn, phenotypes: Sequence[str]) -> list[float]: ...
+class Observer(Protocol):
+    """Told about every finished generation by `Engine.run` (persistence, logging, plotting)."""
+
+    def on_generation(self, engine: Engine, stats: GenerationStats) -> None: ...
 
 
-class DirectExecutor:
-    """Calls the batch fitness function in this process (the default)."""
-
-    def evaluate(self, fitness: FitnessFn, phenotypes: Sequence[str]) -> list[float]:
-        return [float(v) for v in fitness(list(phenotypes))]
+Callback = Callable[["Engine", GenerationStats], None]
 
 
 @dataclass(frozen=True)
@@ -109,9 +95,7 @@ class Engine:
         grammar: Grammar,
         params: GEParams,
         seed: int | None = None,
-        out_dir: str | Path | None = None,
         *,
-        resume: bool = False,
         seed_genomes: Sequence[Sequence[int]] = (),
     ) -> None:
         """`seed_genomes` (like PonyGE2's seed individuals; GEVA has none) replace the first
@@ -130,7 +114,6 @@ class Engine:
         if not isinstance(seed, int) or seed < 0:
             raise InputError(f"seed must be an integer >= 0, got {seed!r}")
         self.seed = seed
-        self.out_dir = Path(out_dir) if out_dir is not None else None
         self.rng = np.random.Generator(np.random.PCG64(seed))
         self.generation = -1  # last finished generation; -1 before generation 0 is evaluated
         self.genomes: list[np.ndarray] = []
@@ -147,19 +130,24 @@ class Engine:
         self._gen_hits = 0
         self._ss_step = 0
         self._fingerprint = grammar_fingerprint(grammar)
-        if self.out_dir is not None:
-            ck = self.out_dir / CHECKPOINT_NAME
-            if ck.exists():
-                if not resume:
-                    raise InputError(
-                        "output directory already holds a GE run; resume it or choose another directory",
-                        source=str(self.out_dir),
-                    )
-                self._restore(load_checkpoint(ck), ck)
-            else:
-                self.out_dir.mkdir(parents=True, exist_ok=True)
-            # a kill can land between checkpoint and CSV append: the CSV always follows the checkpoint
-            write_stats_csv(self.out_dir / STATS_NAME, self.stats)
+
+    @classmethod
+    def from_state(
+        cls,
+        grammar: Grammar,
+        params: GEParams,
+        state: dict[str, Any],
+        seed: int | None = None,
+        *,
+        seed_genomes: Sequence[Sequence[int]] = (),
+        where: str = "checkpoint",
+    ) -> Engine:
+        """The engine that `state` (from `state()`, e.g. a loaded checkpoint) describes, ready to
+        go on exactly as the run that made it would have. The grammar, parameters, seed and seed
+        genomes must be the ones that run was built with (InputError naming `where` if not)."""
+        eng = cls(grammar, params, seed, seed_genomes=seed_genomes)
+        eng._restore(state, where)
+        return eng
 
     # ----------------------------------------------------------------- public
     @property
@@ -216,15 +204,19 @@ class Engine:
         self,
         fitness: FitnessFn,
         executor: Executor | None = None,
-        callbacks: Sequence[Callable[[Engine, GenerationStats], None]] = (),
+        callbacks: Sequence[Callback] = (),
+        observers: Sequence[Observer] = (),
     ) -> RunResult:
-        """Run (or continue) to the end; each callback gets (engine, stats) after each generation."""
-        ex = executor if executor is not None else DirectExecutor()
+        """Run (or continue) to the end. After each generation the observers, in order, then the
+        callbacks get (engine, stats). `executor` defaults to scoring in this process."""
+        ex = executor if executor is not None else InProcessExecutor()
         while not self.done:
             phen = self.ask()
             values = ex.evaluate(fitness, phen) if phen else []
             row = self.tell(values)
             if row is not None:
+                for ob in observers:
+                    ob.on_generation(self, row)
                 for cb in callbacks:
                     cb(self, row)
         return self.result()
@@ -342,24 +334,7 @@ class Engine:
             time.perf_counter() - self._gen_t0,
         )
         self.stats.append(row)
-        if self.out_dir is not None:
-            self._write_outputs(row)
         return row
-
-    def _write_outputs(self, row: GenerationStats) -> None:
-        assert self.out_dir is not None
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        # checkpoint first: a kill before the CSV append is repaired on resume (CSV rewritten)
-        save_checkpoint(self.out_dir / CHECKPOINT_NAME, self._state())
-        append_stats_csv(self.out_dir / STATS_NAME, row)
-        if self.best is not None:
-            best = {
-                "generation": self.generation,
-                "fitness": self.best[0],
-                "phenotype": self.best[1],
-                "genome": list(self.best[2]),
-            }
-            atomic_write_text(self.out_dir / BEST_NAME, json.dumps(best, indent=1) + "\n")
 
     def _state(self) -> dict[str, Any]:
         return {
@@ -385,16 +360,16 @@ class Engine:
         """The run's full state as plain data (what the checkpoint holds)."""
         return self._state()
 
-    def _restore(self, st: dict[str, Any], where: Path) -> None:
+    def _restore(self, st: dict[str, Any], where: str) -> None:
         if st.get("seed") != self.seed or st.get("params") != self.params.to_dict():
             raise InputError(
                 "checkpoint was made with a different seed or parameters; use the same command to resume",
-                source=str(where),
+                source=where,
             )
         if st.get("grammar_sha256") != self._fingerprint:
-            raise InputError("checkpoint was made with a different grammar", source=str(where))
+            raise InputError("checkpoint was made with a different grammar", source=where)
         if st.get("seed_genomes", []) != [g.tolist() for g in self.seed_genomes]:
-            raise InputError("checkpoint was made with different seed genomes", source=str(where))
+            raise InputError("checkpoint was made with different seed genomes", source=where)
         try:
             self.rng.bit_generator.state = st["rng"]
             self.generation = int(st["generation"])
@@ -416,21 +391,5 @@ class Engine:
             )
             self.stats = [GenerationStats(**s) for s in st["stats"]]
         except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"checkpoint is incomplete or damaged ({exc})", source=str(where)) from exc
+            raise InputError(f"checkpoint is incomplete or damaged ({exc})", source=where) from exc
 
-
-def run_ge(
-    grammar: Grammar,
-    params: GEParams,
-    fitness: FitnessFn,
-    *,
-    seed: int | None = None,
-    out_dir: str | Path | None = None,
-    resume: bool = False,
-    executor: Executor | None = None,
-    callbacks: Sequence[Callable[[Engine, GenerationStats], None]] = (),
-    seed_genomes: Sequence[Sequence[int]] = (),
-) -> RunResult:
-    """One call: build an Engine (resuming from `out_dir` if asked) and run it to the end."""
-    eng = Engine(grammar, params, seed, out_dir, resume=resume, seed_genomes=seed_genomes)
-    return eng.run(fitness, executor, callbacks)

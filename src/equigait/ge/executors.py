@@ -53,7 +53,8 @@ WORKER_THREAD_ENV: dict[str, str] = {
 
 @runtime_checkable
 class Executor(Protocol):
-    """What the GE engine calls. Executors are also context managers (``close`` on exit)."""
+    """What the GE engine (and the optimise pipeline) calls: the one executor protocol.
+    The executors here are also context managers (``close`` on exit)."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]: ...
 
@@ -135,10 +136,14 @@ class _ExecutorBase:
 
 
 class InProcessExecutor(_ExecutorBase):
-    """Scores the whole batch with one fitness call in this process (the reference result)."""
+    """Scores the whole batch with one fitness call in this process (the reference result, and
+    `Engine.run`'s default)."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
         return _score_chunk(fitness, list(phenotypes))
+
+
+DirectExecutor = InProcessExecutor  # the engine's former name for it, kept for callers
 
 
 # Process-wide: os.environ is shared by every thread, so overlays must not interleave.

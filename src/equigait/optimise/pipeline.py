@@ -41,7 +41,7 @@ from equigait.fitness import GaitFitnessConfig, SDFitnessConfig, gait_fitness, p
 from equigait.gait import Gait
 from equigait.gait.io import save_gait
 from equigait.gait.seed import seed_gait
-from equigait.ge import Engine, GEParams, parse_grammar
+from equigait.ge import GEParams, dialect_for, open_run, parse_grammar
 from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.executors import Executor, make_executor
 from equigait.ge.stats import STATS_COLUMNS, GenerationStats
@@ -350,17 +350,17 @@ class Pipeline:
         if self.config.optimiser == "ge":
             # the centre genome belongs to the grammar as written; a grammar the user edited gets none
             seeds = [centre] if self.config.seed_individual and text == written else []
-            engine = Engine(
-                parse_grammar(text, source=str(grammar_file)),
+            engine, observers = open_run(
+                parse_grammar(text, source=str(grammar_file), dialect=dialect_for(params.codon_consumption)),
                 params,
-                seed=seed,
-                out_dir=phase_dir,
+                seed,
+                phase_dir,
                 resume=True,
                 seed_genomes=seeds,
             )
             for row in engine.stats:
                 report(row)
-            res = engine.run(fitness, self.executor, callbacks=[lambda _e, row: report(row)])
+            res = engine.run(fitness, self.executor, callbacks=[lambda _e, row: report(row)], observers=observers)
             outcome = PhaseOutcome(
                 name,
                 mode,
