@@ -250,7 +250,9 @@ def test_the_engine_writes_nothing_and_observers_see_every_generation(tmp_path, 
             seen.append(("observer", stats.generation))
 
     res = Engine(GRAMMAR, SMALL, seed=4).run(
-        quartic_fitness, observers=[Recorder()], callbacks=[lambda _e, s: seen.append(("callback", s.generation))]
+        quartic_fitness,
+        observers=[Recorder()],
+        callbacks=[lambda _e, s: seen.append(("callback", s.generation))],
     )
     assert list(tmp_path.iterdir()) == []
     assert seen == [(who, g) for g in range(9) for who in ("observer", "callback")]

@@ -28,7 +28,7 @@ def test_geva_dialect_matches_gevas_reader():
     # GEVA printed: <s> -> ['a'] [b c] [\n] [w] [a b] [x#y] [a"b] [a|b]; <t> -> [abcd] [e];
     # <u> -> [x][#][not][a][comment]
     text = (
-        "<s> ::= 'a' | \"b c\" | \\n | \\w | a\\ b | x#y | \"a\\\"b\" | a\\|b | <t> | <u>\n"
+        '<s> ::= \'a\' | "b c" | \\n | \\w | a\\ b | x#y | "a\\"b" | a\\|b | <t> | <u>\n'
         "<t> ::= ab\\\ncd | e\n"
         "# comment\n"
         "<u> ::= x # not a comment\n"

@@ -150,7 +150,9 @@ def _logical_lines(text: str, dialect: Dialect, source: str) -> list[_Line]:
             out.append(_Line("".join(buf), tuple(pos)))
             buf, pos = [], []
     if buf:
-        raise _err(source, *(pos[-1] if pos else (1, 1)), "a backslash at the end of the grammar escapes nothing")
+        raise _err(
+            source, *(pos[-1] if pos else (1, 1)), "a backslash at the end of the grammar escapes nothing"
+        )
     return out
 
 

@@ -5,7 +5,9 @@ Generational step (GEVA `Main/Run` pipeline), from population P of size N:
 1. elites: the best `elite_size` VALID individuals of P (stable sort by fitness), kept with
    their fitness;
 2. N tournaments of `tournament_size` over P (with replacement; lowest fitness wins);
-3. crossover of consecutive pairs of the selected clones, then int-flip mutation of every clone;
+3. crossover of consecutive pairs of the selected clones (an odd count as GEVA does it: the last
+   clone is never crossed, the pair before it twice; see `operators`), then int-flip mutation of
+   every clone. The loop is GEVA's in both codon-consumption modes;
 4. all N offspring are mapped; invalid ones get 1e8 and are never evaluated; the valid
    phenotypes not in the fitness cache are sent to the fitness function at once (each distinct
    phenotype once); NaN/Inf fitness becomes 1e8;
@@ -392,4 +394,3 @@ class Engine:
             self.stats = [GenerationStats(**s) for s in st["stats"]]
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"checkpoint is incomplete or damaged ({exc})", source=where) from exc
-

@@ -67,7 +67,12 @@ class BestJsonObserver:
         if engine.best is None:
             return
         fitness, phenotype, genome = engine.best
-        doc = {"generation": engine.generation, "fitness": fitness, "phenotype": phenotype, "genome": list(genome)}
+        doc = {
+            "generation": engine.generation,
+            "fitness": fitness,
+            "phenotype": phenotype,
+            "genome": list(genome),
+        }
         atomic_write_text(self.path, json.dumps(doc, indent=1) + "\n")
 
 
@@ -101,14 +106,19 @@ def open_run(
     if ck.exists():
         if not resume:
             raise InputError(
-                "output directory already holds a GE run; resume it or choose another directory", source=str(d)
+                "output directory already holds a GE run; resume it or choose another directory",
+                source=str(d),
             )
-        engine = Engine.from_state(grammar, params, load_checkpoint(ck), seed, seed_genomes=seed_genomes, where=str(ck))
+        engine = Engine.from_state(
+            grammar, params, load_checkpoint(ck), seed, seed_genomes=seed_genomes, where=str(ck)
+        )
     else:
         try:
             d.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise InputError(f"cannot create the output directory: {exc.strerror or exc}", source=str(d)) from exc
+            raise InputError(
+                f"cannot create the output directory: {exc.strerror or exc}", source=str(d)
+            ) from exc
         engine = Engine(grammar, params, seed, seed_genomes=seed_genomes)
     try:
         return engine, run_directory_observers(d, engine)
@@ -131,8 +141,9 @@ def run_ge(
 ) -> RunResult:
     """One call: a run (persisted in `out_dir` if given, resumed from it if asked) to the end.
     `observers` run after the persistence ones."""
+    persist: list[Observer] = []
     if out_dir is None:
-        engine, persist = Engine(grammar, params, seed, seed_genomes=seed_genomes), []
+        engine = Engine(grammar, params, seed, seed_genomes=seed_genomes)
     else:
         engine, persist = open_run(grammar, params, seed, out_dir, resume=resume, seed_genomes=seed_genomes)
     return engine.run(fitness, executor, callbacks, [*persist, *observers])

@@ -360,7 +360,9 @@ class Pipeline:
             )
             for row in engine.stats:
                 report(row)
-            res = engine.run(fitness, self.executor, callbacks=[lambda _e, row: report(row)], observers=observers)
+            res = engine.run(
+                fitness, self.executor, callbacks=[lambda _e, row: report(row)], observers=observers
+            )
             outcome = PhaseOutcome(
                 name,
                 mode,
