@@ -16,7 +16,7 @@ from equigait.errors import InputError
 from equigait.ge import Grammar, load_grammar, parse_grammar
 from equigait.ge.bnf import dialect_for
 from equigait.ge.grammar_analysis import geva_recursive_marks
-from equigait.ge.initialise import grow_genome
+from equigait.ge.initialise import grow_genome, ramped_full_grow
 from equigait.ge.problems import quartic_grammar_path
 
 
@@ -123,20 +123,23 @@ def test_shipped_and_written_grammars_read_the_same_in_both_dialects():
 # ----------------------------------------------------------------- GEVA's recursion flags
 
 
+SR_GRAMMAR = (  # GEVA's own sr_grammar_gr.bnf
+    "<prog> ::= <expr>\n"
+    "<expr> ::= <expr> <op> <expr> | ( <expr> <op> <expr> ) | <pre-op> ( <expr> ) | <protected-op> |<var>\n"
+    "<op> ::= + | * | -\n"
+    "<protected-op> ::= div( <expr>, <expr>)\n"
+    "<pre-op> ::= sin | cos | exp | inv | log\n"
+    "<var> ::= X | 1.0\n"
+)
+
+
 def _flags(g: Grammar) -> dict[str, str]:
     return {r.name: "".join("R" if p.geva_recursive else "-" for p in r.productions) for r in g.rules}
 
 
 def test_geva_marks_match_gevas_own_flags_on_sr_grammar():
-    # GEVA's sr_grammar_gr.bnf; GEVA printed the production flags R----, -, ..., R (protected-op)
-    g = parse_grammar(
-        "<prog> ::= <expr>\n"
-        "<expr> ::= <expr> <op> <expr> | ( <expr> <op> <expr> ) | <pre-op> ( <expr> ) | <protected-op> |<var>\n"
-        "<op> ::= + | * | -\n"
-        "<protected-op> ::= div( <expr>, <expr>)\n"
-        "<pre-op> ::= sin | cos | exp | inv | log\n"
-        "<var> ::= X | 1.0\n"
-    )
+    # GEVA printed the production flags of its sr_grammar_gr.bnf as below
+    g = parse_grammar(SR_GRAMMAR)
     # <expr>'s 4th production is marked while testing <protected-op> (the path back runs through it)
     assert _flags(g) == {
         "<prog>": "-",
@@ -169,3 +172,20 @@ def test_full_initialiser_picks_only_gevas_marked_production():
         assert ok
         seen.add(tuple(int(c) % 3 for c in genome))
     assert seen == {(0, 0, 0, 2)}
+
+
+def test_ramped_full_grow_matches_gevas_initialiser_on_sr_grammar():
+    """GEVA 1.2's RampedFullGrowInitialiser (geva-clj d380495; FullInitialiser + GrowInitialiser,
+    population 100, max depth 10, grow probability 0.5, MersenneTwisterFast seeds 1..200) built
+    20,000 valid genomes of mean length 49.48 (sd 72.7; no tails, so length = used codons). Here
+    10,000 of them; marking every recursive production instead of GEVA's first gives 44.5."""
+    g = parse_grammar(SR_GRAMMAR)
+    lengths = [
+        len(ind.genome)
+        for seed in range(100)
+        for ind in ramped_full_grow(g, np.random.default_rng(seed), 100, 10, 0.5)
+        if ind.ok
+    ]
+    assert len(lengths) == 10_000
+    # standard error of the difference: 72.7 * sqrt(1/10000 + 1/20000) = 0.89
+    assert abs(np.mean(lengths) - 49.48) < 2.5

@@ -39,7 +39,7 @@ def test_variable_point_crossover_conserves_codons():
     assert len(lengths) > 5  # lengths do change with independent points
 
 
-def test_crossover_probability_and_odd_pairing():
+def test_crossover_probability():
     rng = np.random.default_rng(2)
     genomes = [np.full(50, i) for i in range(6)]
     changed = 0
@@ -81,7 +81,9 @@ def test_odd_population_crossover_is_gevas():
         rng.integers(6)
         exp[4], exp[5] = crossover_pair(rng, exp[4], exp[5], 1.0, True)
         assert all(np.array_equal(a, b) for a, b in zip(out, exp, strict=True))
-    assert sandwiches > 100  # one crossover alone can never leave a 4 before a 5
+    # one crossover alone can never leave a 4 before a 5; two do unless a point is 0 or they are
+    # equal: P = (49/50)**2 - 49/50**2 = 0.941, 188 of 200 expected (GEVA's own module: 191)
+    assert 170 < sandwiches < 200
 
 
 def test_mutation_rate_close_to_p():
