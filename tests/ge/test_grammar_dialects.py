@@ -59,6 +59,8 @@ def test_same_text_reads_differently_per_dialect():
         ('<s> ::= "\\x4"\n', (1, 9), "bad backslash escape"),
         ("<s> ::= a\\\n", (1, 9), "bad backslash escape"),
         ("<s> ::= 'a\n", (1, 9), "unterminated"),
+        ('<s> ::= "\\ud800"\n', (1, 9), "surrogate"),
+        ("<s> ::= a\n<t> ::= \ud800\n", (2, 9), "surrogate"),
     ],
 )
 def test_ponyge2_dialect_errors_name_the_position(text, pos, words):

@@ -163,11 +163,14 @@ def _ponyge2_unescape(raw: str, source: str, where: tuple[int, int]) -> str:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # "\w": kept as written, as in PonyGE2
-            return raw.encode("latin-1", "backslashreplace").decode("unicode-escape")
+            text = raw.encode("latin-1", "backslashreplace").decode("unicode-escape")
     except UnicodeDecodeError as exc:
         raise _err(
             source, *where, f"bad backslash escape in {raw!r} ({exc.reason}); write \\\\ for a backslash"
         ) from exc
+    if any("\ud800" <= ch <= "\udfff" for ch in text):  # "\ud800": not a character, cannot be written
+        raise _err(source, *where, f"escape in {raw!r} gives a lone surrogate, not a character")
+    return text
 
 
 def _tokenise_line(ln: _Line, source: str, dialect: Dialect) -> list[_Tok]:
@@ -303,6 +306,12 @@ def _is_int(text: str) -> bool:
 def parse_rules(text: str, source: str, dialect: Dialect = "geva") -> list[RawRule]:
     """Tokenise (in `dialect`) and group into rules; raise InputError with file:line:column."""
     dialect = check_dialect(dialect)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:  # a lone surrogate (from an API caller; files are UTF-8)
+        line = text.count("\n", 0, exc.start) + 1
+        col = exc.start - (text.rfind("\n", 0, exc.start) + 1) + 1
+        raise _err(source, line, col, "not text: a lone surrogate code point") from None
     rules: list[RawRule] = []
     seen: dict[str, RawRule] = {}
     cur_name: str | None = None
