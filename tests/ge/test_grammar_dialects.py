@@ -7,6 +7,9 @@ The expected answers were obtained by running the systems' own readers: GEVA 1.2
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -14,7 +17,7 @@ from hypothesis import strategies as st
 
 from equigait.errors import InputError
 from equigait.ge import Grammar, load_grammar, parse_grammar
-from equigait.ge.bnf import dialect_for
+from equigait.ge.bnf import dialect_for, parse_rules
 from equigait.ge.grammar_analysis import geva_recursive_marks
 from equigait.ge.initialise import grow_genome, ramped_full_grow
 from equigait.ge.problems import quartic_grammar_path
@@ -47,6 +50,12 @@ def test_ponyge2_dialect_matches_ponyge2s_reader():
     assert texts(g, "<s>") == ["a", "b c", "\n", "\\w", "\\", "x", "Aé", "ab cd"]
 
 
+def test_ponyge2_backslash_before_whitespace_is_a_backslash():
+    # PonyGE2 read "a\ b" as the terminal 'a\ b' (it keeps spaces); spaces are dropped here
+    g = parse_grammar("<s> ::= a\\ b | c\\\\ d\n", dialect="ponyge2")
+    assert texts(g, "<s>") == ["a\\b", "c\\d"]
+
+
 def test_same_text_reads_differently_per_dialect():
     text = "<s> ::= '+' | \\t | x #y\n"
     assert texts(parse_grammar(text, dialect="geva"), "<s>") == ["'+'", "\t", "x#y"]
@@ -59,6 +68,8 @@ def test_same_text_reads_differently_per_dialect():
         ('<s> ::= "\\x4"\n', (1, 9), "bad backslash escape"),
         ("<s> ::= a\\\n", (1, 9), "bad backslash escape"),
         ("<s> ::= 'a\n", (1, 9), "unterminated"),
+        ('<s> ::= a\\"b"\n', (1, 9), "bad backslash escape"),
+        ("<s> ::= a\\|b\n", (1, 9), "bad backslash escape"),
         ('<s> ::= "\\ud800"\n', (1, 9), "surrogate"),
         ("<s> ::= a\n<t> ::= \ud800\n", (2, 9), "surrogate"),
     ],
@@ -191,3 +202,30 @@ def test_ramped_full_grow_matches_gevas_initialiser_on_sr_grammar():
     assert len(lengths) == 10_000
     # standard error of the difference: 72.7 * sqrt(1/10000 + 1/20000) = 0.89
     assert abs(np.mean(lengths) - 49.48) < 2.5
+
+
+def _joined(alt: tuple, strip_ws: bool) -> list[list[str]]:
+    out: list[list[str]] = []
+    for s in alt:
+        text = s.text.replace(" ", "").replace("\t", "") if strip_ws and not s.is_nt else s.text
+        if s.is_nt:
+            out.append(["N", text])
+        elif text:
+            if out and out[-1][0] == "T":
+                out[-1][1] += text
+            else:
+                out.append(["T", text])
+    return out
+
+
+@pytest.mark.parametrize("dialect", ["geva", "ponyge2"])
+def test_random_texts_read_as_the_systems_own_readers_read_them(dialect):
+    """60 random grammar-like texts per dialect (quotes, backslashes, '#', bars, tabs), with the
+    rules GEVA's / PonyGE2's own reader produced (tests/ge/data/grammar_reader_cases.json says
+    how they were made). Across 3,000 such texts no accepted one read differently."""
+    cases = json.loads((Path(__file__).parent / "data" / "grammar_reader_cases.json").read_text())[dialect]
+    assert len(cases) == 60
+    for case in cases:
+        raw = parse_rules(case["text"], "case", dialect)
+        ours = {r.name: [_joined(alt, dialect == "ponyge2") for alt in r.alternatives] for r in raw}
+        assert ours == case["rules"], case["text"]

@@ -17,8 +17,9 @@ and `parse_grammar` defaults to "geva", like the default consumption):
   - ``"..."`` and ``'...'`` are literals; a quote cannot be escaped (a literal ends at its first
     closing quote);
   - bare and quoted text are decoded as Python's ``unicode-escape`` (``\n \t \\ \xhh \uXXXX``
-    ...); an unknown escape stays as written (``\w`` is ``\w``); a bad or trailing escape is an
-    error;
+    ...); an unknown escape stays as written (``\w`` is ``\w``, ``\ `` a backslash, the space
+    dropped like any; PonyGE2 crashes on one that ends an alternative); a bad escape, or a backslash before a quote, ``<``, ``|``, ``#`` or the end
+    of a line, is an error (PonyGE2 crashes on them);
   - ``#`` outside quotes starts a comment, anywhere on a line.
 
 PonyGE2 decodes the UTF-8 bytes of the text, so it garbles non-ASCII characters; here they are
@@ -43,7 +44,9 @@ does, but kept backslashes outside quotes as written: such a grammar reads as be
     written with as many decimals as the most precise of lo, hi, step.
   - ``GE_RANGE:lo..hi/n``: n evenly spaced values from lo to hi inclusive (``%.12g``).
   At most 1,000,000 values per range.
-* Duplicate rule definitions are an error (GEVA would merge them silently).
+* Stricter than both readers: duplicate rule definitions (GEVA merges them), an empty
+  alternative (GEVA reads the empty string, PonyGE2 drops it, which shifts every codon choice),
+  an unterminated quote and a ``::=`` inside a production are errors.
 
 The grammars equigait ships and writes (`optimise.grammar_writer`) use only double quotes and
 line-start comments, so they read the same in both dialects (a test checks it).
@@ -232,7 +235,14 @@ def _tokenise_line(ln: _Line, source: str, dialect: Dialect) -> list[_Tok]:
                 buf.append(d)
                 j += 1
             text = "".join(buf)
-            toks.append(_Tok("bare", text if geva else _ponyge2_unescape(text, source, at), *at))
+            if not geva:
+                trailing = len(text) - len(text.rstrip("\\"))
+                if trailing % 2 and j < n and s[j] in _WS:
+                    # PonyGE2 keeps "\ " (an unknown escape) as written; the space goes like any
+                    text = _ponyge2_unescape(text[:-1], source, at) + "\\"
+                else:
+                    text = _ponyge2_unescape(text, source, at)
+            toks.append(_Tok("bare", text, *at))
             i = j
     return toks
 
