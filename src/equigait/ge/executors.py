@@ -53,8 +53,7 @@ WORKER_THREAD_ENV: dict[str, str] = {
 
 @runtime_checkable
 class Executor(Protocol):
-    """What the GE engine (and the optimise pipeline) calls: the one executor protocol.
-    The executors here are also context managers (``close`` on exit)."""
+    """What the GE engine calls (the one executor protocol); also context managers here."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]: ...
 
@@ -136,8 +135,7 @@ class _ExecutorBase:
 
 
 class InProcessExecutor(_ExecutorBase):
-    """Scores the whole batch with one fitness call in this process (the reference result, and
-    `Engine.run`'s default)."""
+    """Scores the whole batch with one fitness call in this process (`Engine.run`'s default)."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
         return _score_chunk(fitness, list(phenotypes))
