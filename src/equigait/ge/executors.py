@@ -53,7 +53,7 @@ WORKER_THREAD_ENV: dict[str, str] = {
 
 @runtime_checkable
 class Executor(Protocol):
-    """What the GE engine calls. Executors are also context managers (``close`` on exit)."""
+    """What the GE engine calls (the one executor protocol); also context managers here."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]: ...
 
@@ -135,10 +135,13 @@ class _ExecutorBase:
 
 
 class InProcessExecutor(_ExecutorBase):
-    """Scores the whole batch with one fitness call in this process (the reference result)."""
+    """Scores the whole batch with one fitness call in this process (`Engine.run`'s default)."""
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
         return _score_chunk(fitness, list(phenotypes))
+
+
+DirectExecutor = InProcessExecutor  # the engine's former name for it, kept for callers
 
 
 # Process-wide: os.environ is shared by every thread, so overlays must not interleave.
