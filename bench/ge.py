@@ -33,7 +33,7 @@ from equigait.ge.operators import crossover_population, int_flip_mutation
 from equigait.ge.problems import table1_params_path
 from equigait.optimise import grammar_writer
 from equigait.optimise.calibration_data import load_base_gait
-from equigait.optimise.pipeline import ADULT_AGE_DAYS, scaled_gait
+from equigait.optimise.default_walk import ADULT_AGE_DAYS, scaled_gait
 from equigait.optimise.space import gait_space
 
 REPEATS = 5

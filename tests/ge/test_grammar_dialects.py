@@ -110,7 +110,7 @@ def _yearling_grammars() -> dict[str, str]:
     from equigait.anatomy import build_spec
     from equigait.optimise import grammar_writer as gw
     from equigait.optimise.calibration_data import load_base_gait
-    from equigait.optimise.pipeline import ADULT_AGE_DAYS, scaled_gait
+    from equigait.optimise.default_walk import ADULT_AGE_DAYS, scaled_gait
     from equigait.optimise.space import gait_space, sd_space
 
     y, a = build_spec(365), build_spec(ADULT_AGE_DAYS)
