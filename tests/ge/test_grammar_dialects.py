@@ -130,7 +130,11 @@ def test_shipped_and_written_grammars_read_the_same_in_both_dialects():
         geva, pony = parse_grammar(text, dialect="geva"), parse_grammar(text, dialect="ponyge2")
         assert geva == pony, name
         assert len(geva.rules) > 30
-    assert len(parse_grammar(_yearling_grammars()["gait"]).rules) == 207
+    # every rule the writer defines is read (the count follows the shipped base gait's terms: 207
+    # rules for the gait calibrated before the credible-walk fitness)
+    gait_text = _yearling_grammars()["gait"]
+    defined = sum(1 for line in gait_text.splitlines() if "::=" in line and not line.startswith("#"))
+    assert len(parse_grammar(gait_text).rules) == defined
 
 
 # ----------------------------------------------------------------- GEVA's recursion flags
