@@ -131,17 +131,18 @@ def check_walk(
     if sweep_on_edge is not None:
         add("sweep double not on box edge", not sweep_on_edge, "on edge" if sweep_on_edge else "interior")
 
+    at = min(2.0, 0.5 * cycles)  # cycle 2, or mid-run for short check runs
     low = run(friction=L["low_friction"])
     add("walks at friction 0.6", _walks(low), f"speed {low.speed_mps[0]:.3f}")
     for sign in (1.0, -1.0):
-        k = run(kick_mps=sign * L["kick_mps"], kick_cycle=2.0)
+        k = run(kick_mps=sign * L["kick_mps"], kick_cycle=at)
         add(
             f"walks after {sign * L['kick_mps']:+.1f} m/s kick",
             _walks(k),
             f"drift {k.lateral_drift_m[0]:.2f} m",
         )
     for sign in (1.0, -1.0):
-        p = run(push_n=sign * L["push_n"], push_cycle=2.0)
+        p = run(push_n=sign * L["push_n"], push_cycle=at)
         add(f"walks after {sign * L['push_n']:+.0f} N push", _walks(p), f"drift {p.lateral_drift_m[0]:.2f} m")
     for dt in (0.001, 0.0005):
         f = run(timestep=dt)

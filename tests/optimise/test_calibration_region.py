@@ -1,0 +1,47 @@
+"""The base range is the largest all-walking rectangle of the sweep grid; edges are detected."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from equigait.optimise.calibrate import largest_rectangle
+from equigait.optimise.sweep import SweepResult
+
+
+def test_largest_rectangle_of_a_patchy_grid() -> None:
+    ok = np.array(
+        [
+            [0, 0, 0, 0],
+            [0, 1, 1, 0],
+            [1, 1, 1, 0],
+            [1, 1, 1, 1],
+            [0, 1, 0, 1],
+        ],
+        dtype=bool,
+    )
+    rk, rb = largest_rectangle(ok)  # type: ignore[misc]
+    assert (rk.start, rk.stop, rb.start, rb.stop) == (1, 4, 1, 3)  # 3 x 2 = 6 cells, all walking
+    assert ok[rk, rb].all()
+    # the hull of the walking cells (rows 1-4, cols 0-3) holds 5 cells that fall
+    rows, cols = np.nonzero(ok)
+    hull = ok[rows.min() : rows.max() + 1, cols.min() : cols.max() + 1]
+    assert (~hull).sum() == 5
+    assert largest_rectangle(np.zeros((3, 3), dtype=bool)) is None
+
+
+def _sweep(best: tuple[float, float]) -> SweepResult:
+    return SweepResult(
+        k_multipliers=(0.5, 1.0, 1.5),
+        b_multipliers=(0.5, 1.0, 2.0),
+        scores=((1.0,) * 3,) * 3,
+        fallen=((False,) * 3,) * 3,
+        best=best,
+        k=(1.0,) * 12,
+        b=(1.0,) * 12,
+    )
+
+
+def test_on_edge() -> None:
+    assert not _sweep((1.0, 1.0)).on_edge
+    assert _sweep((1.5, 1.0)).on_edge
+    assert _sweep((1.0, 0.5)).on_edge
