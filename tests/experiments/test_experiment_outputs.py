@@ -13,7 +13,7 @@ from equigait.cli.main import main
 from equigait.experiments.collect import COLUMNS
 from equigait.experiments.design import ExperimentConfig, run_seed, run_specs
 from equigait.experiments.figures import FIGURES
-from equigait.optimise.pipeline import phase_seed
+from equigait.optimise.config import phase_seed
 
 
 def test_csv_has_one_row_per_generation_of_every_phase(experiment: Path) -> None:

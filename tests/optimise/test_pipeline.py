@@ -33,10 +33,13 @@ def tiny_config(**kw: object) -> OptimiseConfig:
     return OptimiseConfig(**base)  # type: ignore[arg-type]
 
 
-def _strip_times(result: dict) -> dict:
-    out = {k: v for k, v in result.items() if k != "wall_s"}
-    out["phases"] = [{k: v for k, v in p.items() if k != "wall_s"} for p in result["phases"]]
-    return out
+def _strip_times(result: object) -> object:
+    """The result without its wall times (`wall_s`, `wall_s_by_kind`, at any depth)."""
+    if isinstance(result, dict):
+        return {k: _strip_times(v) for k, v in result.items() if not k.startswith("wall_s")}
+    if isinstance(result, list):
+        return [_strip_times(v) for v in result]
+    return result
 
 
 def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -185,7 +188,7 @@ def test_bad_input_fails_before_any_simulation(tmp_path: Path, capsys: pytest.Ca
 def test_result_json_writes_a_fallen_horse_inf_as_null(tmp_path: Path) -> None:
     import numpy as np
 
-    from equigait.optimise.pipeline import write_json
+    from equigait.io import write_json
 
     path = tmp_path / "r.json"
     write_json(path, {"cost_of_transport": float("inf"), "xs": [np.float64("nan"), 1.5], "n": np.int64(3)})

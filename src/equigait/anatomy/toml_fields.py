@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from equigait.errors import InputError
+from equigait.io import data_path
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,7 @@ def load_data_file(
     """(source, checked table) of a user's data file, or of the shipped `default_name`; every
     equigait data file carries `format_version = 1`."""
     if path is None:
-        from importlib import resources
-
-        path = Path(str(resources.files("equigait.data").joinpath(default_name)))
+        path = data_path(default_name)
     source = str(path)
     data = check_table(read_toml(Path(path)), schema, source=source)
     if data["format_version"] != 1:

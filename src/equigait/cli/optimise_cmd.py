@@ -101,7 +101,9 @@ def optimise_command(
     from rich.console import Console
 
     from equigait.herd.deliver import prepare_run
-    from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
+    from equigait.optimise.config import OptimiseConfig
+    from equigait.optimise.pipeline import Pipeline
+    from equigait.optimise.search import open_executor
 
     cfg = OptimiseConfig(
         age_days=parse_age(age),
@@ -189,7 +191,7 @@ def calibrate_command(
 
     from equigait.optimise.calibrate import calibrate, write_calibration
     from equigait.optimise.calibration_data import data_path
-    from equigait.optimise.pipeline import open_executor
+    from equigait.optimise.search import open_executor
 
     p = load_run_params(params, generations, population)
     ex, nthread = open_executor(executor, workers=workers, address=address)
@@ -222,19 +224,18 @@ def play_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
 ) -> None:
     """Check a hand-written phenotype against the run's grammar bounds, then simulate it on the run's horse."""
-    import json
-
     from equigait.cli.simulate_cmd import print_metrics
-    from equigait.optimise.pipeline import OptimiseConfig, Pipeline
+    from equigait.optimise.pipeline import Pipeline
+    from equigait.optimise.rundir import RunDir
 
-    cfg_path = run / "config.json"
-    if not cfg_path.is_file():
-        raise InputError("not a run directory (no config.json)", source=str(run))
+    cfg = RunDir(run).config()
     try:
         text = phenotype.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", source=str(phenotype)) from None
-    pipe = Pipeline(OptimiseConfig.from_json(json.loads(cfg_path.read_text())), run)
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", source=str(phenotype)) from None
+    pipe = Pipeline(cfg, run)
     cand = pipe.load_phenotype(text, source=str(phenotype))
     from dataclasses import replace as _replace
 

@@ -20,8 +20,8 @@ from typing import Any
 
 from equigait.experiments.design import RunSpec
 from equigait.experiments.runner import is_finished, run_dir
-from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.stats import STATS_COLUMNS
+from equigait.io import atomic_write_text
 
 CSV_NAME = "all_generations.csv"
 ID_COLUMNS = ("model", "age_days", "approach", "optimiser", "pipeline_approach", "run", "seed")

@@ -23,7 +23,7 @@ from equigait.errors import InputError
 from equigait.experiments.models import MODELS
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
-from equigait.optimise.pipeline import OptimiseConfig
+from equigait.optimise.config import OptimiseConfig
 
 
 @dataclass(frozen=True)

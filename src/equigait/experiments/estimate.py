@@ -22,7 +22,9 @@ from pathlib import Path
 
 from equigait.experiments.design import SERIES, ExperimentConfig, table1_params
 from equigait.experiments.models import MODELS
-from equigait.optimise.pipeline import OptimiseConfig, Pipeline, stats_rows
+from equigait.optimise.config import OptimiseConfig
+from equigait.optimise.pipeline import Pipeline
+from equigait.optimise.rundir import stats_rows
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from equigait.anatomy import build_spec
 from equigait.errors import InputError
-from equigait.optimise.pipeline import ADULT_AGE_DAYS
+from equigait.optimise.config import ADULT_AGE_DAYS
 
 MODELS: dict[str, float] = {"I": 540.0, "II": 180.0}
 

@@ -28,7 +28,7 @@ from equigait.experiments.models import model_info
 from equigait.experiments.runner import load_manifest
 from equigait.experiments.sd_average import averaged_sd_scores
 from equigait.experiments.tables import COST, QUALITY, labels, table
-from equigait.ge.checkpoint import atomic_write_text
+from equigait.io import atomic_write_text
 
 SUMMARY = "summary.json"
 REPORT = "report.html"

@@ -34,7 +34,7 @@ from typing import Any
 from equigait.errors import InputError
 from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
 from equigait.ge.executors import WORKER_THREAD_ENV
-from equigait.optimise.pipeline import write_json
+from equigait.io import write_json
 
 MANIFEST = "manifest.json"
 MANIFEST_FORMAT = 1

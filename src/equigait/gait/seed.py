@@ -11,13 +11,12 @@ RH 0.5, RF 0.75.
 
 from __future__ import annotations
 
-from importlib import resources
-from importlib.abc import Traversable
 from pathlib import Path
 
 from equigait.gait.fourier import FitResult, fit_samples, parse_curves_csv
 from equigait.gait.io import gait_from_toml, gait_to_toml
 from equigait.gait.model import Gait
+from equigait.io import data_path
 
 SEED_THRESHOLD_DEG = 1.0
 SEED_PERIOD_S = 1.15
@@ -33,8 +32,8 @@ Angles: degrees from square standing, q > 0 flexion (protraction for shoulder/hi
 Regenerate with: python -m equigait.gait.make_seed"""
 
 
-def _data(name: str) -> Traversable:
-    return resources.files("equigait") / "data" / name
+def _data(name: str) -> Path:
+    return data_path(name)
 
 
 def curves_path() -> Path:

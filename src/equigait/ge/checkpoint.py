@@ -11,12 +11,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
 from equigait.errors import InputError
 from equigait.ge.grammar import Grammar
+from equigait.io import atomic_write_text  # re-exported: older callers import it from here
 
 CHECKPOINT_NAME = "checkpoint.json"
 FORMAT_VERSION = 1
@@ -54,15 +54,6 @@ def _unjson(x: Any) -> Any:
     if isinstance(x, list):
         return [_unjson(v) for v in x]
     return x
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with tmp.open("w", encoding="utf-8") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> None:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from equigait.ge.expr import evaluate_expression
+from equigait.io import data_path
 
 QUARTIC_X = np.linspace(-1.0, 1.0, 20)
 QUARTIC_Y = QUARTIC_X**4 + QUARTIC_X**3 + QUARTIC_X**2 + QUARTIC_X
@@ -16,11 +16,11 @@ SOLVED_ERROR = 1e-9
 
 
 def quartic_grammar_path() -> Path:
-    return Path(str(resources.files("equigait") / "data" / "grammars" / "quartic.bnf"))
+    return data_path("grammars/quartic.bnf")
 
 
 def table1_params_path() -> Path:
-    return Path(str(resources.files("equigait") / "data" / "table1.toml"))
+    return data_path("table1.toml")
 
 
 def quartic_fitness(phenotypes: Sequence[str]) -> list[float]:

@@ -22,7 +22,7 @@ from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
-from equigait.optimise.pipeline import ADULT_AGE_DAYS, OptimiseConfig
+from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)

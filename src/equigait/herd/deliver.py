@@ -27,7 +27,7 @@ from equigait.errors import EquigaitError, InputError
 from equigait.export.motion import Motion, motion_from_qpos
 from equigait.export.motion_io import MODEL_FILE, MOTION_FILE, load_motion, save_motion
 from equigait.gait.io import load_gait
-from equigait.ge.checkpoint import atomic_write_text
+from equigait.io import atomic_write_text
 from equigait.optimise.horse import HorseRef
 from equigait.physics.model import GRAVITY, build_mjcf
 from equigait.physics.rollout import simulate

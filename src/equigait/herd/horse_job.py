@@ -20,10 +20,12 @@ from equigait.export.manifest_entry import manifest_entry
 from equigait.export.motion import Motion
 from equigait.export.motion_io import load_run
 from equigait.export.video import render_video
-from equigait.ge.checkpoint import atomic_write_text
 from equigait.herd.deliver import prepare_run
 from equigait.herd.sample import HorseDraw
-from equigait.optimise.pipeline import OptimiseConfig, Pipeline, Progress
+from equigait.io import atomic_write_text
+from equigait.optimise.config import OptimiseConfig
+from equigait.optimise.pipeline import Pipeline
+from equigait.optimise.search import Progress
 
 ENTRY_FILE = "entry.json"
 HORSES_DIR = "horses"

@@ -27,11 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from equigait.errors import EquigaitError, InputError
-from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.executors import EXECUTOR_KINDS, WORKER_THREAD_ENV, RayExecutor
 from equigait.herd.config import HerdConfig, check_out_dir
 from equigait.herd.horse_job import HorseJob, read_done_entry, run_horse
-from equigait.optimise.pipeline import Progress
+from equigait.io import atomic_write_text
+from equigait.optimise.search import Progress
 from equigait.viewer.manifest import MANIFEST_NAME
 
 MANIFEST_FORMAT = "equigait-herd"

@@ -22,9 +22,12 @@ from equigait.gait.io import save_gait
 from equigait.gait.seed import seed_gait
 from equigait.ge import GEParams
 from equigait.ge.executors import Executor
+from equigait.io import write_json
 from equigait.optimise.calibration_data import BaseRange
+from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
 from equigait.optimise.phenotype import gait_of, parse_phenotype
-from equigait.optimise.pipeline import ADULT_AGE_DAYS, OptimiseConfig, Pipeline, Progress, write_json
+from equigait.optimise.pipeline import Pipeline
+from equigait.optimise.search import Progress
 
 WIDE_RANGE = BaseRange(k_multiplier=(0.25, 8.0), b_multiplier=(0.5, 4.0))
 

@@ -10,19 +10,15 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 from equigait.errors import InputError
 from equigait.gait import Gait
 from equigait.gait.io import load_gait
+from equigait.io import data_path  # re-exported for callers that import it from here
 
 BASE_RANGE_FILE = "sd_base_range.toml"
 BASE_GAIT_FILE = "base_gait.toml"
-
-
-def data_path(name: str) -> Path:
-    return Path(str(resources.files("equigait") / "data" / name))
 
 
 @dataclass(frozen=True)

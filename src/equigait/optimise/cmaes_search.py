@@ -5,6 +5,10 @@ and then `generations` more. Resume without pickle: every generation's fitness v
 as JSON; a resumed run re-creates the seeded strategy and replays ask/tell from the log (ask is
 deterministic given the seed and the told values), checking each replayed point against the log's
 fingerprint, then carries on simulating.
+
+Start point: `start` (the grammar's centre as a phenotype, the point GE seeds its generation 0
+with) is evaluated with generation 0's candidates, in the same batch; it counts as an evaluation
+and can be the best, but is not told to the strategy (whose mean starts at the box centre anyway).
 """
 
 from __future__ import annotations
@@ -22,8 +26,8 @@ import numpy as np
 
 from equigait.errors import EquigaitError
 from equigait.ge import GenerationStats
-from equigait.ge.checkpoint import atomic_write_text
 from equigait.ge.stats import write_stats_csv
+from equigait.io import atomic_write_text
 from equigait.optimise.encoding import Box
 
 LOG_NAME = "cmaes_log.json"
@@ -55,6 +59,7 @@ def run_cmaes(
     evaluate: Callable[[Callable[[Sequence[str]], Sequence[float]], Sequence[str]], list[float]]
     | None = None,
     on_generation: Callable[[GenerationStats], None] | None = None,
+    start: str | None = None,
 ) -> CMAESResult:
     out_dir.mkdir(parents=True, exist_ok=True)
     log_path = out_dir / LOG_NAME
@@ -75,6 +80,7 @@ def run_cmaes(
         t0 = time.perf_counter()
         xs = es.ask()
         phen = [box.decode(x) for x in xs]
+        extra = [start] if gen == 0 and start is not None else []
         if gen < len(log):
             entry = log[gen]
             if entry["fingerprint"] != _fingerprint(xs):
@@ -85,30 +91,42 @@ def run_cmaes(
             assert isinstance(logged, list)
             values = [float(v) for v in logged]
             wall = float(entry["wall_s"])  # type: ignore[arg-type]
+            extra_values = [float(v) for v in entry.get("start_fitness", [])]  # type: ignore[attr-defined]
+            if len(extra_values) != len(extra):
+                raise EquigaitError(f"{log_path}: generation {gen} was run with another start point")
         else:
-            values = [v if math.isfinite(v) else 1e8 for v in (float(v) for v in run(fitness, phen))]
+            scored = [v if math.isfinite(v) else 1e8 for v in (float(v) for v in run(fitness, extra + phen))]
+            extra_values, values = scored[: len(extra)], scored[len(extra) :]
             wall = time.perf_counter() - t0
-            log.append({"fingerprint": _fingerprint(xs), "fitness": values, "wall_s": wall})
+            log.append(
+                {
+                    "fingerprint": _fingerprint(xs),
+                    "fitness": values,
+                    "start_fitness": extra_values,
+                    "wall_s": wall,
+                }
+            )
             atomic_write_text(
                 log_path, json.dumps({"seed": seed, "population": population, "generations": log})
             )
         es.tell(xs, values)
-        total += len(values)
-        arr = np.asarray(values)
+        total += len(values) + len(extra_values)
+        arr = np.asarray(extra_values + values)
+        named = extra + phen
         i = int(np.argmin(arr))
         if arr[i] < best[0]:
-            best = (float(arr[i]), phen[i])
+            best = (float(arr[i]), named[i])
         row = GenerationStats(
             generation=gen,
             best=float(arr.min()),
             mean=float(arr.mean()),
             std=float(arr.std()),
             invalids=0,
-            unique_phenotypes=len(set(phen)),
+            unique_phenotypes=len(set(named)),
             mean_used_codons=math.nan,
             mean_genome_length=float(box.dimension),
             mean_depth=math.nan,
-            evaluations=len(values),
+            evaluations=len(arr),
             total_evaluations=total,
             cache_hits=0,
             wall_s=wall,

@@ -1,0 +1,77 @@
+"""File utilities every layer may use (it sits at the bottom, beside `errors`): atomic writes,
+NaN-safe JSON written one way, JSON read with one-line errors, the shipped data files found one way.
+
+JSON has no NaN or infinity: `jsonable` writes them as null (a fallen horse's cost of transport is
+inf), so every JSON file the project writes parses in any reader (`allow_nan=False` checks it).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path, PurePath
+from typing import Any
+
+import numpy as np
+
+from equigait.errors import InputError
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write `text` to `path` so that a reader (or a killed writer) sees the old file or the new
+    one, never half of it: temp file beside it, fsync, os.replace."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with tmp.open("w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def jsonable(value: Any) -> Any:
+    """Plain JSON values (dict/list/str/int/float/bool/None) from numpy scalars and arrays, tuples
+    and paths; NaN and infinities become None. Anything else is a bug and raises TypeError."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return jsonable(value.item())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, PurePath):
+        return value.as_posix()
+    if value is None or isinstance(value, str | int | bool):
+        return value
+    raise TypeError(f"not JSON data: {type(value).__name__}")
+
+
+def dumps_json(payload: object, *, indent: int | None = 2) -> str:
+    return json.dumps(jsonable(payload), indent=indent, allow_nan=False) + "\n"
+
+
+def write_json(path: Path, payload: object, *, indent: int | None = 2) -> None:
+    """The one way the project writes a JSON file: NaN-safe, atomic, newline-terminated."""
+    atomic_write_text(path, dumps_json(payload, indent=indent))
+
+
+def read_json(path: Path) -> Any:
+    """A JSON file the project wrote (or a user edited); unreadable or damaged is one-line InputError."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", source=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"is not valid JSON (line {exc.lineno}: {exc.msg})", source=str(path)) from None
+
+
+def data_path(name: str) -> Path:
+    """A file shipped in the package's data folder (`equigait/data/<name>`)."""
+    return Path(str(resources.files("equigait") / "data" / name))

@@ -1,0 +1,113 @@
+"""What an optimisation run is: `OptimiseConfig`, its JSON form (a run directory's config.json),
+and the seeding of its phases.
+
+To add a setting: a field with a default (so older config.json files still describe their run:
+`from_json` fills the default), and, if it is not a plain value, its case in `to_json`/`from_json`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from equigait.errors import InputError
+from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
+from equigait.ge import GEParams
+from equigait.optimise.horse import HorseRef
+
+APPROACHES = ("sequential", "parallel", "hybrid")
+OPTIMISERS = ("ge", "cmaes")
+ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
+SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
+
+
+@dataclass(frozen=True)
+class OptimiseConfig:
+    age_days: float
+    params: GEParams
+    approach: str = "sequential"
+    optimiser: str = "ge"
+    seed: int = 1
+    cycles: float = 4.0
+    validation_cycles: float = 10.0
+    conformation: tuple[tuple[str, float], ...] = ()
+    breed_file: str | None = None
+    sweep_k_steps: int = 8
+    sweep_b_steps: int = 4
+    gait_fitness: GaitFitnessConfig = field(default_factory=GaitFitnessConfig)
+    sd_fitness: SDFitnessConfig = field(default_factory=SDFitnessConfig)
+    base_gait_file: str | None = None
+    base_range_file: str | None = None
+    # Every search starts from the grammar's centre (the base gait, the swept s-d values): GE puts
+    # it in generation 0 as one individual, CMA-ES evaluates it as the first candidate of its first
+    # generation, so a search can only improve on where it starts. GEVA has no seeding (PonyGE2 has
+    # seed individuals); switch off for GEVA's pure RampedFullGrow start.
+    seed_individual: bool = True
+
+    def __post_init__(self) -> None:
+        if self.approach not in APPROACHES:
+            raise InputError(f"--approach: expected one of {', '.join(APPROACHES)}, got {self.approach!r}")
+        if self.optimiser not in OPTIMISERS:
+            raise InputError(f"--optimiser: expected one of {', '.join(OPTIMISERS)}, got {self.optimiser!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
+
+    @property
+    def horse(self) -> HorseRef:
+        return HorseRef(float(self.age_days), self.conformation, self.breed_file)
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["params"] = asdict(self.params)
+        d["conformation"] = dict(self.conformation)
+        return d
+
+    @classmethod
+    def from_json(cls, d: Mapping[str, Any], *, source: str = "config.json") -> OptimiseConfig:
+        """The inverse of `to_json` (a run directory's config.json)."""
+        from equigait.ge import params_from_mapping
+
+        known = {f.name for f in fields(cls)}
+        extra = sorted(set(d) - known)
+        if extra:
+            raise InputError(f"unknown setting {extra[0]!r}", source=source)
+        try:
+            kw = dict(d)
+            kw["params"] = params_from_mapping(dict(d["params"]), f"{source} params")
+            kw["conformation"] = tuple(sorted(dict(d["conformation"]).items()))
+            gait_kw: dict[str, Any] = {
+                k: tuple(v) if isinstance(v, list) else v for k, v in d["gait_fitness"].items()
+            }
+            kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
+            kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
+            return cls(**kw)
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise InputError(
+                f"is not a run configuration ({type(exc).__name__}: {exc})", source=source
+            ) from None
+
+
+def phase_seed(seed: int, index: int) -> int:
+    """Independent seed of phase `index` of a run (numpy SeedSequence([seed, index]), so phases draw
+    independent streams); below 2**31 so every optimiser (pycma) takes it."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint32)[0]) % (2**31 - 1)
+
+
+def phase_plan(approach: str, generations: int) -> list[tuple[str, str, int]]:
+    """(phase name, mode, generations) in order.
+
+    sequential: s-d search (base gait; gait fitness + s-d component, as Section 6.1), then gait
+                search (best s-d, gait fitness)
+    parallel:   one search on the combined grammar (gait fitness + s-d fitness)
+    hybrid:     s-d, gait, s-d, gait phases of half the generations each, every phase re-centred on
+                the best so far (the paper's proposed future work)
+    """
+    if approach == "sequential":
+        return [("sd", "sd", generations), ("gait", "gait", generations)]
+    if approach == "parallel":
+        return [("combined", "combined", generations)]
+    half = max(1, generations // 2)
+    return [("sd_1", "sd", half), ("gait_1", "gait", half), ("sd_2", "sd", half), ("gait_2", "gait", half)]
