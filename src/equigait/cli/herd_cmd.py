@@ -119,6 +119,11 @@ def herd_command(
     typer.echo(
         f"herd of {manifest['done']} horses in {out}: herd.json; look at it with `equigait view {out}`"
     )
+    if manifest["failed_horses"]:
+        for f in manifest["failed_horses"]:
+            typer.echo(f"{f['id']} failed: {f['error']}", err=True)
+        typer.echo("the herd is incomplete: rerun the same command to retry the failed horses", err=True)
+        raise typer.Exit(1)
 
 
 def register(app: typer.Typer) -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from equigait.experiments.design import RunSpec
-from equigait.experiments.runner import is_finished, run_dir
+from equigait.experiments.layout import is_finished, run_dir
 from equigait.ge.stats import STATS_COLUMNS
 from equigait.io import atomic_write_text
 

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -24,25 +22,14 @@ from equigait.experiments.collect import (
     write_csv,
 )
 from equigait.experiments.figures import write_figures
+from equigait.experiments.layout import load_manifest
 from equigait.experiments.models import model_info
-from equigait.experiments.runner import load_manifest
 from equigait.experiments.sd_average import averaged_sd_scores
 from equigait.experiments.tables import COST, QUALITY, labels, table
-from equigait.io import atomic_write_text
+from equigait.io import atomic_write_text, jsonable, write_json
 
 SUMMARY = "summary.json"
 REPORT = "report.html"
-
-
-def json_safe(o: Any) -> Any:
-    """Non-finite floats become null (JSON has no inf/nan)."""
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, Mapping):
-        return {str(k): json_safe(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [json_safe(v) for v in o]
-    return o
 
 
 def write_outputs(out: Path) -> dict[str, Any]:
@@ -77,8 +64,8 @@ def write_outputs(out: Path) -> dict[str, Any]:
             for r in records
         ],
     }
-    summary = json_safe(summary)
-    atomic_write_text(out / SUMMARY, json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    summary = jsonable(summary)
+    write_json(out / SUMMARY, summary)
     atomic_write_text(out / REPORT, render_html(summary, records, figures))
     return summary
 
@@ -188,6 +175,21 @@ def _img(path: Path) -> str:
     )
 
 
+ACCOUNTING = (
+    "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred base "
+    "gait, the swept s-d values) in their first generation, both report the best they ever evaluated, and "
+    "the final answer of both is chosen by the same selection: the 8 best phenotypes of the last search's "
+    "archive are re-simulated over the validation cycles and the best that does not fall is kept. "
+    "Evaluation counts in the figures and claims are the searches' fitness calls (start point included); "
+    "each run's result.json counts every simulation, by kind in evaluations_by_kind: the s-d range sweep, "
+    "the searches, the selection's validation runs and the report's runs."
+)
+
+
+def _simulations(records: Sequence[RunRecord]) -> int:
+    return int(sum(int(r.result.get("evaluations", 0)) for r in records))
+
+
 def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figures: Sequence[Path]) -> str:
     cfg = summary["config"]
     parts = [
@@ -200,6 +202,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
+        f"<p>{_e(ACCOUNTING)} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]

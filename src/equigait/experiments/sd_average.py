@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from equigait.experiments.collect import RunRecord
-from equigait.experiments.runner import run_dir
+from equigait.experiments.layout import run_dir
 from equigait.optimise.evaluate import Candidate
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.space import joint_gains_to_channels

@@ -37,6 +37,7 @@ from types import TracebackType
 from typing import Any, Protocol, Self, runtime_checkable
 
 from equigait.errors import EquigaitError, InputError
+from equigait.jobs import init_worker
 
 Fitness = Callable[[Sequence[str]], Sequence[float]]
 
@@ -86,9 +87,11 @@ def _score_chunk(fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
     return [float(score) for score in scores]
 
 
-def _set_worker_thread_env() -> None:
+def _init_worker(parent: int) -> None:
     # Backstop for a worker started outside `_spawn_environment` (it is a no-op otherwise).
     os.environ.update(WORKER_THREAD_ENV)
+    # The parent watchdog: a worker whose command was killed (kill -9) exits instead of living on.
+    init_worker(parent)
 
 
 def _describe(fitness: object) -> str:
@@ -183,7 +186,10 @@ class ProcessPoolExecutor(_ExecutorBase):
     def _live_pool(self) -> _FuturesPool:
         if self._pool is None:
             self._pool = _FuturesPool(
-                max_workers=self.workers, mp_context=self._context, initializer=_set_worker_thread_env
+                max_workers=self.workers,
+                mp_context=self._context,
+                initializer=_init_worker,
+                initargs=(os.getpid(),),
             )
         return self._pool
 

@@ -22,7 +22,7 @@ from equigait.export.motion_io import load_run
 from equigait.export.video import render_video
 from equigait.herd.deliver import prepare_run
 from equigait.herd.sample import HorseDraw
-from equigait.io import atomic_write_text
+from equigait.io import write_json
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
@@ -110,5 +110,5 @@ def run_horse(job: HorseJob, progress: Callable[[Progress], None] | None = None)
         else:
             extra["skipped"] = {VIDEO: f"offscreen rendering failed ({why})"}
     entry = manifest_entry(motion, files, job.herd_dir, **extra)
-    atomic_write_text(job.horse_dir / ENTRY_FILE, json.dumps(entry, indent=1, allow_nan=False) + "\n")
+    write_json(job.horse_dir / ENTRY_FILE, entry, indent=1)
     return entry

@@ -6,31 +6,28 @@ Layout of the herd folder::
     herd.json                 the viewer's manifest: the horses done so far, rewritten atomically
     horses/<id>/              each horse's optimise run dir, model.xml, motion.npz, exports, entry.json
 
-Executors: "inprocess" does the horses one after another in this process (each simulator with the
-default rollout threads); "local" runs one horse per worker process (spawned, one rollout thread
-each); "ray" runs one Ray task per horse. A horse's result depends only on its configuration and
-seed, so every executor gives the same herd (Ray workers run numpy with one BLAS thread, which
-changes the last bits of a few metrics; see `_run_ray`). A killed herd, rerun with the same command, skips the
-horses that are done and resumes the others from their pipeline checkpoints.
+Executors (`equigait.jobs.run_jobs`): "inprocess" does the horses one after another in this process
+(each simulator with the default rollout threads); "local" runs one horse per spawned worker
+process (one rollout thread each; workers exit when the command dies); "ray" runs one Ray task per
+horse. A horse's result depends only on its configuration and seed, so every executor gives the
+same herd (the simulation does not depend on the thread count: the control table avoids BLAS). A
+horse that fails is reported and the others go on (the jobs layer's one failure policy); the herd
+then stays incomplete, and a rerun of the same command retries it. A killed herd, rerun with the
+same command, skips the horses that are done and resumes the others from their pipeline
+checkpoints. The herd folder is locked while a command works on it.
 """
 
 from __future__ import annotations
 
-import json
-import os
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, wait
-from concurrent.futures import ProcessPoolExecutor as _Pool
-from concurrent.futures.process import BrokenProcessPool
-from multiprocessing import get_context
+import functools
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from equigait.errors import EquigaitError, InputError
-from equigait.ge.executors import EXECUTOR_KINDS, WORKER_THREAD_ENV, RayExecutor
 from equigait.herd.config import HerdConfig, check_out_dir
 from equigait.herd.horse_job import HorseJob, read_done_entry, run_horse
-from equigait.io import atomic_write_text
+from equigait.io import write_json
+from equigait.jobs import check_executor, exclusive_dir, run_jobs
 from equigait.optimise.search import Progress
 from equigait.viewer.manifest import MANIFEST_NAME
 
@@ -57,7 +54,7 @@ def herd_manifest(cfg: HerdConfig, entries: Sequence[Entry]) -> dict[str, Any]:
 
 def write_manifest(out: Path, cfg: HerdConfig, entries: Sequence[Entry]) -> Path:
     path = out / MANIFEST_NAME
-    atomic_write_text(path, json.dumps(herd_manifest(cfg, entries), indent=1, allow_nan=False) + "\n")
+    write_json(path, herd_manifest(cfg, entries), indent=1)
     return path
 
 
@@ -69,54 +66,6 @@ def herd_jobs(cfg: HerdConfig, out: Path, *, nthread: int) -> list[HorseJob]:
         opt.horse.spec()  # builds the body now: a bad growth file or age fails before any simulation
         jobs.append(HorseJob(horse, opt, herd_dir, cfg.formats, nthread))
     return jobs
-
-
-def _run_local(jobs: Sequence[HorseJob], workers: int) -> Iterator[Entry]:
-    # Workers keep this process's BLAS threading (no WORKER_THREAD_ENV): the control table's matrix
-    # product differs in its last bits with the BLAS thread count, and a local herd should equal an
-    # in-process one bit for bit. One rollout thread per worker (HorseJob.nthread) keeps the cores
-    # shared out.
-    pool = _Pool(max_workers=workers, mp_context=get_context("spawn"))
-    try:
-        pending: dict[Future[Entry], HorseJob] = {pool.submit(run_horse, j): j for j in jobs}
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in sorted(finished, key=lambda f: pending[f].horse.index):
-                job = pending.pop(fut)
-                try:
-                    yield fut.result()
-                except BrokenProcessPool as exc:
-                    raise EquigaitError(
-                        f"a worker process died while optimising {job.horse.id}; rerun the same command to "
-                        "resume the herd"
-                    ) from exc
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _run_ray(jobs: Sequence[HorseJob], workers: int | None, address: str | None) -> Iterator[Entry]:
-    # Ray gives each 1-CPU task OMP_NUM_THREADS=1 anyway; numpy's matrix products then round their last
-    # bits differently from a multi-threaded BLAS, so metrics may differ from in-process ones by ~1e-13.
-    with RayExecutor(address=address, num_workers=workers):  # starts or joins Ray, and shuts it down
-        import ray
-
-        task = ray.remote(num_cpus=1)(run_horse).options(
-            max_retries=1, retry_exceptions=False, runtime_env={"env_vars": WORKER_THREAD_ENV}
-        )
-        pending = {task.remote(j): j for j in jobs}
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                job = pending.pop(ref)
-                try:
-                    yield ray.get(ref)
-                except ray.exceptions.RayTaskError:
-                    raise
-                except ray.exceptions.RayError as exc:
-                    raise EquigaitError(
-                        f"the Ray task of {job.horse.id} failed ({type(exc).__name__}: {exc}); rerun the same "
-                        "command to resume the herd"
-                    ) from exc
 
 
 def run_herd(
@@ -132,18 +81,10 @@ def run_herd(
     """Do (or finish) the herd in `out`; returns the final herd.json content.
 
     on_horse(entry, done, count) is called after each horse; progress (inprocess only) receives the
-    pipeline's per-generation progress of the horse being optimised.
+    pipeline's per-generation progress of the horse being optimised. The returned dict's
+    `failed_horses` lists the horses that raised this time (id and error).
     """
-    if executor not in EXECUTOR_KINDS:
-        raise InputError(
-            f"expected one of {', '.join(EXECUTOR_KINDS)}, got {executor!r}", source="--executor"
-        )
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
-    if address is not None and executor != "ray":
-        raise InputError(
-            f"a cluster address is only used by --executor ray, not {executor!r}", source="--address"
-        )
+    check_executor(executor, workers, address)
     out = Path(out)
     check_out_dir(out, cfg)
     jobs = herd_jobs(cfg, out, nthread=0 if executor == "inprocess" else 1)
@@ -159,17 +100,30 @@ def run_herd(
     if entries:
         write_manifest(out, cfg, list(entries.values()))
 
-    if not todo:
-        stream: Iterator[Entry] = iter(())
-    elif executor == "inprocess":
-        stream = (run_horse(j, progress) for j in todo)
-    elif executor == "local":
-        stream = _run_local(todo, workers or min(len(todo), os.cpu_count() or 1))
-    else:
-        stream = _run_ray(todo, workers, address)
-    for entry in stream:
+    def finished(_name: str, entry: Entry) -> None:
         entries[int(entry["index"])] = entry
         write_manifest(out, cfg, list(entries.values()))
         if on_horse is not None:
             on_horse(entry, len(entries), cfg.count)
-    return herd_manifest(cfg, list(entries.values()))
+
+    with exclusive_dir(out, "equigait herd"):
+        if executor == "inprocess" and progress is not None:
+            jobs_fn: Callable[[HorseJob], Entry] = functools.partial(_run_with_progress, progress)
+        else:
+            jobs_fn = run_horse
+        failures = run_jobs(
+            jobs_fn,
+            [(j.horse.id, j) for j in todo],
+            executor=executor,
+            workers=workers,
+            address=address,
+            on_done=finished,
+            ray_retries=1,
+        )
+    manifest = herd_manifest(cfg, list(entries.values()))
+    manifest["failed_horses"] = [{"id": f.job, "error": f.error} for f in failures]
+    return manifest
+
+
+def _run_with_progress(progress: Callable[[Progress], None], job: HorseJob) -> Entry:
+    return run_horse(job, progress)
