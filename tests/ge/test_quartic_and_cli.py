@@ -86,7 +86,12 @@ def test_cli_run_and_resume(tmp_path, capsys):
     assert main(args) == 0
     first = json.loads(capsys.readouterr().out)
     assert (out / "stats.csv").read_text().count("\n") == 5 and (out / "checkpoint.json").exists()
-    assert main(args) == 2  # refuses to overwrite
-    capsys.readouterr()
-    assert main([*args, "--resume"]) == 0
+    assert main(args) == 0  # a rerun of the finished run resumes it: nothing left to do
     assert json.loads(capsys.readouterr().out) == first
+    assert main([*args, "--resume"]) == 0  # the old spelling is still accepted
+    assert json.loads(capsys.readouterr().out) == first
+    assert main([*args, "--seed", "2"]) == 2  # another run on the same folder is refused
+    assert "different seed or parameters" in capsys.readouterr().err
+    empty = [str(tmp_path / "empty") if a == str(out) else a for a in args]
+    assert main([*empty, "--resume"]) == 2
+    assert "holds no GE run to resume" in capsys.readouterr().err

@@ -72,11 +72,20 @@ def run_cmd(
     seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same run).")] = 1,
     generations: Annotated[int | None, typer.Option("--generations", help="Override generations.")] = None,
     population: Annotated[int | None, typer.Option("--population", help="Override population_size.")] = None,
-    resume: Annotated[bool, typer.Option("--resume", help="Continue the run checkpointed in --out.")] = False,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            hidden=True,
+            help="Accepted for older scripts: a rerun resumes anyway; fails if --out holds no run.",
+        ),
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No per-generation progress lines.")] = False,
 ) -> None:
-    """Run GE on a benchmark problem, checkpointing every generation (resumable with --resume)."""
-    from equigait.ge import Engine, load_grammar, load_params
+    """Run GE on a benchmark problem, checkpointing every generation. Rerun the same command to resume
+    a run that was stopped (like every long command); a different seed or parameters on the same
+    --out is refused."""
+    from equigait.ge import load_grammar, load_params
     from equigait.ge.problems import PROBLEMS, quartic_grammar_path, table1_params_path
 
     if problem not in PROBLEMS:
@@ -94,7 +103,24 @@ def run_cmd(
         p = dataclasses.replace(p, **overrides)
     except InputError as exc:
         raise InputError(f"command-line override: {exc}") from exc
-    eng = Engine(g, p, seed, out, resume=resume)
+    from equigait.ge.checkpoint import CHECKPOINT_NAME
+    from equigait.jobs import exclusive_dir
+
+    if resume and not (out / CHECKPOINT_NAME).exists():
+        raise InputError("--resume: the folder holds no GE run to resume", source=str(out))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"output directory is not writable: {exc.strerror}", source=str(out)) from None
+    with exclusive_dir(out, "equigait ge run"):
+        _run(g, p, seed, out, problem, quiet)
+
+
+def _run(g: Any, p: Any, seed: int, out: Path, problem: str, quiet: bool) -> None:
+    from equigait.ge import Engine
+    from equigait.ge.problems import PROBLEMS
+
+    eng = Engine(g, p, seed, out, resume=True)
 
     def progress(_e: Engine, s: object) -> None:
         if not quiet:
