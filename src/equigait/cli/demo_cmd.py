@@ -20,7 +20,9 @@ from typing import Annotated
 
 import typer
 
-DEMO_BUDGET = "15x30"
+from equigait.cli.options import Age, Cycles, OldBudget, Sweep, ValidationCycles, parse_age
+
+DEMO_BUDGET = (15, 30)
 DEMO_SEED = 1
 VIEW_PORT = 8000
 
@@ -29,27 +31,33 @@ def demo_command(
     out: Annotated[Path, typer.Option("--out", help="Demo folder (created; rerun to resume).")] = Path(
         "equigait-demo"
     ),
-    age: Annotated[float, typer.Option("--age", help="Age of the horse in days.")] = 365.0,
-    budget: Annotated[
-        str, typer.Option("--budget", help="Search budget: GENxPOP (e.g. 15x30), quick (8x20) or table1.")
-    ] = DEMO_BUDGET,
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
-    validation_cycles: Annotated[
-        float, typer.Option("--validation-cycles", help="Cycles of the final check and the recorded walk.")
-    ] = 10.0,
-    sweep: Annotated[str, typer.Option("--sweep", help="s-d range sweep grid, k steps x b steps.")] = "8x4",
+    age: Age = "365",
+    generations: Annotated[
+        int | None,
+        typer.Option("--generations", help=f"Generations of each search (default {DEMO_BUDGET[0]})."),
+    ] = None,
+    population: Annotated[
+        int | None,
+        typer.Option("--population", help=f"Population of each search (default {DEMO_BUDGET[1]})."),
+    ] = None,
+    cycles: Cycles = 4.0,
+    validation_cycles: ValidationCycles = 10.0,
+    sweep: Sweep = "8x4",
+    old_budget: OldBudget = None,
 ) -> None:
     """Optimise and export a yearling on the shipped data, then print how to look at it."""
     from rich.console import Console
 
-    from equigait.cli.herd_cmd import herd_config
+    from equigait.cli.herd_cmd import budget_text, herd_config
     from equigait.cli.optimise_cmd import RichProgress, print_result
     from equigait.herd import run_herd
     from equigait.herd.horse_job import HORSES_DIR
 
+    budget = budget_text(generations, population, old_budget, default=DEMO_BUDGET)
+    age_days = parse_age(age)
     cfg = herd_config(
         count=1,
-        ages=f"{age!r}",
+        ages=f"{age_days!r}",
         breed=None,
         variation=None,
         seed=DEMO_SEED,
@@ -64,7 +72,7 @@ def demo_command(
     spec = cfg.optimise_config(horse).horse.spec()
     console = Console(stderr=True)
     console.print(
-        f"[bold]equigait demo[/]: a {age:g}-day horse ({spec.mass_kg:.0f} kg, hip height {spec.hip_height_m:.2f} m); "
+        f"[bold]equigait demo[/]: a {age_days:g}-day horse ({spec.mass_kg:.0f} kg, hip height {spec.hip_height_m:.2f} m); "
         f"searching spring-dampers, then a gait (budget {budget}, {cycles:g} cycles per evaluation)"
     )
     with RichProgress() as bars:

@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.options import OldSweepSteps, Sweep, alias, parse_steps
 from equigait.errors import InputError
 
 experiment_app = typer.Typer(
@@ -23,17 +24,6 @@ SCALE_HELP = (
 )
 
 
-def _sweep_steps(text: str) -> tuple[int, int]:
-    parts = text.replace("x", ",").split(",")
-    try:
-        k, b = (int(p) for p in parts)
-    except ValueError:
-        raise InputError(
-            f"expected K,B (two whole numbers, e.g. 8,4), got {text!r}", source="--sweep-steps"
-        ) from None
-    return k, b
-
-
 def _design(
     scale: str,
     models: str,
@@ -43,7 +33,8 @@ def _design(
     population: int | None,
     cycles: float | None,
     seed: int,
-    sweep: str = "8,4",
+    sweep: str = "8x4",
+    sweep_source: str = "--sweep",
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -65,7 +56,7 @@ def _design(
         population=s.population if population is None else population,
         cycles=s.cycles if cycles is None else cycles,
         base_seed=seed,
-        sweep_steps=_sweep_steps(sweep),
+        sweep_steps=parse_steps(sweep, sweep_source),
     )
 
 
@@ -100,9 +91,7 @@ def paper_cmd(
     cycles: Annotated[
         float | None, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")
     ] = None,
-    sweep: Annotated[
-        str, typer.Option("--sweep-steps", help="s-d range sweep grid: K,B steps of the k and b multipliers.")
-    ] = "8,4",
+    sweep: Sweep = "8x4",
     seed: Annotated[
         int,
         typer.Option(
@@ -119,6 +108,7 @@ def paper_cmd(
     workers: Annotated[
         int | None, typer.Option("--workers", help="Parallel runs (default: the CPUs here; Ray: local CPUs).")
     ] = None,
+    sweep_steps: OldSweepSteps = None,
     address: Annotated[
         str | None,
         typer.Option(
@@ -136,7 +126,9 @@ def paper_cmd(
 
     from equigait.experiments.runner import run_experiment
 
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep)
+    old = alias(None, sweep_steps, new_name="--sweep", old_name="--sweep-steps")
+    sweep_text, source = (sweep, "--sweep") if old is None else (old, "--sweep-steps")
+    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source)
     console = Console(stderr=True)
 
     def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:

@@ -10,6 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.options import Generations, Population, Seed
 from equigait.errors import InputError
 
 ge_app = typer.Typer(
@@ -69,9 +70,9 @@ def run_cmd(
         Path | None, typer.Option("--params", help="TOML of GEVA keys (default: shipped table1.toml).")
     ] = None,
     problem: Annotated[str, typer.Option("--problem", help="Benchmark problem: quartic.")] = "quartic",
-    seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same run).")] = 1,
-    generations: Annotated[int | None, typer.Option("--generations", help="Override generations.")] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Override population_size.")] = None,
+    seed: Seed = 1,
+    generations: Generations = None,
+    population: Population = None,
     resume: Annotated[
         bool,
         typer.Option(

@@ -7,7 +7,38 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.options import (
+    Address,
+    Cycles,
+    Executor,
+    Growth,
+    OldBreed,
+    OldBudget,
+    Sweep,
+    ValidationCycles,
+    Workers,
+    alias,
+    parse_steps,
+)
 from equigait.errors import InputError
+
+QUICK = (8, 20)  # the default search per horse (equigait.herd.budget "quick")
+
+
+def budget_text(
+    generations: int | None, population: int | None, budget: str | None, *, default: tuple[int, int]
+) -> str:
+    """The herd's budget (GENxPOP) from --generations/--population, or the old --budget spelling."""
+    if budget is not None:
+        if generations is not None or population is not None:
+            raise InputError(
+                "is the old spelling of --generations/--population: give one of them", source="--budget"
+            )
+        return budget
+    for name, value in (("--generations", generations), ("--population", population)):
+        if value is not None and value < (1 if name == "--generations" else 2):
+            raise InputError(f"must be >= {1 if name == '--generations' else 2}, got {value}", source=name)
+    return f"{generations or default[0]}x{population or default[1]}"
 
 
 def herd_config(
@@ -27,7 +58,6 @@ def herd_config(
     from equigait.anatomy import load_growth
     from equigait.export.bundle import parse_formats
     from equigait.herd import HerdConfig, load_variation, parse_ages
-    from equigait.herd.budget import parse_steps
 
     if count < 1:
         raise InputError(f"expected a whole number of horses >= 1, got {count}", source="--count")
@@ -40,7 +70,7 @@ def herd_config(
         budget=budget,
         cycles=cycles,
         validation_cycles=validation_cycles,
-        sweep=parse_steps(sweep, "--sweep"),
+        sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
     )
@@ -68,7 +98,7 @@ def herd_command(
             help="Age range LOW:HIGH in days, drawn uniform in log-age (default 120:2000, from the youngest supported age up).",
         ),
     ] = None,
-    breed: Annotated[Path | None, typer.Option("--breed", help="Growth-curve TOML of another breed.")] = None,
+    growth: Growth = None,
     variation: Annotated[
         Path | None,
         typer.Option(
@@ -78,27 +108,23 @@ def herd_command(
         ),
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Herd seed: draws the horses and their own seeds.")] = 7,
-    budget: Annotated[
-        str,
-        typer.Option(
-            "--budget", help="Search per horse: quick (8x20), table1 (50x75) or GENxPOP, e.g. 10x20."
-        ),
-    ] = "quick",
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
-    validation_cycles: Annotated[
-        float, typer.Option("--validation-cycles", help="Cycles of the final check and the recorded walk.")
-    ] = 10.0,
-    sweep: Annotated[str, typer.Option("--sweep", help="s-d range sweep grid, k steps x b steps.")] = "8x4",
-    executor: Annotated[
-        str, typer.Option("--executor", help="inprocess, local (one horse per worker process) or ray.")
-    ] = "inprocess",
-    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[
-        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
+    generations: Annotated[
+        int | None, typer.Option("--generations", help="Generations of each search (default 8; Table 1: 50).")
     ] = None,
+    population: Annotated[
+        int | None, typer.Option("--population", help="Population of each search (default 20; Table 1: 75).")
+    ] = None,
+    cycles: Cycles = 4.0,
+    validation_cycles: ValidationCycles = 10.0,
+    sweep: Sweep = "8x4",
+    executor: Executor = "inprocess",
+    workers: Workers = None,
+    address: Address = None,
     formats: Annotated[
         str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
     ] = "glb,bvh,csv",
+    breed: OldBreed = None,
+    budget: OldBudget = None,
 ) -> None:
     """Optimise a herd of distinct horses of different ages and builds, export each, write herd.json."""
     from equigait.herd import run_herd
@@ -106,10 +132,10 @@ def herd_command(
     cfg = herd_config(
         count=count,
         ages=ages,
-        breed=breed,
+        breed=alias(growth, breed, new_name="--growth", old_name="--breed"),
         variation=variation,
         seed=seed,
-        budget=budget,
+        budget=budget_text(generations, population, budget, default=QUICK),
         cycles=cycles,
         validation_cycles=validation_cycles,
         sweep=sweep,

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
+from equigait.cli.options import Growth, OldBreed, alias, parse_age
 from equigait.errors import InputError
+
+__all__ = ["model_command", "parse_age", "parse_conformation"]
 
 
 def parse_conformation(text: str | None) -> dict[str, float]:
@@ -33,17 +35,6 @@ def parse_conformation(text: str | None) -> dict[str, float]:
     return out
 
 
-def parse_age(text: str) -> float:
-    # Parsed here rather than by typer so a bad value is a one-line InputError, not a usage traceback.
-    try:
-        age = float(text)
-    except ValueError:
-        raise InputError(f"age must be a number of days, got {text!r}", source="--age") from None
-    if not math.isfinite(age):
-        raise InputError(f"age must be a finite number of days, got {text!r}", source="--age")
-    return age
-
-
 def model_command(
     age: Annotated[
         str,
@@ -55,13 +46,12 @@ def model_command(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the summary as JSON instead of a table.")
     ] = False,
-    breed: Annotated[
+    base_model: Annotated[
         Path | None,
-        typer.Option("--breed", help="Base (mature) model TOML file; default: Dutch Warmblood 538 kg."),
+        typer.Option("--base-model", help="Base (mature) model TOML file; default: Dutch Warmblood 538 kg."),
     ] = None,
-    growth: Annotated[
-        Path | None, typer.Option("--growth", help="Growth-curve TOML file; default: Thoroughbred.")
-    ] = None,
+    growth: Growth = None,
+    breed: OldBreed = None,
     conformation: Annotated[
         str | None,
         typer.Option(
@@ -77,7 +67,7 @@ def model_command(
     spec = build_spec(
         parse_age(age),
         growth=load_growth(growth),
-        base=load_base_model(breed),
+        base=load_base_model(alias(base_model, breed, new_name="--base-model", old_name="--breed")),
         conformation=parse_conformation(conformation),
     )
     if out is not None:

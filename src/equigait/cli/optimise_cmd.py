@@ -8,7 +8,21 @@ from typing import Annotated, Any
 
 import typer
 
-from equigait.cli.model_cmd import parse_age, parse_conformation
+from equigait.cli.model_cmd import parse_conformation
+from equigait.cli.options import (
+    Address,
+    Age,
+    Cycles,
+    Executor,
+    Generations,
+    Growth,
+    Params,
+    Population,
+    Seed,
+    SimCycles,
+    Workers,
+    parse_age,
+)
 from equigait.errors import InputError
 
 
@@ -64,7 +78,7 @@ class RichProgress:
 
 
 def optimise_command(
-    age: Annotated[str, typer.Option("--age", help="Age of the horse in days.")],
+    age: Age,
     out: Annotated[
         Path, typer.Option("--out", help="Run directory (created; rerun the same command to resume).")
     ],
@@ -74,28 +88,18 @@ def optimise_command(
     optimiser: Annotated[
         str, typer.Option("--optimiser", help="ge (Grammatical Evolution) or cmaes (baseline).")
     ] = "ge",
-    params: Annotated[
-        Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
-    ] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed of the run.")] = 1,
-    generations: Annotated[
-        int | None, typer.Option("--generations", help="Override the params file.")
-    ] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
-    executor: Annotated[
-        str, typer.Option("--executor", help="inprocess, local (process pool) or ray.")
-    ] = "inprocess",
-    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[
-        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
-    ] = None,
+    params: Params = None,
+    seed: Seed = 1,
+    generations: Generations = None,
+    population: Population = None,
+    cycles: Cycles = 4.0,
+    executor: Executor = "inprocess",
+    workers: Workers = None,
+    address: Address = None,
     conformation: Annotated[
         str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
     ] = None,
-    growth: Annotated[
-        Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")
-    ] = None,
+    growth: Growth = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -168,23 +172,17 @@ def calibrate_command(
         "runs/calibration"
     ),
     rounds: Annotated[int, typer.Option("--rounds", help="Successive GE gait runs, each re-centred.")] = 3,
-    params: Annotated[
-        Path | None, typer.Option("--params", help="GE parameters TOML; default: Table 1.")
-    ] = None,
-    generations: Annotated[
-        int | None, typer.Option("--generations", help="Override the params file.")
-    ] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles per evaluation.")] = 6.0,
+    params: Params = None,
+    generations: Generations = None,
+    population: Population = None,
+    seed: Seed = 1,
+    cycles: Cycles = 6.0,
     write_data: Annotated[
         bool, typer.Option("--write-data", help="Replace the shipped sd_base_range.toml and base_gait.toml.")
     ] = False,
-    executor: Annotated[str, typer.Option("--executor", help="inprocess, local or ray.")] = "inprocess",
-    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[
-        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
-    ] = None,
+    executor: Executor = "inprocess",
+    workers: Workers = None,
+    address: Address = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -220,7 +218,7 @@ def play_command(
     phenotype: Annotated[
         Path, typer.Argument(help="A phenotype text file (e.g. an edited best_phenotype.txt).")
     ],
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles to simulate.")] = 10.0,
+    cycles: SimCycles = 10.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
 ) -> None:
     """Check a hand-written phenotype against the run's grammar bounds, then simulate it on the run's horse."""

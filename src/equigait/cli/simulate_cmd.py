@@ -9,6 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.options import Age, SimCycles, parse_age
 from equigait.errors import InputError
 
 
@@ -28,7 +29,7 @@ def _json_safe(value: Any) -> Any:
 
 
 def simulate_cmd(
-    age: Annotated[float, typer.Option("--age", help="Age of the horse in days.")],
+    age: Age,
     gait: Annotated[
         Path | None, typer.Option("--gait", help="Gait TOML file (default: the shipped seed walk).")
     ] = None,
@@ -42,9 +43,7 @@ def simulate_cmd(
         Path | None,
         typer.Option("--sd", help="Spring-damper TOML with per-joint k and b ([joints.<name>] k=.. b=..)."),
     ] = None,
-    cycles: Annotated[
-        float, typer.Option("--cycles", help="Gait cycles to simulate; the first is start-up, not measured.")
-    ] = 4.0,
+    cycles: SimCycles = 4.0,
     timestep: Annotated[float, typer.Option("--timestep", help="Physics timestep in seconds.")] = 0.002,
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the metrics as JSON instead of a table.")
@@ -67,14 +66,15 @@ def simulate_cmd(
             raise InputError(
                 f"{flag}: expected a finite number {'> 0' if flag == '--kp' else '>= 0'}, got {value}"
             )
-    if not math.isfinite(age) or age <= 0:
+    age_days = parse_age(age)
+    if age_days <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")
     try:
         config = SimConfig(cycles=cycles, timestep=timestep)
     except ValueError as exc:
         raise InputError(f"--cycles/--timestep: {exc}") from None
 
-    spec = build_spec(age)
+    spec = build_spec(age_days)
     g = load_gait(gait) if gait is not None else seed_gait()
     k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
     if sd is not None:
@@ -83,7 +83,7 @@ def simulate_cmd(
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
     metrics = simulate(spec, [g], k[None, :], b[None, :], config).metrics
-    print_metrics(metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
+    print_metrics(metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age_days:g}-day-old horse")
 
 
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:

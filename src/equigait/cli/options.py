@@ -1,0 +1,92 @@
+"""Option definitions shared by the commands: one spelling per concept, one help text, one parser.
+
+Each is an `Annotated` type; a command gives its own default (`cycles: Cycles = 4.0`). Values that
+typer would reject with a usage traceback (an age of "abc") are taken as text and parsed here
+into one-line `InputError`s that name the option.
+
+Renamed for one spelling per concept; the old spellings are still accepted for one release as
+hidden aliases (not in --help; README "Commands" lists them), each mapped by `alias`:
+    herd --breed FILE          -> --growth FILE         (growth curves of another breed)
+    model --breed FILE         -> --base-model FILE     (the mature base model)
+    experiment --sweep-steps 8,4 -> --sweep 8x4
+    herd/demo --budget GENxPOP -> --generations GEN --population POP (quick, table1 still read)
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, TypeVar
+
+import typer
+
+from equigait.errors import InputError
+
+T = TypeVar("T")
+
+Age = Annotated[str, typer.Option("--age", help="Age of the horse in days.")]
+Cycles = Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")]
+SimCycles = Annotated[
+    float, typer.Option("--cycles", help="Gait cycles to simulate; the first is start-up, not measured.")
+]
+ValidationCycles = Annotated[
+    float, typer.Option("--validation-cycles", help="Cycles of the final check and the recorded walk.")
+]
+Generations = Annotated[
+    int | None, typer.Option("--generations", help="Generations of each search (overrides the parameters).")
+]
+Population = Annotated[
+    int | None, typer.Option("--population", help="Population of each search (overrides the parameters).")
+]
+Params = Annotated[
+    Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
+]
+Seed = Annotated[int, typer.Option("--seed", help="Random seed (same seed, same result).")]
+Growth = Annotated[Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")]
+Sweep = Annotated[str, typer.Option("--sweep", help="s-d range sweep grid, k steps x b steps (e.g. 8x4).")]
+Executor = Annotated[
+    str, typer.Option("--executor", help="inprocess, local (worker processes on this machine) or ray.")
+]
+Workers = Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")]
+Address = Annotated[
+    str | None,
+    typer.Option("--address", help="Address of an existing Ray cluster ('host:port' of its head node)."),
+]
+AsJson = Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")]
+
+# hidden aliases (old spellings, one release)
+OldBreed = Annotated[Path | None, typer.Option("--breed", hidden=True)]
+OldSweepSteps = Annotated[str | None, typer.Option("--sweep-steps", hidden=True)]
+OldBudget = Annotated[str | None, typer.Option("--budget", hidden=True)]
+
+
+def alias(new: T | None, old: T | None, *, new_name: str, old_name: str) -> T | None:
+    """The value of an option given under its new or its old (hidden) spelling, not both."""
+    if old is None:
+        return new
+    if new is not None:
+        raise InputError(f"is the old spelling of {new_name}: give one of them", source=old_name)
+    return old
+
+
+def parse_age(text: str) -> float:
+    """--age: a finite number of days (the growth file's youngest age is checked where it is read)."""
+    try:
+        age = float(text)
+    except ValueError:
+        raise InputError(f"age must be a number of days, got {text!r}", source="--age") from None
+    if not math.isfinite(age):
+        raise InputError(f"age must be a finite number of days, got {text!r}", source="--age")
+    return age
+
+
+def parse_steps(text: str, source: str = "--sweep") -> tuple[int, int]:
+    """--sweep `8x4` (or the old `8,4`) -> (8, 4): k steps and b steps of the s-d sweep, each >= 2."""
+    parts = text.lower().replace(",", "x").split("x")
+    try:
+        k, b = (int(p) for p in parts)
+    except ValueError:
+        raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source) from None
+    if k < 2 or b < 2:
+        raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source)
+    return k, b
