@@ -43,7 +43,9 @@ def test_every_command_shows_one_spelling_per_concept() -> None:
     assert {"optimise", "herd", "model"} <= seen["--growth"] and "experiment paper" in seen["--sweep"]
 
 
-def test_old_spellings_are_read_and_clash_with_the_new(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_old_spellings_are_read_and_clash_with_the_new(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     breed = tmp_path / "missing.toml"
     assert main(["model", "--age", "300", "--breed", str(breed)]) == 2  # the old --breed (base model)
     assert "missing.toml" in capsys.readouterr().err

@@ -26,6 +26,9 @@ Checkpoints: after every finished generation (generation 0 included) `out_dir/ch
 is replaced atomically, `out_dir/stats.csv` gets one row (append + flush) and
 `out_dir/best.json` is rewritten. A run killed at any moment and resumed from its out_dir
 continues from the last checkpoint and ends with exactly the result of an uninterrupted run.
+
+Long (over 400 lines) because one class holds GEVA's whole loop, generational and steady state,
+with the state a checkpoint restores: the draw order stays readable in one place.
 """
 
 from __future__ import annotations

@@ -23,33 +23,24 @@ from __future__ import annotations
 import logging
 import os
 import shutil
-import socket
 import tempfile
-import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from concurrent.futures import ProcessPoolExecutor as _FuturesPool
 from concurrent.futures import wait as _wait_all
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import contextmanager
 from multiprocessing import get_context
 from types import TracebackType
 from typing import Any, Protocol, Self, runtime_checkable
 
 from equigait.errors import EquigaitError, InputError
-from equigait.jobs import init_worker
+from equigait.jobs import WORKER_THREAD_ENV, check_reachable, init_worker
+from equigait.jobs import available_cpus as _available_cpus
+from equigait.jobs import spawn_environment as _spawn_environment
 
 Fitness = Callable[[Sequence[str]], Sequence[float]]
 
 EXECUTOR_KINDS: tuple[str, ...] = ("inprocess", "local", "ray")
-
-WORKER_THREAD_ENV: dict[str, str] = {
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_NUM_THREADS": "1",
-    "VECLIB_MAXIMUM_THREADS": "1",
-    "NUMEXPR_NUM_THREADS": "1",
-}
 
 
 @runtime_checkable
@@ -115,12 +106,6 @@ def _check_count(value: int | None, field: str, minimum: int) -> int | None:
     return value
 
 
-def _available_cpus() -> int:
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
-
-
 class _ExecutorBase:
     def __enter__(self) -> Self:
         return self
@@ -142,30 +127,6 @@ class InProcessExecutor(_ExecutorBase):
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
         return _score_chunk(fitness, list(phenotypes))
-
-
-# Process-wide: os.environ is shared by every thread, so overlays must not interleave.
-_ENV_LOCK = threading.Lock()
-
-
-@contextmanager
-def _spawn_environment(overlay: dict[str, str]) -> Iterator[None]:
-    """Temporarily put ``overlay`` in this process's environment while workers are spawned.
-
-    A spawned child copies the parent's environment at exec time, so the variables are in place
-    before the child imports anything (spawn re-imports ``__main__``, which may pull in numpy).
-    """
-    with _ENV_LOCK:
-        saved = {key: os.environ.get(key) for key in overlay}
-        os.environ.update(overlay)
-        try:
-            yield
-        finally:
-            for key, value in saved.items():
-                if value is None:
-                    os.environ.pop(key, None)
-                else:
-                    os.environ[key] = value
 
 
 class ProcessPoolExecutor(_ExecutorBase):
@@ -358,19 +319,7 @@ class RayExecutor(_ExecutorBase):
 
 
 def _check_reachable(address: str) -> None:
-    """Fail fast on a dead 'host:port': ray.init keeps retrying an unreachable GCS for minutes."""
-    host, sep, port = address.rpartition(":")
-    if not sep or not host or not port.isdigit() or "://" in address:
-        return  # 'auto', 'local', 'ray://...' and the like are Ray's to resolve
-    try:
-        with socket.create_connection((host, int(port)), timeout=5.0):
-            pass
-    except OSError as err:
-        raise InputError(
-            f"no Ray cluster answers at {address!r} ({err}); expected the head node's 'host:port' "
-            "(see `ray status`)",
-            source="ray address",
-        ) from err
+    check_reachable(address, source="ray address")
 
 
 def _import_ray() -> Any:
