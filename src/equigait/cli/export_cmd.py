@@ -14,6 +14,7 @@ from typing import Annotated
 import typer
 
 from equigait.errors import InputError
+from equigait.io import write_json
 
 
 def export(
@@ -53,7 +54,7 @@ def export(
         typer.echo(f"manifest\t{existing} (kept: written by equigait herd)")
     elif entries:
         manifest_dir.mkdir(parents=True, exist_ok=True)
-        existing.write_text(json.dumps({"horses": entries}, indent=1) + "\n")
+        write_json(existing, {"horses": entries}, indent=1)
         typer.echo(f"manifest\t{existing}")
 
 

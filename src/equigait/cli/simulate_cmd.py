@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Annotated, Any
@@ -11,21 +10,11 @@ import typer
 
 from equigait.cli.options import Age, SimCycles, parse_age
 from equigait.errors import InputError
+from equigait.io import dumps_json
 
 
 def register(app: typer.Typer) -> None:
     app.command("simulate")(simulate_cmd)
-
-
-def _json_safe(value: Any) -> Any:
-    """Strict JSON has no inf/NaN (cost of transport is inf when the horse made no headway): null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_json_safe(v) for v in value]
-    return value
 
 
 def simulate_cmd(
@@ -89,7 +78,7 @@ def simulate_cmd(
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:
     """`Metrics.candidate(i)` as JSON (inf as null) or as a rich table."""
     if as_json:
-        typer.echo(json.dumps(_json_safe(payload), indent=2))
+        typer.echo(dumps_json(payload), nl=False)
     else:
         _print_table(payload, title)
 

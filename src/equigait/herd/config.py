@@ -22,6 +22,7 @@ from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
+from equigait.io import write_json
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
 
 CONFIG_FILE = "herd_config.json"
@@ -152,6 +153,4 @@ def check_out_dir(out: Path, cfg: HerdConfig) -> None:
                 source=str(out),
             )
     else:
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(mine, indent=2) + "\n", encoding="utf-8")
-        tmp.replace(path)
+        write_json(path, mine)
