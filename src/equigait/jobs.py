@@ -188,7 +188,10 @@ def check_executor(kind: str, workers: int | None, address: str | None) -> None:
 
 
 def _failure(name: str, err: BaseException) -> Failure:
-    return Failure(name, f"{type(err).__name__}: {err}", "".join(traceback.format_exception(err)))
+    # a Ray task's error wraps the job's own exception (`cause`): report that one on the line
+    cause = getattr(err, "cause", None)
+    root = cause if isinstance(cause, BaseException) else err
+    return Failure(name, f"{type(root).__name__}: {root}", "".join(traceback.format_exception(err)))
 
 
 def run_jobs(
