@@ -50,6 +50,22 @@ def test_import_equigait_is_cheap_and_names_load_on_use() -> None:
     assert proc.returncode == 0, proc.stderr
 
 
+def test_a_horse_takes_conformation_and_another_breed(tmp_path: Path) -> None:
+    import equigait as eg
+    from equigait.io import data_path
+
+    base = eg.Horse(age_days=365)
+    tall = eg.Horse(age_days=365, conformation={"height": 1.1})
+    assert tall.spec.hip_height_m > base.spec.hip_height_m
+    assert tall.gait.period_s > base.gait.period_s  # dynamic similarity: longer legs, slower stride
+    assert tall.model.nu == base.model.nu == len(base.gains[0])
+    breed = tmp_path / "breed.toml"
+    breed.write_text(data_path("growth_thoroughbred.toml").read_text(encoding="utf-8"), encoding="utf-8")
+    other = eg.Horse(age_days=365, breed=breed).spec  # the same curves under another name
+    assert (other.mass_kg, other.hip_height_m) == (base.spec.mass_kg, base.spec.hip_height_m)
+    assert str(breed) in str(other.sources)
+
+
 def test_a_bad_horse_fails_at_once_with_one_line() -> None:
     import equigait as eg
     from equigait.errors import InputError

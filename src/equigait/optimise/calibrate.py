@@ -23,6 +23,7 @@ from equigait.gait.seed import seed_gait
 from equigait.ge import GEParams
 from equigait.ge.executors import Executor
 from equigait.io import write_json
+from equigait.jobs import exclusive_dir
 from equigait.optimise.calibration_data import BaseRange
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
 from equigait.optimise.phenotype import gait_of, parse_phenotype
@@ -62,6 +63,21 @@ def calibrate(
         sweep_k_steps=11,
         sweep_b_steps=4,
     )
+    with exclusive_dir(Path(out_dir), "equigait calibrate"):
+        return _calibrate(out_dir, cfg, params, rounds, seed, cycles, executor, nthread, progress)
+
+
+def _calibrate(
+    out_dir: Path,
+    cfg: OptimiseConfig,
+    params: GEParams,
+    rounds: int,
+    seed: int,
+    cycles: float,
+    executor: Executor | None,
+    nthread: int,
+    progress: Callable[[Progress], None] | None,
+) -> Calibration:
     pipe = Pipeline(
         cfg,
         out_dir,
