@@ -48,7 +48,10 @@ def test_no_import_cycles_inside_ge():
     assert len(graph) > 10
 
 
+BELOW_GE = {"equigait.errors", "equigait.io", "equigait.jobs"}  # generic utilities under every layer
+
+
 def test_ge_imports_only_itself_and_errors():
     for p in GE_DIR.glob("*.py"):
-        outside = {d for d in _imports(p) if not d.startswith("equigait.ge") and d != "equigait.errors"}
+        outside = {d for d in _imports(p) if not d.startswith("equigait.ge") and d not in BELOW_GE}
         assert not outside, f"{p.name} imports {sorted(outside)}"

@@ -8,7 +8,21 @@ from typing import Annotated, Any
 
 import typer
 
-from equigait.cli.model_cmd import parse_age, parse_conformation
+from equigait.cli.model_cmd import parse_conformation
+from equigait.cli.options import (
+    Address,
+    Age,
+    Cycles,
+    Executor,
+    Generations,
+    Growth,
+    Params,
+    Population,
+    Seed,
+    SimCycles,
+    Workers,
+    parse_age,
+)
 from equigait.errors import InputError
 
 
@@ -64,7 +78,7 @@ class RichProgress:
 
 
 def optimise_command(
-    age: Annotated[str, typer.Option("--age", help="Age of the horse in days.")],
+    age: Age,
     out: Annotated[
         Path, typer.Option("--out", help="Run directory (created; rerun the same command to resume).")
     ],
@@ -74,34 +88,26 @@ def optimise_command(
     optimiser: Annotated[
         str, typer.Option("--optimiser", help="ge (Grammatical Evolution) or cmaes (baseline).")
     ] = "ge",
-    params: Annotated[
-        Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
-    ] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed of the run.")] = 1,
-    generations: Annotated[
-        int | None, typer.Option("--generations", help="Override the params file.")
-    ] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")] = 4.0,
-    executor: Annotated[
-        str, typer.Option("--executor", help="inprocess, local (process pool) or ray.")
-    ] = "inprocess",
-    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[
-        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
-    ] = None,
+    params: Params = None,
+    seed: Seed = 1,
+    generations: Generations = None,
+    population: Population = None,
+    cycles: Cycles = 4.0,
+    executor: Executor = "inprocess",
+    workers: Workers = None,
+    address: Address = None,
     conformation: Annotated[
         str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
     ] = None,
-    growth: Annotated[
-        Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")
-    ] = None,
+    growth: Growth = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
 
     from equigait.herd.deliver import prepare_run
-    from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
+    from equigait.optimise.config import OptimiseConfig
+    from equigait.optimise.pipeline import Pipeline
+    from equigait.optimise.search import open_executor
 
     cfg = OptimiseConfig(
         age_days=parse_age(age),
@@ -166,30 +172,24 @@ def calibrate_command(
         "runs/calibration"
     ),
     rounds: Annotated[int, typer.Option("--rounds", help="Successive GE gait runs, each re-centred.")] = 3,
-    params: Annotated[
-        Path | None, typer.Option("--params", help="GE parameters TOML; default: Table 1.")
-    ] = None,
-    generations: Annotated[
-        int | None, typer.Option("--generations", help="Override the params file.")
-    ] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Override the params file.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles per evaluation.")] = 6.0,
+    params: Params = None,
+    generations: Generations = None,
+    population: Population = None,
+    seed: Seed = 1,
+    cycles: Cycles = 6.0,
     write_data: Annotated[
         bool, typer.Option("--write-data", help="Replace the shipped sd_base_range.toml and base_gait.toml.")
     ] = False,
-    executor: Annotated[str, typer.Option("--executor", help="inprocess, local or ray.")] = "inprocess",
-    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
-    address: Annotated[
-        str | None, typer.Option("--address", help="Address of an existing Ray cluster.")
-    ] = None,
+    executor: Executor = "inprocess",
+    workers: Workers = None,
+    address: Address = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
 
     from equigait.optimise.calibrate import calibrate, write_calibration
     from equigait.optimise.calibration_data import data_path
-    from equigait.optimise.pipeline import open_executor
+    from equigait.optimise.search import open_executor
 
     p = load_run_params(params, generations, population)
     ex, nthread = open_executor(executor, workers=workers, address=address)
@@ -218,23 +218,22 @@ def play_command(
     phenotype: Annotated[
         Path, typer.Argument(help="A phenotype text file (e.g. an edited best_phenotype.txt).")
     ],
-    cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles to simulate.")] = 10.0,
+    cycles: SimCycles = 10.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
 ) -> None:
     """Check a hand-written phenotype against the run's grammar bounds, then simulate it on the run's horse."""
-    import json
-
     from equigait.cli.simulate_cmd import print_metrics
-    from equigait.optimise.pipeline import OptimiseConfig, Pipeline
+    from equigait.optimise.pipeline import Pipeline
+    from equigait.optimise.rundir import RunDir
 
-    cfg_path = run / "config.json"
-    if not cfg_path.is_file():
-        raise InputError("not a run directory (no config.json)", source=str(run))
+    cfg = RunDir(run).config()
     try:
         text = phenotype.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", source=str(phenotype)) from None
-    pipe = Pipeline(OptimiseConfig.from_json(json.loads(cfg_path.read_text())), run)
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", source=str(phenotype)) from None
+    pipe = Pipeline(cfg, run)
     cand = pipe.load_phenotype(text, source=str(phenotype))
     from dataclasses import replace as _replace
 

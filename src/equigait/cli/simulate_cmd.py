@@ -2,29 +2,19 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.options import Age, SimCycles, parse_age
 from equigait.errors import InputError
+from equigait.io import dumps_json
 
 
 def register(app: typer.Typer) -> None:
     app.command("simulate")(simulate_cmd)
-
-
-def _json_safe(value: Any) -> Any:
-    """Strict JSON has no inf/NaN (cost of transport is inf when the horse made no headway): null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_json_safe(v) for v in value]
-    return value
 
 
 def _perturbation(text: str | None, flag: str, unit: str, limit: float) -> tuple[float, float]:
@@ -42,7 +32,7 @@ def _perturbation(text: str | None, flag: str, unit: str, limit: float) -> tuple
 
 
 def simulate_cmd(
-    age: Annotated[float, typer.Option("--age", help="Age of the horse in days.")],
+    age: Age,
     gait: Annotated[
         Path | None,
         typer.Option(
@@ -64,9 +54,7 @@ def simulate_cmd(
             "own mass-scaled gains times the calibrated multipliers.",
         ),
     ] = None,
-    cycles: Annotated[
-        float, typer.Option("--cycles", help="Gait cycles to simulate; the first is start-up, not measured.")
-    ] = 4.0,
+    cycles: SimCycles = 4.0,
     timestep: Annotated[float, typer.Option("--timestep", help="Physics timestep in seconds.")] = 0.002,
     friction: Annotated[
         float | None,
@@ -111,7 +99,8 @@ def simulate_cmd(
             raise InputError(
                 f"{flag}: expected a finite number {'> 0' if flag == '--kp' else '>= 0'}, got {value}"
             )
-    if not math.isfinite(age) or age <= 0:
+    age_days = parse_age(age)
+    if age_days <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")
     kick_v, kick_c = _perturbation(kick, "--kick", "DV", MAX_KICK_MPS)
     push_v, push_c = _perturbation(push, "--push", "NEWTONS", MAX_PUSH_N)
@@ -135,7 +124,7 @@ def simulate_cmd(
             .replace("SimConfig.push_cycle", "--push cycle")
         ) from None
 
-    spec = build_spec(age)
+    spec = build_spec(age_days)
     walk = default_walk(spec)
     g = load_gait(gait) if gait is not None else walk.gait
     k0, b0 = walk.kp, walk.kv
@@ -149,13 +138,15 @@ def simulate_cmd(
         from equigait.physics.record import write_recording
 
         write_recording(record, spec, k, b, config, result)
-    print_metrics(result.metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
+    print_metrics(
+        result.metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age_days:g}-day-old horse"
+    )
 
 
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:
     """`Metrics.candidate(i)` as JSON (inf as null) or as a rich table."""
     if as_json:
-        typer.echo(json.dumps(_json_safe(payload), indent=2))
+        typer.echo(dumps_json(payload), nl=False)
     else:
         _print_table(payload, title)
 

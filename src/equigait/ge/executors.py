@@ -23,32 +23,24 @@ from __future__ import annotations
 import logging
 import os
 import shutil
-import socket
 import tempfile
-import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from concurrent.futures import ProcessPoolExecutor as _FuturesPool
 from concurrent.futures import wait as _wait_all
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import contextmanager
 from multiprocessing import get_context
 from types import TracebackType
 from typing import Any, Protocol, Self, runtime_checkable
 
 from equigait.errors import EquigaitError, InputError
+from equigait.jobs import WORKER_THREAD_ENV, check_reachable, init_worker
+from equigait.jobs import available_cpus as _available_cpus
+from equigait.jobs import spawn_environment as _spawn_environment
 
 Fitness = Callable[[Sequence[str]], Sequence[float]]
 
 EXECUTOR_KINDS: tuple[str, ...] = ("inprocess", "local", "ray")
-
-WORKER_THREAD_ENV: dict[str, str] = {
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_NUM_THREADS": "1",
-    "VECLIB_MAXIMUM_THREADS": "1",
-    "NUMEXPR_NUM_THREADS": "1",
-}
 
 
 @runtime_checkable
@@ -86,9 +78,11 @@ def _score_chunk(fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
     return [float(score) for score in scores]
 
 
-def _set_worker_thread_env() -> None:
+def _init_worker(parent: int) -> None:
     # Backstop for a worker started outside `_spawn_environment` (it is a no-op otherwise).
     os.environ.update(WORKER_THREAD_ENV)
+    # The parent watchdog: a worker whose command was killed (kill -9) exits instead of living on.
+    init_worker(parent)
 
 
 def _describe(fitness: object) -> str:
@@ -110,12 +104,6 @@ def _check_count(value: int | None, field: str, minimum: int) -> int | None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise InputError(f"expected an integer >= {minimum}, got {value!r}", source=field)
     return value
-
-
-def _available_cpus() -> int:
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
 
 
 class _ExecutorBase:
@@ -144,30 +132,6 @@ class InProcessExecutor(_ExecutorBase):
 DirectExecutor = InProcessExecutor  # the engine's former name for it, kept for callers
 
 
-# Process-wide: os.environ is shared by every thread, so overlays must not interleave.
-_ENV_LOCK = threading.Lock()
-
-
-@contextmanager
-def _spawn_environment(overlay: dict[str, str]) -> Iterator[None]:
-    """Temporarily put ``overlay`` in this process's environment while workers are spawned.
-
-    A spawned child copies the parent's environment at exec time, so the variables are in place
-    before the child imports anything (spawn re-imports ``__main__``, which may pull in numpy).
-    """
-    with _ENV_LOCK:
-        saved = {key: os.environ.get(key) for key in overlay}
-        os.environ.update(overlay)
-        try:
-            yield
-        finally:
-            for key, value in saved.items():
-                if value is None:
-                    os.environ.pop(key, None)
-                else:
-                    os.environ[key] = value
-
-
 class ProcessPoolExecutor(_ExecutorBase):
     """Scores chunks of the batch in parallel in local worker processes.
 
@@ -186,7 +150,10 @@ class ProcessPoolExecutor(_ExecutorBase):
     def _live_pool(self) -> _FuturesPool:
         if self._pool is None:
             self._pool = _FuturesPool(
-                max_workers=self.workers, mp_context=self._context, initializer=_set_worker_thread_env
+                max_workers=self.workers,
+                mp_context=self._context,
+                initializer=_init_worker,
+                initargs=(os.getpid(),),
             )
         return self._pool
 
@@ -355,19 +322,7 @@ class RayExecutor(_ExecutorBase):
 
 
 def _check_reachable(address: str) -> None:
-    """Fail fast on a dead 'host:port': ray.init keeps retrying an unreachable GCS for minutes."""
-    host, sep, port = address.rpartition(":")
-    if not sep or not host or not port.isdigit() or "://" in address:
-        return  # 'auto', 'local', 'ray://...' and the like are Ray's to resolve
-    try:
-        with socket.create_connection((host, int(port)), timeout=5.0):
-            pass
-    except OSError as err:
-        raise InputError(
-            f"no Ray cluster answers at {address!r} ({err}); expected the head node's 'host:port' "
-            "(see `ray status`)",
-            source="ray address",
-        ) from err
+    check_reachable(address, source="ray address")
 
 
 def _import_ray() -> Any:

@@ -7,8 +7,7 @@ gait or gains are given.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -16,14 +15,11 @@ import numpy as np
 from equigait.anatomy import HorseSpec, build_spec
 from equigait.gait import Gait
 from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
+from equigait.optimise.config import ADULT_AGE_DAYS
+from equigait.optimise.transfer import scaled_gait
 from equigait.physics.model import default_gains
 
-ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
-
-
-def scaled_gait(gait: Gait, hip_height_m: float, base_hip_height_m: float) -> Gait:
-    """Dynamic similarity: the same Froude number means period proportional to sqrt(hip height)."""
-    return replace(gait, period_s=gait.period_s * math.sqrt(hip_height_m / base_hip_height_m), name="seed")
+__all__ = ["ADULT_AGE_DAYS", "DefaultWalk", "default_walk", "scaled_gait"]
 
 
 @dataclass(frozen=True)
