@@ -9,7 +9,8 @@
 A horse's default walk is what every optimisation starts from: the shipped base gait (the seed
 walk pre-optimised for the adult base model by `equigait calibrate`) transferred by dynamic
 similarity (`optimise.transfer`), played with the calibration's most stable s-d double (uniform
-multipliers of the adult base model's default gains, `data/sd_base_range.toml`).
+multipliers of the horse's own mass-scaled default gains, `data/sd_base_range.toml`;
+`optimise.default_walk`).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from equigait.anatomy import HorseSpec
 from equigait.errors import InputError
 from equigait.gait import Gait
 from equigait.gait.io import load_gait
-from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
+from equigait.optimise.calibration_data import load_base_gait
+from equigait.optimise.default_walk import default_walk
 from equigait.optimise.horse import HorseRef
 from equigait.optimise.library import Run, SpringDampers, optimise
 from equigait.optimise.transfer import start_point
@@ -75,11 +77,10 @@ class Horse:
 
     @functools.cached_property
     def gains(self) -> SpringDampers:
-        """Calibrated per-joint k and b: the adult base model's default gains times the
+        """Calibrated per-joint k and b: this horse's own mass-scaled default gains times the
         calibration's most stable multipliers (what the base gait was optimised with)."""
-        sp = start_point(self.spec, load_base_gait())
-        km, bm = load_sd_multipliers()
-        return sp.base_kp * km, sp.base_kv * bm
+        w = default_walk(self.spec)
+        return w.kp, w.kv
 
     def simulate(
         self,
