@@ -77,7 +77,10 @@ def test_claim_statistics_match_recomputation(experiment: Path) -> None:
     wall = np.mean(total("sequential", "wall_s")) / np.mean(total("parallel", "wall_s"))
     assert pooled["evaluation_ratio"] == pytest.approx(ev)
     assert pooled["wall_time_ratio"] == pytest.approx(wall)
-    assert claims["3_sequential_twice_compute"]["held"] == (1.5 <= ev <= 2.5 and 1.5 <= wall <= 2.5)
+    # a design check judged on evaluation counts only; wall time is reported, not judged
+    assert claims["3_sequential_twice_compute"]["kind"] == "design check"
+    assert claims["3_sequential_twice_compute"]["held"] == (1.5 <= ev <= 2.5)
+    assert all(c["kind"] == "finding" for cid, c in claims.items() if not cid.startswith("3_"))
 
     def sd_best(model: str) -> list[float]:
         return [

@@ -15,11 +15,16 @@ from .gltf_check import validate
 from .horse_fixture import scripted_motion
 
 
-def test_export_a_herd_and_render_a_run(tmp_path, capsys):
+def _herd(tmp_path):  # type: ignore[no-untyped-def]
     herd = tmp_path / "herd"
     for age in (180, 1460):
         spec = build_spec(age)
         save_run(herd / f"h{age}", build_mjcf(spec), scripted_motion(build_model(spec), f"h{age}"))
+    return herd
+
+
+def test_export_a_herd(tmp_path, capsys):
+    herd = _herd(tmp_path)
     assert main(["export", str(herd), "--formats", "glb,csv"]) == 0
     manifest = json.loads((herd / "herd.json").read_text())
     assert [h["id"] for h in manifest["horses"]] == ["h1460", "h180"]
@@ -27,9 +32,19 @@ def test_export_a_herd_and_render_a_run(tmp_path, capsys):
         assert set(horse["files"]) == {"glb", "csv"}
         assert (herd / horse["files"]["glb"]).is_file()
         assert horse["speed_mps"] > 0 and "loop_closure_error" in horse
+
+
+def test_exported_herd_passes_the_gltf_validator(tmp_path, capsys):
+    # Its own test: a missing validator skips this check only, never the export or render ones.
+    herd = _herd(tmp_path)
+    assert main(["export", str(herd), "--formats", "glb"]) == 0
+    manifest = json.loads((herd / "herd.json").read_text())
     for report in validate(*(herd / h["files"]["glb"] for h in manifest["horses"])):
         assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0
 
+
+def test_render_a_run(tmp_path, capsys):
+    herd = _herd(tmp_path)
     out = tmp_path / "w.mp4"
     args = [
         "render",

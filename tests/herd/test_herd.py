@@ -25,8 +25,6 @@ from export.gltf_check import validate
 
 from .conftest import HERD_ARGS
 
-bvhio = pytest.importorskip("bvhio", reason="bvhio (test dependency) reads the BVH back")
-
 ENTRY_FIELDS = (
     "id", "age_days", "dimensions", "mass_kg", "seed", "speed_mps", "mean_speed_mps", "cost_of_transport",
     "duty_factors", "footfall_phases", "loop_closure_error", "fallen", "files",
@@ -80,6 +78,8 @@ def test_glb_files_pass_the_khronos_validator(herd_dir: Path, manifest: dict) ->
 def _bvh_hinge_angles(path: Path, model) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
     """Per hinge: its angle (rad) per frame, read back by bvhio as the rotation of the joint's body
     about the hinge axis (bodies are parallel to their parents when standing, so that is q)."""
+    # Only the BVH check needs bvhio: imported here so the other herd tests never skip with it.
+    bvhio = pytest.importorskip("bvhio", reason="bvhio (test dependency) reads the BVH back")
     bvh = bvhio.readAsBvh(str(path))
     joints, stack = {}, [bvh.Root]
     while stack:

@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
+import pytest
+
 from equigait.cli.main import main
-from equigait.optimise.calibration_data import load_base_gait, load_base_range
+from equigait.cli.optimise_cmd import calibration_fields, load_run_params
+from equigait.errors import InputError
+from equigait.optimise.calibration_data import (
+    calibration_files,
+    data_path,
+    load_base_gait,
+    load_base_range,
+    load_sd_multipliers,
+)
+from equigait.optimise.pipeline import OptimiseConfig, Pipeline
 
 
 def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: Path) -> None:
@@ -35,3 +47,45 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
     before = (out / "base_gait.toml").read_text()
     assert main(argv) == 0
     assert (out / "base_gait.toml").read_text() == before
+
+
+def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """--write-data never touches the installed package; optimise records the user calibration."""
+    shipped = {n: data_path(n).read_bytes() for n in ("sd_base_range.toml", "base_gait.toml")}
+    user = tmp_path / "user-data"
+    monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
+    tiny = ["--generations", "1", "--population", "4", "--cycles", "2"]
+    assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *tiny, "--write-data"]) == 0
+    assert {n: data_path(n).read_bytes() for n in shipped} == shipped
+    assert calibration_files() == (
+        (user / "sd_base_range.toml").resolve(),
+        (user / "base_gait.toml").resolve(),
+    )
+    assert load_base_gait(user / "base_gait.toml").name == "base_gait"
+    # optimise picks the user calibration (no s-d sweep or search needed to see it: config.json is
+    # written first, and a bad --calibration folder is refused before it)
+    run = tmp_path / "run"
+    argv = ["optimise", "--age", "365", "--out", str(run), "--generations", "1", "--population", "2"]
+    assert main([*argv, "--calibration", str(tmp_path / "nowhere")]) == 2
+    assert not (run / "config.json").exists()
+    Pipeline(
+        OptimiseConfig(age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None)), run
+    )
+    config = json.loads((run / "config.json").read_text())
+    assert config["base_range_file"] == str(user / "sd_base_range.toml")
+    assert config["base_gait_file"] == str(user / "base_gait.toml")
+    monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(tmp_path / "empty"))
+    assert calibration_files() is None  # the shipped one
+
+
+def test_sd_multipliers_are_required_not_defaulted(tmp_path: Path) -> None:
+    p = tmp_path / "r.toml"
+    p.write_text("[base_range]\nk_multiplier = [1.0, 8.0]\nb_multiplier = [0.5, 4.0]\n")
+    with pytest.raises(InputError, match=r"r.toml: missing calibration.sd_multipliers"):
+        load_sd_multipliers(p)
+    p.write_bytes(b"[calibration]\nsd_multipliers = [8.0, \xff]\n")
+    with pytest.raises(InputError, match="r.toml: not valid TOML"):
+        load_sd_multipliers(p)
+    assert load_sd_multipliers() == (8.0, 0.5)  # the shipped calibration has it

@@ -37,6 +37,7 @@ def test_process_pool_scores_equal_in_process(tmp_path: Path) -> None:
 
 @pytest.mark.timeout(180)
 def test_ge_run_on_ray_equals_in_process(tmp_path: Path) -> None:
+    pytest.importorskip("ray")  # as in tests/ge/test_executors.py; CI (EQUIGAIT_NO_SKIP=1) fails a skip
     params, fitness, grammar = _setup(tmp_path, 0)
     local = Engine(grammar, params, seed=5).run(fitness)
     _, fitness1, _ = _setup(tmp_path, 1)

@@ -42,11 +42,13 @@ def demo_command(
     """Optimise and export a yearling on the shipped data, then print how to look at it."""
     from rich.console import Console
 
+    from equigait.cli.checks import check_age
     from equigait.cli.herd_cmd import herd_config
     from equigait.cli.optimise_cmd import RichProgress, print_result
     from equigait.herd import run_herd
     from equigait.herd.horse_job import HORSES_DIR
 
+    check_age(age)  # demo has --age, not a herd's --ages range
     cfg = herd_config(
         count=1,
         ages=f"{age!r}",

@@ -57,6 +57,20 @@ def _design(
         raise InputError(
             f"expected distinct names among {', '.join(SERIES)}, got {approaches!r}", source="--approaches"
         )
+    from equigait import limits
+    from equigait.cli.checks import check_cycles
+
+    if runs is not None:
+        limits.check_count(runs, 1, limits.MAX_RUNS, field="--runs")
+    if generations is not None:
+        limits.check_count(generations, 1, limits.MAX_GENERATIONS, field="--generations")
+    if population is not None:
+        limits.check_count(population, 2, limits.MAX_POPULATION, field="--population")
+    if cycles is not None:
+        check_cycles(cycles)
+    k_steps, b_steps = _sweep_steps(sweep)
+    for n in (k_steps, b_steps):
+        limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field="--sweep-steps")
     return ExperimentConfig(
         models=parse_models(models),
         approaches=names,
@@ -199,7 +213,11 @@ def _print_claims(console: Any, summary: dict[str, Any], out: Path) -> None:
 
     t = Table("claim", "verdict")
     for c in summary["claims"]:
-        t.add_row(c["id"], {True: "held", False: "not held", None: "not testable"}[c["held"]])
+        kind = c.get("kind", "finding")
+        t.add_row(
+            c["id"] + ("" if kind == "finding" else f" ({kind})"),
+            {True: "held", False: "not held", None: "not testable"}[c["held"]],
+        )
     console.print(t)
     console.print(f"{summary['runs_finished']}/{summary['runs_total']} runs; report in {out / 'report.html'}")
 

@@ -13,6 +13,8 @@ from typing import Annotated
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import flag_errors, writable_dir, writable_file
 from equigait.errors import InputError
 
 
@@ -34,6 +36,8 @@ def export(
     from equigait.viewer.manifest import MANIFEST_NAME
 
     wanted = parse_formats(formats)
+    if out is not None:
+        writable_dir(out)
     runs = find_runs(run_or_herd_dir)
     if not runs:
         raise InputError("no run folders (model.xml + motion.npz) found", source=str(run_or_herd_dir))
@@ -73,7 +77,8 @@ def view(
     """Serve the browser viewer of a herd on 127.0.0.1 and print its URL; Ctrl-C stops it."""
     from equigait.viewer import serve_viewer
 
-    url, server = serve_viewer(herd_dir, port=port)
+    with flag_errors({"port": "--port"}):
+        url, server = serve_viewer(herd_dir, port=port)
     typer.echo(url)
     try:
         threading.Event().wait()
@@ -98,6 +103,12 @@ def render(
     from equigait.export.motion_io import load_run
     from equigait.export.video import render_video
 
+    for flag, size in (("--width", width), ("--height", height)):
+        limits.check_count(size, 16, limits.MAX_VIDEO_PIXELS, field=flag)
+    limits.check_range(fps, 1.0, limits.MAX_FPS, field="--fps", unit=" frames/s")
+    if seconds is not None:
+        limits.check_range(seconds, 1e-3, limits.MAX_VIDEO_SECONDS, field="--seconds", unit=" s")
+    writable_file(out)
     model, motion = load_run(run_dir)
     typer.echo(render_video(model, motion, out, width=width, height=height, seconds=seconds, fps=fps))
 

@@ -10,7 +10,9 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.checks import flag_errors, writable_dir
 from equigait.errors import InputError
+from equigait.ge.checkpoint import CHECKPOINT_NAME
 
 ge_app = typer.Typer(
     help="Grammatical Evolution (GEVA semantics): map genomes, run benchmark problems.", no_args_is_help=True
@@ -89,11 +91,17 @@ def run_cmd(
     if generations is not None:
         overrides["generations"] = generations
     if population is not None:
+        # as `optimise` does: Table 1's 7 elites shrink to fit a smaller population
         overrides["population_size"] = population
-    try:
+        overrides["elite_size"] = min(p.elite_size, population - 1)
+    with flag_errors({"'generations'": "--generations", "'population_size'": "--population"}):
         p = dataclasses.replace(p, **overrides)
-    except InputError as exc:
-        raise InputError(f"command-line override: {exc}") from exc
+    if resume and not (out / CHECKPOINT_NAME).is_file():
+        raise InputError(
+            f"--resume: no {CHECKPOINT_NAME} to resume from; run without --resume to start a run there",
+            source=str(out),
+        )
+    writable_dir(out)
     eng = Engine(g, p, seed, out, resume=resume)
 
     def progress(_e: Engine, s: object) -> None:

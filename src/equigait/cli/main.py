@@ -36,13 +36,13 @@ _COMMANDS: tuple[tuple[str, str], ...] = (
 
 
 def _register_all() -> None:
+    # Every command module must import: one that fails is a broken install, and is reported as
+    # such (the error names it) rather than leaving a command silently missing from the CLI.
     for module_name, attr in _COMMANDS:
         try:
             module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name == module_name:
-                continue  # that command is not built yet
-            raise
+        except ImportError as exc:
+            raise ImportError(f"equigait: command module {module_name} failed to import: {exc}") from exc
         getattr(module, attr)(app)
 
 

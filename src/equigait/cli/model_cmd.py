@@ -73,9 +73,10 @@ def model_command(
 ) -> None:
     """Build the horse of one age: print total mass, hip and withers height and the segment table."""
     from equigait.anatomy import build_spec, load_base_model, load_growth
+    from equigait.cli.checks import check_age
 
     spec = build_spec(
-        parse_age(age),
+        check_age(parse_age(age)),
         growth=load_growth(growth),
         base=load_base_model(breed),
         conformation=parse_conformation(conformation),

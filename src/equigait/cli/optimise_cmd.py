@@ -8,8 +8,12 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import check_age, check_cycles, check_run_files, flag_errors, writable_dir
 from equigait.cli.model_cmd import parse_age, parse_conformation
 from equigait.errors import InputError
+from equigait.files import read_json_object
+from equigait.limits import check_count
 
 
 def load_run_params(params: Path | None, generations: int | None, population: int | None):  # type: ignore[no-untyped-def]
@@ -18,14 +22,20 @@ def load_run_params(params: Path | None, generations: int | None, population: in
 
     p = load_params(params or data_path("table1.toml"))
     if generations is not None:
-        if generations < 1:
-            raise InputError(f"must be >= 1, got {generations}", source="--generations")
+        check_count(generations, 1, limits.MAX_GENERATIONS, field="--generations")
         p = replace(p, generations=generations)
     if population is not None:
-        if population < 2:
-            raise InputError(f"must be >= 2, got {population}", source="--population")
+        check_count(population, 2, limits.MAX_POPULATION, field="--population")
         p = replace(p, population_size=population, elite_size=min(p.elite_size, population - 1))
     return p
+
+
+def calibration_fields(directory: Path | None) -> dict[str, Any]:
+    """OptimiseConfig's base_range_file / base_gait_file: a user calibration, or {} for the shipped one."""
+    from equigait.optimise.calibration_data import calibration_files
+
+    files = calibration_files(directory)
+    return {} if files is None else {"base_range_file": str(files[0]), "base_gait_file": str(files[1])}
 
 
 class RichProgress:
@@ -96,6 +106,14 @@ def optimise_command(
     growth: Annotated[
         Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")
     ] = None,
+    calibration: Annotated[
+        Path | None,
+        typer.Option(
+            "--calibration",
+            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
+            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
+        ),
+    ] = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -103,8 +121,11 @@ def optimise_command(
     from equigait.herd.deliver import prepare_run
     from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
 
+    check_cycles(cycles)
+    writable_dir(out)
+    check_run_files(out)  # a resume reads them back: a damaged one is named now, not a traceback later
     cfg = OptimiseConfig(
-        age_days=parse_age(age),
+        age_days=check_age(parse_age(age)),
         params=load_run_params(params, generations, population),
         approach=approach,
         optimiser=optimiser,
@@ -112,8 +133,10 @@ def optimise_command(
         cycles=cycles,
         conformation=tuple(sorted(parse_conformation(conformation).items())),
         breed_file=str(growth) if growth else None,
+        **calibration_fields(calibration),
     )
-    ex, nthread = open_executor(executor, workers=workers, address=address)
+    with flag_errors({"workers": "--workers", "address": "--address"}):
+        ex, nthread = open_executor(executor, workers=workers, address=address)
     console = Console(stderr=True)
     try:
         with RichProgress() as bars:
@@ -176,7 +199,12 @@ def calibrate_command(
     seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
     cycles: Annotated[float, typer.Option("--cycles", help="Gait cycles per evaluation.")] = 6.0,
     write_data: Annotated[
-        bool, typer.Option("--write-data", help="Replace the shipped sd_base_range.toml and base_gait.toml.")
+        bool,
+        typer.Option(
+            "--write-data",
+            help="Also write sd_base_range.toml and base_gait.toml to the user data folder ($EQUIGAIT_DATA_DIR, "
+            "default ~/.local/share/equigait), where `optimise` picks them up instead of the shipped ones.",
+        ),
     ] = False,
     executor: Annotated[str, typer.Option("--executor", help="inprocess, local or ray.")] = "inprocess",
     workers: Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")] = None,
@@ -188,11 +216,16 @@ def calibrate_command(
     from rich.console import Console
 
     from equigait.optimise.calibrate import calibrate, write_calibration
-    from equigait.optimise.calibration_data import data_path
+    from equigait.optimise.calibration_data import user_data_dir
     from equigait.optimise.pipeline import open_executor
 
     p = load_run_params(params, generations, population)
-    ex, nthread = open_executor(executor, workers=workers, address=address)
+    check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
+    check_cycles(cycles)
+    writable_dir(out)
+    check_run_files(out)
+    with flag_errors({"workers": "--workers", "address": "--address"}):
+        ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
         with RichProgress() as bars:
             c = calibrate(
@@ -203,8 +236,15 @@ def calibrate_command(
             ex.close()
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
-    target = data_path("") if write_data else out
-    paths = write_calibration(c, Path(target), command=command)
+    paths = list(write_calibration(c, out, command=command))
+    if write_data:
+        try:
+            paths += list(write_calibration(c, user_data_dir(), command=command))
+        except OSError as exc:
+            raise InputError(
+                f"cannot write the calibration ({exc.strerror}); set $EQUIGAIT_DATA_DIR to a writable folder",
+                source=str(user_data_dir()),
+            ) from None
     console.print(
         f"base range: k x{c.base_range.k_multiplier[0]:.3g}-{c.base_range.k_multiplier[1]:.3g}, "
         f"b x{c.base_range.b_multiplier[0]:.3g}-{c.base_range.b_multiplier[1]:.3g} of the adult's default gains; "
@@ -222,19 +262,29 @@ def play_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
 ) -> None:
     """Check a hand-written phenotype against the run's grammar bounds, then simulate it on the run's horse."""
-    import json
-
     from equigait.cli.simulate_cmd import print_metrics
     from equigait.optimise.pipeline import OptimiseConfig, Pipeline
 
+    check_cycles(cycles)
     cfg_path = run / "config.json"
     if not cfg_path.is_file():
         raise InputError("not a run directory (no config.json)", source=str(run))
+    check_run_files(run)
+    try:
+        config = OptimiseConfig.from_json(read_json_object(cfg_path))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(
+            f"not a run configuration ({type(exc).__name__}: {exc})", source=str(cfg_path)
+        ) from None
     try:
         text = phenotype.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", source=str(phenotype)) from None
-    pipe = Pipeline(OptimiseConfig.from_json(json.loads(cfg_path.read_text())), run)
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"phenotype file is not UTF-8 text (byte {exc.start})", source=str(phenotype)
+        ) from None
+    pipe = Pipeline(config, run)
     cand = pipe.load_phenotype(text, source=str(phenotype))
     from dataclasses import replace as _replace
 

@@ -9,6 +9,8 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import check_age, check_cycles
 from equigait.errors import InputError
 
 
@@ -67,12 +69,9 @@ def simulate_cmd(
             raise InputError(
                 f"{flag}: expected a finite number {'> 0' if flag == '--kp' else '>= 0'}, got {value}"
             )
-    if not math.isfinite(age) or age <= 0:
-        raise InputError(f"--age: expected a positive number of days, got {age}")
-    try:
-        config = SimConfig(cycles=cycles, timestep=timestep)
-    except ValueError as exc:
-        raise InputError(f"--cycles/--timestep: {exc}") from None
+    check_age(age)
+    check_cycles(cycles, timestep=timestep)
+    config = SimConfig(cycles=cycles, timestep=timestep)
 
     spec = build_spec(age)
     g = load_gait(gait) if gait is not None else seed_gait()
@@ -82,8 +81,29 @@ def simulate_cmd(
     else:
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
+    check_gains(k, b, k0, b0, source=str(sd) if sd is not None else None)
     metrics = simulate(spec, [g], k[None, :], b[None, :], config).metrics
     print_metrics(metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age:g}-day-old horse")
+
+
+def check_gains(k: Any, b: Any, k0: Any, b0: Any, *, source: str | None) -> None:
+    """Gains at most `limits.MAX_GAIN_MULTIPLE` x the horse's defaults, per joint (see limits.py)."""
+    import numpy as np
+
+    from equigait.anatomy.names import joint_names
+
+    m = limits.MAX_GAIN_MULTIPLE
+    for name, values, default, flag in (("k", k, k0, "--kp"), ("b", b, b0, "--kv")):
+        over = np.flatnonzero(np.asarray(values) > m * np.asarray(default))
+        if over.size:
+            j = int(over[0])
+            where = f"joints.{joint_names()[j]}.{name}" if source else flag
+            raise InputError(
+                f"{where}: {float(values[j]):g} is over {m:g}x this horse's default "
+                f"{float(default[j]):.4g} ({m * float(default[j]):.4g}): the horse would be rigid, a walk "
+                "neither fallen nor diverged that means nothing",
+                source=source,
+            )
 
 
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:

@@ -220,8 +220,9 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         word, cls = _verdict(c["held"])
         nums = "<br>".join(_e(x) for x in claim_numbers(c))
         note = f"<br><span class=note>{_e(c['note'])}</span>" if c["note"] else ""
+        kind = f" <span class=note>({_e(c['kind'])})</span>" if c.get("kind", "finding") != "finding" else ""
         parts.append(
-            f"<tr><td>{_e(c['claim'])}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
+            f"<tr><td>{_e(c['claim'])}{kind}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
             f"<td class=note>{_e(c['rule'])}</td></tr>"
         )
     parts.append(

@@ -33,6 +33,7 @@ from typing import Any
 
 from equigait.errors import InputError
 from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
+from equigait.files import read_json_object
 from equigait.ge.executors import WORKER_THREAD_ENV
 from equigait.optimise.pipeline import write_json
 
@@ -73,7 +74,7 @@ def prepare(config: ExperimentConfig, out: Path) -> list[RunSpec]:
         raise InputError(f"cannot create the output directory: {exc.strerror}", source=str(out)) from None
     path = out / MANIFEST
     if path.exists():
-        old = json.loads(path.read_text(encoding="utf-8"))
+        old = read_json_object(path)
         if old != json.loads(json.dumps(manifest)):
             raise InputError(
                 f"holds an experiment with another configuration ({_difference(old.get('config', {}), manifest['config'])}); "
@@ -97,8 +98,13 @@ def load_manifest(out: Path) -> tuple[dict[str, Any], list[RunSpec]]:
             "no experiment here (manifest.json missing); run `equigait experiment paper` first",
             source=str(out),
         )
-    doc = json.loads(path.read_text(encoding="utf-8"))
-    return doc["config"], [RunSpec.from_json(d) for d in doc["runs"]]
+    doc = read_json_object(path)
+    try:
+        return doc["config"], [RunSpec.from_json(d) for d in doc["runs"]]
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise InputError(
+            f"not an experiment manifest ({type(exc).__name__}: {exc})", source=str(path)
+        ) from None
 
 
 @contextmanager

@@ -183,7 +183,8 @@ def load_curves_csv(path: str | Path) -> CurveSamples:
     p = Path(path)
     src = str(p)
     try:
-        text = p.read_text(encoding="utf-8")
+        # utf-8-sig: spreadsheets start a CSV with a byte-order mark, which is not part of `phase`
+        text = p.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise InputError(f"cannot read curves file: {exc.strerror}", source=src) from exc
     except UnicodeDecodeError as exc:

@@ -31,7 +31,7 @@ from concurrent.futures import Future
 from concurrent.futures import ProcessPoolExecutor as _FuturesPool
 from concurrent.futures import wait as _wait_all
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from multiprocessing import get_context
 from types import TracebackType
 from typing import Any, Protocol, Self, runtime_checkable
@@ -163,6 +163,12 @@ def _spawn_environment(overlay: dict[str, str]) -> Iterator[None]:
                     os.environ.pop(key, None)
                 else:
                     os.environ[key] = value
+
+
+def worker_spawn_environment() -> AbstractContextManager[None]:
+    """Spawn worker processes inside this (pool creation and submits): they start with
+    ``WORKER_THREAD_ENV``, set before the child imports numpy or any BLAS."""
+    return _spawn_environment(WORKER_THREAD_ENV)
 
 
 class ProcessPoolExecutor(_ExecutorBase):

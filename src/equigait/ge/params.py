@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from equigait import limits
 from equigait.errors import InputError
 
 INITIALISERS = {
@@ -59,6 +60,12 @@ class GEParams:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _check(f.name, getattr(self, f.name), "GEParams")
+        if self.elite_size >= self.population_size:
+            raise InputError(
+                f"key 'elite_size': expected fewer elites than population_size={self.population_size} "
+                f"(-1 or 0: no elitism), got {self.elite_size}",
+                source="GEParams",
+            )
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -73,6 +80,16 @@ _INT_MIN = {
     "max_depth": 1,
     "initial_chromosome_size": 1,
 }
+# Upper bounds (see equigait.limits for why): past them a run cannot finish, only fill memory.
+_INT_MAX = {
+    "generations": limits.MAX_GENERATIONS,
+    "population_size": limits.MAX_POPULATION,
+    "max_wraps": 1_000,
+    "elite_size": limits.MAX_POPULATION,
+    "tournament_size": limits.MAX_POPULATION,
+    "max_depth": 10_000,
+    "initial_chromosome_size": 1_000_000,
+}
 _PROBS = ("grow_probability", "crossover_probability", "mutation_probability")
 _BOOLS = ("fixed_point_crossover", "codons_used_sensitive", "stop_when_solved", "fitness_cache")
 
@@ -82,8 +99,8 @@ def _check(key: str, v: Any, where: str) -> None:
         return InputError(f"key {key!r}: expected {expected}, got {v!r}", source=where)
 
     if key in _INT_MIN:
-        if not isinstance(v, int) or isinstance(v, bool) or v < _INT_MIN[key]:
-            raise bad(f"an integer >= {_INT_MIN[key]}")
+        if not isinstance(v, int) or isinstance(v, bool) or not _INT_MIN[key] <= v <= _INT_MAX[key]:
+            raise bad(f"an integer in [{_INT_MIN[key]}, {_INT_MAX[key]}]")
     elif key in _PROBS:
         if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= float(v) <= 1.0:
             raise bad("a number in [0, 1]")

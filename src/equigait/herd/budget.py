@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import replace
 
+from equigait import limits
 from equigait.errors import InputError
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
@@ -34,9 +35,11 @@ def budget_params(budget: str) -> GEParams:
                 source="--budget",
             )
         generations, population = int(m.group(1)), int(m.group(2))
-    if generations < 1 or population < 2:
+    if not (1 <= generations <= limits.MAX_GENERATIONS and 2 <= population <= limits.MAX_POPULATION):
         raise InputError(
-            f"needs >= 1 generation and a population >= 2, got {generations}x{population}", source="--budget"
+            f"needs 1 to {limits.MAX_GENERATIONS} generations and a population of 2 to {limits.MAX_POPULATION}, "
+            f"got {generations}x{population}",
+            source="--budget",
         )
     return replace(
         table1,
@@ -49,6 +52,7 @@ def budget_params(budget: str) -> GEParams:
 def parse_steps(text: str, source: str) -> tuple[int, int]:
     """`8x4` -> (8, 4): the s-d sweep's k steps and b steps (each >= 2)."""
     m = _GEN_X_POP.match(text)
-    if m is None or int(m.group(1)) < 2 or int(m.group(2)) < 2:
-        raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source)
+    top = limits.MAX_SWEEP_STEPS
+    if m is None or not (2 <= int(m.group(1)) <= top and 2 <= int(m.group(2)) <= top):
+        raise InputError(f"expected KxB with both in [2, {top}] (e.g. 8x4), got {text!r}", source=source)
     return int(m.group(1)), int(m.group(2))

@@ -16,9 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from equigait import limits
 from equigait.anatomy import load_growth
 from equigait.errors import InputError
 from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
+from equigait.files import read_json_object
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
@@ -97,8 +99,15 @@ def parse_ages(text: str | None, youngest: float) -> tuple[float, float]:
 
 
 def check_herd(cfg: HerdConfig) -> None:
-    if isinstance(cfg.count, bool) or not isinstance(cfg.count, int) or cfg.count < 1:
-        raise InputError(f"expected a whole number of horses >= 1, got {cfg.count!r}", source="--count")
+    if (
+        isinstance(cfg.count, bool)
+        or not isinstance(cfg.count, int)
+        or not 1 <= cfg.count <= limits.MAX_HORSES
+    ):
+        raise InputError(
+            f"expected a whole number of horses in [1, {limits.MAX_HORSES}], got {cfg.count!r}",
+            source="--count",
+        )
     if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int) or cfg.seed < 0:
         raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="--seed")
     growth = load_growth(Path(cfg.breed_file) if cfg.breed_file else None)
@@ -115,13 +124,14 @@ def check_herd(cfg: HerdConfig) -> None:
             f"(youngest from 'youngest_age_days' of {growth.source})",
             source="--ages",
         )
-    if not (math.isfinite(cfg.cycles) and cfg.cycles >= 2.0):
+    top = limits.MAX_CYCLES
+    if not (math.isfinite(cfg.cycles) and 2.0 <= cfg.cycles <= top):
         raise InputError(
-            f"expected at least 2 gait cycles per evaluation, got {cfg.cycles:g}", source="--cycles"
+            f"expected 2 to {top:g} gait cycles per evaluation, got {cfg.cycles:g}", source="--cycles"
         )
-    if not (math.isfinite(cfg.validation_cycles) and cfg.validation_cycles >= 2.0):
+    if not (math.isfinite(cfg.validation_cycles) and 2.0 <= cfg.validation_cycles <= top):
         raise InputError(
-            f"expected at least 2 validation cycles, got {cfg.validation_cycles:g}",
+            f"expected 2 to {top:g} validation cycles, got {cfg.validation_cycles:g}",
             source="--validation-cycles",
         )
     parse_formats(",".join(cfg.formats))
@@ -140,10 +150,7 @@ def check_out_dir(out: Path, cfg: HerdConfig) -> None:
         raise InputError(f"output directory is not writable: {exc.strerror}", source=str(out)) from None
     mine = cfg.to_json()
     if path.exists():
-        try:
-            old = json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise InputError(f"line {exc.lineno}: not valid JSON ({exc.msg})", source=str(path)) from None
+        old = read_json_object(path)
         if old != mine:
             changed = sorted(k for k in set(old) | set(mine) if old.get(k) != mine.get(k))
             raise InputError(

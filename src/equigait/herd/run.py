@@ -9,9 +9,12 @@ Layout of the herd folder::
 Executors: "inprocess" does the horses one after another in this process (each simulator with the
 default rollout threads); "local" runs one horse per worker process (spawned, one rollout thread
 each); "ray" runs one Ray task per horse. A horse's result depends only on its configuration and
-seed, so every executor gives the same herd (Ray workers run numpy with one BLAS thread, which
-changes the last bits of a few metrics; see `_run_ray`). A killed herd, rerun with the same command, skips the
-horses that are done and resumes the others from their pipeline checkpoints.
+seed, so every executor gives the same herd bit for bit: workers run with one BLAS/OpenMP thread
+(`WORKER_THREAD_ENV`, so N workers do not each start a core-sized pool), and that cannot change a
+result because the simulation path does not use BLAS (`physics/control_table.py` builds the
+controls with numpy's own einsum loop, whose summation order is fixed). A killed herd, rerun with
+the same command, skips the horses that are done and resumes the others from their pipeline
+checkpoints.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from typing import Any
 
 from equigait.errors import EquigaitError, InputError
 from equigait.ge.checkpoint import atomic_write_text
-from equigait.ge.executors import EXECUTOR_KINDS, WORKER_THREAD_ENV, RayExecutor
+from equigait.ge.executors import EXECUTOR_KINDS, WORKER_THREAD_ENV, RayExecutor, worker_spawn_environment
 from equigait.herd.config import HerdConfig, check_out_dir
 from equigait.herd.horse_job import HorseJob, read_done_entry, run_horse
 from equigait.optimise.pipeline import Progress
@@ -72,13 +75,15 @@ def herd_jobs(cfg: HerdConfig, out: Path, *, nthread: int) -> list[HorseJob]:
 
 
 def _run_local(jobs: Sequence[HorseJob], workers: int) -> Iterator[Entry]:
-    # Workers keep this process's BLAS threading (no WORKER_THREAD_ENV): the control table's matrix
-    # product differs in its last bits with the BLAS thread count, and a local herd should equal an
-    # in-process one bit for bit. One rollout thread per worker (HorseJob.nthread) keeps the cores
-    # shared out.
+    # Workers get one BLAS/OpenMP thread and one rollout thread each (HorseJob.nthread), so the cores
+    # are shared out. The variables must be in the environment the child is spawned with: BLAS reads
+    # them once, when the child first imports numpy (spawn re-imports __main__ before any of our code).
+    # The pool spawns its workers lazily, inside submit(), so the submits happen in that environment.
+    # Results are the same as in-process ones bit for bit: the simulation path uses no BLAS.
     pool = _Pool(max_workers=workers, mp_context=get_context("spawn"))
     try:
-        pending: dict[Future[Entry], HorseJob] = {pool.submit(run_horse, j): j for j in jobs}
+        with worker_spawn_environment():
+            pending: dict[Future[Entry], HorseJob] = {pool.submit(run_horse, j): j for j in jobs}
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(finished, key=lambda f: pending[f].horse.index):
@@ -95,8 +100,8 @@ def _run_local(jobs: Sequence[HorseJob], workers: int) -> Iterator[Entry]:
 
 
 def _run_ray(jobs: Sequence[HorseJob], workers: int | None, address: str | None) -> Iterator[Entry]:
-    # Ray gives each 1-CPU task OMP_NUM_THREADS=1 anyway; numpy's matrix products then round their last
-    # bits differently from a multi-threaded BLAS, so metrics may differ from in-process ones by ~1e-13.
+    # Each task runs with WORKER_THREAD_ENV (one BLAS/OpenMP thread; Ray sets OMP_NUM_THREADS=1 for a
+    # 1-CPU task anyway): a Ray worker is a fresh process, so they are in place before it imports numpy.
     with RayExecutor(address=address, num_workers=workers):  # starts or joins Ray, and shuts it down
         import ray
 

@@ -251,7 +251,15 @@ def gait_of(ph: Phenotype, *, limb_phases: Mapping[str, float], fallback: Gait |
 
 
 def sd_of(ph: Phenotype, channels: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Per-channel k and b arrays in `channels` order."""
+    """Per-channel k and b arrays in `channels` order; InputError naming a channel it lacks
+    (a hand-edited grammar or phenotype may leave one out)."""
+    for table, name in ((ph.k, "k"), (ph.b, "b")):
+        missing = [c for c in channels if c not in table]
+        if missing:
+            raise InputError(
+                f"phenotype has no {name} value for channel(s) {', '.join(missing)}; "
+                f"expected {name}.<channel> for each of {', '.join(channels)}"
+            )
     return (
         np.array([ph.k[c] for c in channels], dtype=np.float64),
         np.array([ph.b[c] for c in channels], dtype=np.float64),

@@ -64,6 +64,8 @@ def load_sd(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read spring-damper file: {exc.strerror}", source=str(p)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"spring-damper file is not UTF-8 text (byte {exc.start})", source=str(p)) from None
     return sd_from_toml(text, str(p))
 
 

@@ -66,9 +66,12 @@ def glb_extras(path: Path) -> dict[str, Any]:
             raise InputError("the first GLB chunk is not JSON", source=str(path))
         try:
             doc = json.loads(f.read(length))
-        except json.JSONDecodeError as exc:
-            raise InputError(f"bad JSON chunk ({exc.msg})", source=str(path)) from exc
-    extras = doc.get("asset", {}).get("extras", {})
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"bad JSON chunk ({exc})", source=str(path)) from exc
+    asset = doc.get("asset") if isinstance(doc, dict) else None
+    if not isinstance(asset, dict):
+        raise InputError("the JSON chunk is not a glTF object with an 'asset' object", source=str(path))
+    extras = asset.get("extras", {})
     return extras if isinstance(extras, dict) else {}
 
 

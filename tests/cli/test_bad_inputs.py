@@ -1,0 +1,238 @@
+"""Bad input for every command: one line on stderr naming what is wrong, exit code 2, no traceback.
+
+Table-driven: each row is (argv, expected substring). `{name}` in an argument is replaced by the
+path of a fixture file below (`{tmp}` is the test's own temporary folder). Every row must be
+rejected before any long work starts (the test has a timeout), so an input that is accepted and
+then runs (e.g. a population of 10**12) fails the test instead of hanging CI.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+import pytest
+
+from equigait.cli.main import main
+
+# A gait file with an unknown channel for `sd_of`-style edits is covered by tests/optimise.
+LATIN1 = "# caf\xe9\n".encode("latin-1")  # 0xe9 alone is not UTF-8
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("bad")
+    f: dict[str, Path] = {"tmp": d}
+    f["file"] = d / "a_file.txt"  # a regular file: nothing can be written "under" it
+    f["file"].write_text("x\n")
+    f["latin1_toml"] = d / "latin1.toml"
+    f["latin1_toml"].write_bytes(LATIN1 + b"[joints]\n")
+    f["latin1_txt"] = d / "latin1.txt"
+    f["latin1_txt"].write_bytes(LATIN1 + b"gait.period = 1.1\n")
+    f["glb_list"] = d / "glb_list"
+    f["glb_list"].mkdir()
+    doc = b"[]  "
+    (f["glb_list"] / "h.glb").write_bytes(
+        b"glTF" + struct.pack("<II", 2, 12 + 8 + len(doc)) + struct.pack("<II", len(doc), 0x4E4F534A) + doc
+    )
+    f["params_big_pop"] = d / "big_pop.toml"
+    f["params_big_pop"].write_text("population_size = 1000000000000\n")
+    f["params_elite"] = d / "elite.toml"
+    f["params_elite"].write_text("population_size = 10\nelite_size = 11\n")
+    f["params_gens"] = d / "gens.toml"
+    f["params_gens"].write_text("generations = 1000000000\n")
+    # run folders whose files were damaged
+    for name, content in (
+        ("cfg_corrupt", b"{not json"),
+        ("cfg_latin1", b'{"age_days": "\xe9"}'),
+        ("cfg_list", b"[1, 2]"),
+        ("cfg_missing_key", b"{}"),
+    ):
+        run = d / name
+        run.mkdir()
+        (run / "config.json").write_bytes(content)
+        f[name] = run
+    f["exp_corrupt"] = d / "exp_corrupt"
+    f["exp_corrupt"].mkdir()
+    (f["exp_corrupt"] / "manifest.json").write_text('{"config": ')
+    f["exp_latin1"] = d / "exp_latin1"
+    f["exp_latin1"].mkdir()
+    (f["exp_latin1"] / "manifest.json").write_bytes(b'{"config": "\xe9"}')
+    f["exp_list"] = d / "exp_list"
+    f["exp_list"].mkdir()
+    (f["exp_list"] / "manifest.json").write_text("[]")
+    f["herd_cfg"] = d / "herd_cfg"
+    f["herd_cfg"].mkdir()
+    (f["herd_cfg"] / "herd_config.json").write_bytes(b"\xff\xfe{")
+    f["no_ckpt"] = d / "no_ckpt"
+    f["no_ckpt"].mkdir()
+    return f
+
+
+# (argv, expected substring of the one-line message)
+ROWS: list[tuple[list[str], str]] = [
+    # model
+    (["model", "--age", "1e308"], "--age"),
+    (["model", "--age", "-1"], "--age"),
+    (["model", "--age", "nan"], "--age"),
+    (["model", "--age", "365", "--out", "{file}/m.xml"], "m.xml"),
+    (["model", "--age", "365", "--breed", "{latin1_toml}"], "latin1.toml"),
+    (["model", "--age", "365", "--growth", "{latin1_toml}"], "latin1.toml"),
+    # gait
+    (["gait", "show", "{latin1_toml}"], "latin1.toml"),
+    (["gait", "show", "{tmp}/missing.toml"], "missing.toml"),
+    (["gait", "fit", "{latin1_txt}", "--threshold", "1", "--out", "{tmp}/g.toml"], "latin1.txt"),
+    # simulate
+    (["simulate", "--age", "365", "--cycles", "1e9"], "SimConfig.cycles"),
+    (["simulate", "--age", "365", "--cycles", "0"], "--cycles"),
+    (["simulate", "--age", "365", "--cycles", "nan"], "--cycles"),
+    (["simulate", "--age", "365", "--timestep", "1e-9"], "--timestep"),
+    (["simulate", "--age", "365", "--kv", "1e12"], "--kv"),
+    (["simulate", "--age", "365", "--kp", "1e12"], "--kp"),
+    (["simulate", "--age", "1e308"], "--age"),
+    (["simulate", "--age", "365", "--sd", "{latin1_toml}"], "latin1.toml"),
+    (["simulate", "--age", "365", "--gait", "{latin1_toml}"], "latin1.toml"),
+    # ge
+    (["ge", "run", "--out", "{file}/ge", "--generations", "1", "--population", "4", "--quiet"], "a_file.txt"),
+    (["ge", "run", "--out", "{tmp}/ge1", "--population", "1000000000000"], "population_size"),
+    (["ge", "run", "--out", "{tmp}/ge2", "--generations", "1000000000"], "generations"),
+    (["ge", "run", "--out", "{tmp}/ge3", "--params", "{params_big_pop}"], "population_size"),
+    (["ge", "run", "--out", "{tmp}/ge4", "--params", "{params_elite}"], "elite_size"),
+    (["ge", "run", "--out", "{no_ckpt}", "--resume"], "checkpoint"),
+    (["ge", "run", "--out", "{tmp}/ge5", "--grammar", "{latin1_toml}"], "latin1.toml"),
+    (["ge", "map", "--grammar", "{latin1_toml}", "--genome", "1,2"], "latin1.toml"),
+    # optimise / calibrate / play
+    (["optimise", "--age", "365", "--out", "{tmp}/o1", "--cycles", "0"], "--cycles"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o2", "--cycles", "-1"], "--cycles"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o3", "--cycles", "nan"], "--cycles"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o4", "--cycles", "1e9"], "--cycles"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o5", "--population", "1000000000000"], "--population"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o6", "--generations", "1000000000"], "--generations"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o7", "--params", "{params_elite}"], "elite_size"),
+    (["optimise", "--age", "365", "--out", "{tmp}/o8", "--params", "{params_gens}"], "generations"),
+    (["optimise", "--age", "1e308", "--out", "{tmp}/o9"], "--age"),
+    (
+        ["optimise", "--age", "365", "--out", "{tmp}/o10", "--workers", "0", "--executor", "local"],
+        "--workers",
+    ),
+    (["optimise", "--age", "365", "--out", "{cfg_corrupt}"], "config.json"),
+    (["optimise", "--age", "365", "--out", "{cfg_latin1}"], "config.json"),
+    (["optimise", "--age", "365", "--out", "{cfg_list}"], "config.json"),
+    (["calibrate", "--out", "{tmp}/c1", "--cycles", "0"], "--cycles"),
+    (["calibrate", "--out", "{tmp}/c2", "--cycles", "nan"], "--cycles"),
+    (["calibrate", "--out", "{tmp}/c3", "--rounds", "0"], "--rounds"),
+    (["calibrate", "--out", "{tmp}/c4", "--rounds", "1000000"], "--rounds"),
+    (["play", "{cfg_corrupt}", "{latin1_txt}"], "config.json"),
+    (["play", "{cfg_latin1}", "{latin1_txt}"], "config.json"),
+    (["play", "{cfg_list}", "{latin1_txt}"], "config.json"),
+    (["play", "{cfg_missing_key}", "{latin1_txt}"], "config.json"),
+    (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "0"], "--cycles"),
+    (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "-1"], "--cycles"),
+    (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "nan"], "--cycles"),
+    # experiment
+    (["experiment", "report", "--out", "{exp_corrupt}"], "manifest.json"),
+    (["experiment", "report", "--out", "{exp_latin1}"], "manifest.json"),
+    (["experiment", "report", "--out", "{exp_list}"], "manifest.json"),
+    (["experiment", "paper", "--out", "{exp_corrupt}", "--scale", "quick"], "manifest.json"),
+    (["experiment", "paper", "--out", "{tmp}/e1", "--runs", "100000000"], "--runs"),
+    (["experiment", "paper", "--out", "{tmp}/e2", "--population", "1000000000000"], "--population"),
+    # herd / demo
+    (["herd", "--out", "{herd_cfg}", "--count", "1"], "herd_config.json"),
+    (["herd", "--out", "{tmp}/h1", "--count", "100000000"], "--count"),
+    (["herd", "--out", "{tmp}/h2", "--count", "1", "--budget", "1000000x1000000"], "--budget"),
+    (["herd", "--out", "{tmp}/h3", "--count", "1", "--cycles", "0"], "--cycles"),
+    (["herd", "--out", "{tmp}/h4", "--count", "1", "--validation-cycles", "1e9"], "--validation-cycles"),
+    (["herd", "--out", "{tmp}/h5", "--count", "1", "--sweep", "100000x100000"], "--sweep"),
+    (["herd", "--out", "{file}/h6", "--count", "1"], "a_file.txt"),
+    (["demo", "--out", "{tmp}/d1", "--age", "-1"], "--age"),
+    (["demo", "--out", "{tmp}/d2", "--age", "1e308"], "--age"),
+    (["demo", "--out", "{tmp}/d3", "--cycles", "0"], "--cycles"),
+    # export / view / render
+    (["export", "{tmp}/missing"], "missing"),
+    (["export", "{run}", "--out", "{file}/x"], "a_file.txt"),
+    (["export", "{run}", "--formats", "fbx"], "--formats"),
+    (["view", "{run}", "--port", "99999"], "--port"),
+    (["view", "{run}", "--port", "-1"], "--port"),
+    (["view", "{glb_list}"], "h.glb"),
+    (["render", "{run}", "--out", "{file}/w.mp4"], "w.mp4"),
+    (["render", "{run}", "--width", "100000"], "--width"),
+    (["render", "{run}", "--height", "100000"], "--height"),
+    (["render", "{run}", "--width", "15"], "--width"),
+    (["render", "{run}", "--fps", "0"], "--fps"),
+    (["render", "{run}", "--seconds", "1e9"], "--seconds"),
+]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A deliverable run folder (model.xml + motion.npz) of a real model and a scripted walk."""
+    from equigait.anatomy.build import build_spec
+    from equigait.export.motion_io import save_run
+    from equigait.physics.model import build_mjcf, build_model
+    from export.horse_fixture import scripted_motion
+
+    spec = build_spec(365)
+    d = tmp_path_factory.mktemp("run")
+    save_run(d, build_mjcf(spec), scripted_motion(build_model(spec)))
+    return d
+
+
+def _argv(row: list[str], files: dict[str, Path], run_dir: Path) -> list[str]:
+    paths = {**{k: str(v) for k, v in files.items()}, "run": str(run_dir)}
+    return [arg.format(**paths) for arg in row]
+
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize(("argv", "expected"), ROWS, ids=[" ".join(r[0])[:70] for r in ROWS])
+def test_bad_input_is_one_line_exit_2(
+    argv: list[str],
+    expected: str,
+    files: dict[str, Path],
+    run_dir: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code = main(_argv(argv, files, run_dir))
+    captured = capsys.readouterr()
+    err = captured.err
+    assert code == 2, f"exit {code}; stderr: {err!r}"
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    assert err.startswith("equigait: error: "), err
+    assert expected in err, err
+
+
+def test_utf8_bom_csv_is_accepted(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Spreadsheets write a byte-order mark at the start of a CSV: it is not part of `phase`."""
+    csv = tmp_path / "bom.csv"
+    rows = "\n".join(f"{i / 8},{10 * (i % 4)},{5 - i % 3}" for i in range(8))
+    csv.write_bytes(b"\xef\xbb\xbfphase,fore_elbow,fore_carpus\n" + rows.encode())
+    out = tmp_path / "g.toml"
+    assert main(["gait", "fit", str(csv), "--threshold", "0.1", "--out", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["channels"]) == {"fore_elbow", "fore_carpus"}
+
+
+def test_sd_of_names_a_missing_channel() -> None:
+    """A hand-edited grammar that leaves a channel out: an InputError naming it, not a KeyError."""
+    from equigait.anatomy.names import gait_channels
+    from equigait.errors import InputError
+    from equigait.optimise.phenotype import parse_phenotype, sd_of
+
+    channels = gait_channels()
+    text = "; ".join(f"k_{c} = 1000; b_{c} = 50" for c in channels if c != "hind_hock")
+    with pytest.raises(InputError, match="no k value for channel\\(s\\) hind_hock"):
+        sd_of(parse_phenotype(text, source="edited"), channels)
+
+
+def test_rigid_sd_file_is_refused(files: dict[str, Path], capsys: pytest.CaptureFixture[str]) -> None:
+    from equigait.anatomy import build_spec
+    from equigait.physics.model import default_gains
+    from equigait.physics.sd_io import save_sd
+
+    k, b = default_gains(build_spec(365))
+    b = [*b[:-1], 1e12]
+    sd = files["tmp"] / "rigid_sd.toml"
+    save_sd(sd, k, b)
+    assert main(["simulate", "--age", "365", "--sd", str(sd)]) == 2
+    err = capsys.readouterr().err
+    assert "rigid_sd.toml: joints." in err and ".b: 1e+12 is over 1000x" in err, err
