@@ -70,7 +70,9 @@ def test_every_skip_fails_with_the_variable(tmp_path: Path) -> None:
 def test_a_module_skipped_at_collection_fails_the_run(tmp_path: Path) -> None:
     r = _run(tmp_path, "1", "test_module_skip.py")
     assert r.returncode not in (0, 5), r.stdout + r.stderr  # 5: "no tests collected" would pass silently
-    assert "a skip is a failure in CI" in r.stdout and "equigait_no_such_module_anywhere" in r.stdout, r.stdout
+    assert "a skip is a failure in CI" in r.stdout and "equigait_no_such_module_anywhere" in r.stdout, (
+        r.stdout
+    )
 
 
 def test_ci_script_sets_the_variable() -> None:

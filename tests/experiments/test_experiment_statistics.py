@@ -129,5 +129,15 @@ def test_testability_rule_and_effect_size() -> None:
     x, y = rng.normal(0, 1, 30), rng.normal(1.5, 1, 30)
     big = mann_whitney(list(x), list(y), "less")
     assert big["significant"] and big["p"] < 1e-4 and big["A"] < 0.25
+    # a run whose fitness is not a number is the worst run, counted and reported, never dropped
     nan = mann_whitney([1.0, math.nan], [2.0], "less")
-    assert nan["n_x"] == 1
+    assert nan["n_x"] == 2 and nan["nonfinite_x"] == 1 and nan["nonfinite_y"] == 0
+    assert nan["x"]["mean"] == 1.0  # descriptive statistics over the finite runs
+    # x = [1, 2, 3, nan, nan, nan] vs y = [4, 5, 6]: dropping the NaNs would make x significantly
+    # better (p = 0.05); as the worst runs they make it not so
+    worst = mann_whitney([1.0, 2.0, 3.0, math.nan, math.inf, math.nan], [4.0, 5.0, 6.0], "less")
+    assert worst["nonfinite_x"] == 3 and not worst["significant"]
+    ref = mannwhitneyu([1.0, 2.0, 3.0, 1e300, 1e300, 1e300], [4.0, 5.0, 6.0], alternative="less")
+    assert worst["U"] == pytest.approx(float(ref.statistic)) and worst["p"] == pytest.approx(
+        float(ref.pvalue)
+    )

@@ -61,3 +61,26 @@ def test_an_unfinished_run_is_an_input_error(tmp_path: Path, herd_dir: Path, man
     (run / "result.json").unlink()
     with pytest.raises(InputError, match="no result.json: not a finished optimise run"):
         prepare_run(run)
+
+
+def test_two_identical_runs_export_identical_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The same command twice: different wall times in result.json, the same bytes delivered."""
+    args = ["optimise", "--age", "400", "--generations", "1", "--population", "4", "--cycles", "2"]
+    runs = [tmp_path / "a", tmp_path / "b"]
+    for run in runs:
+        assert main([*args, "--out", str(run)]) == 0
+        assert main(["export", str(run), "--formats", "glb,csv"]) == 0
+    capsys.readouterr()
+    walls = [json.loads((run / "result.json").read_text())["wall_s"] for run in runs]
+    assert (runs[0] / "result.json").read_bytes() != (runs[1] / "result.json").read_bytes(), walls
+    for name in ("motion.npz", "model.xml", "horse_400d.glb", "horse_400d.csv"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+    # ... and the digest still follows what determines the motion: a changed s-d file remakes it
+    digest = load_run(runs[0])[1].metadata["source_digest"]
+    sd = runs[0] / "best_sd.toml"
+    sd.write_text(sd.read_text().replace("k = ", "k = 1", 1))
+    assert not is_prepared(runs[0], "horse_400d")
+    prepare_run(runs[0])
+    assert load_run(runs[0])[1].metadata["source_digest"] != digest

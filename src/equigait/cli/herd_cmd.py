@@ -22,12 +22,14 @@ def herd_config(
     validation_cycles: float,
     sweep: str,
     formats: str,
+    calibration: Path | None = None,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
     from equigait.export.bundle import parse_formats
     from equigait.herd import HerdConfig, load_variation, parse_ages
     from equigait.herd.budget import parse_steps
+    from equigait.optimise.calibration_data import calibration_files
 
     if count < 1:
         raise InputError(f"expected a whole number of horses >= 1, got {count}", source="--count")
@@ -43,6 +45,7 @@ def herd_config(
         sweep=parse_steps(sweep, "--sweep"),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
+        calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
     )
 
 
@@ -99,6 +102,14 @@ def herd_command(
     formats: Annotated[
         str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
     ] = "glb,bvh,csv",
+    calibration: Annotated[
+        Path | None,
+        typer.Option(
+            "--calibration",
+            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
+            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
+        ),
+    ] = None,
 ) -> None:
     """Optimise a herd of distinct horses of different ages and builds, export each, write herd.json."""
     from equigait.herd import run_herd
@@ -114,6 +125,7 @@ def herd_command(
         validation_cycles=validation_cycles,
         sweep=sweep,
         formats=formats,
+        calibration=calibration,
     )
     manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
     typer.echo(

@@ -50,18 +50,31 @@ def min_possible_p(n_x: int, n_y: int, alternative: str) -> float:
     return min(1.0, (2.0 if alternative == "two-sided" else 1.0) / math.comb(n_x + n_y, n_x))
 
 
+def _worst_for_nonfinite(v: Sequence[float]) -> tuple[np.ndarray, int]:
+    """(values with NaN/inf as +inf, how many there were): a run whose fitness is not a number
+    (diverged, lost) is the worst run of its group, not left out of the test (lower is better)."""
+    a = np.array(list(v), dtype=float)
+    bad = ~np.isfinite(a)
+    a[bad] = np.inf
+    return a, int(bad.sum())
+
+
 def mann_whitney(x: Sequence[float], y: Sequence[float], alternative: str) -> dict[str, Any]:
-    """U test of x against y ("less": x tends to be lower than y)."""
-    xa = np.array([v for v in x if math.isfinite(v)], dtype=float)
-    ya = np.array([v for v in y if math.isfinite(v)], dtype=float)
+    """U test of x against y ("less": x tends to be lower than y). Non-finite values count as the
+    worst (largest) of all, tied with each other, and are reported as `nonfinite_x` / `nonfinite_y`;
+    the descriptive statistics cover the finite values."""
+    xa, bad_x = _worst_for_nonfinite(x)
+    ya, bad_y = _worst_for_nonfinite(y)
     n_x, n_y = int(xa.size), int(ya.size)
     mp = min_possible_p(n_x, n_y, alternative)
     out: dict[str, Any] = {
         "alternative": alternative,
         "n_x": n_x,
         "n_y": n_y,
-        "x": _describe(xa),
-        "y": _describe(ya),
+        "nonfinite_x": bad_x,
+        "nonfinite_y": bad_y,
+        "x": _describe(xa[np.isfinite(xa)]),
+        "y": _describe(ya[np.isfinite(ya)]),
         "min_possible_p": mp,
         "testable": n_x >= MIN_RUNS and n_y >= MIN_RUNS and mp <= ALPHA,
         "U": None,

@@ -121,7 +121,13 @@ def _test_line(name: str, t: Mapping[str, Any]) -> str:
     return (
         f"{name}: median {_num(t['x']['median'])} vs {_num(t['y']['median'])} (n = {t['n_x']} / {t['n_y']}), "
         f"U = {_num(t['U'])}, p = {_num(t['p'], 3)} ({t['alternative']}), A = {_num(t['A'], 3)}, "
-        f"r = {_num(t['rank_biserial'], 3)}" + ("" if t["testable"] else " — not testable at this n")
+        f"r = {_num(t['rank_biserial'], 3)}"
+        + ("" if t["testable"] else " — not testable at this n")
+        + (
+            f"; non-finite runs counted as worst: {t['nonfinite_x']} / {t['nonfinite_y']}"
+            if t.get("nonfinite_x") or t.get("nonfinite_y")
+            else ""
+        )
     )
 
 

@@ -22,18 +22,27 @@ MODEL_FILE = "model.xml"
 MOTION_FILE = "motion.npz"
 
 
+# A fixed member date: np.savez stamps each member with the current time, so the same motion
+# saved twice gave different files. 1980-01-01 is the earliest date a zip can hold.
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+
+
 def save_motion(path: str | Path, motion: Motion) -> Path:
+    """An .npz (what np.load reads) whose bytes depend only on the motion: no time stamps."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("wb") as f:
-        np.savez(
-            f,
-            qpos=motion.qpos,
-            fps=np.float64(motion.fps),
-            root_speed_mps=np.float64(motion.root_speed_mps),
-            period_s=np.float64(motion.period_s),
-            metadata=np.array(json.dumps(jsonable(dict(motion.metadata)))),
-        )
+    arrays = {
+        "qpos": np.asarray(motion.qpos, dtype=np.float64),
+        "fps": np.float64(motion.fps),
+        "root_speed_mps": np.float64(motion.root_speed_mps),
+        "period_s": np.float64(motion.period_s),
+        "metadata": np.array(json.dumps(jsonable(dict(motion.metadata)), sort_keys=True)),
+    }
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED) as z:
+        for name, array in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_DATE)
+            with z.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(array), allow_pickle=False)
     return path
 
 

@@ -43,6 +43,8 @@ class HerdConfig:
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
+    # (s-d base range file, base gait file) of a user calibration (absolute paths), None: the shipped one
+    calibration: tuple[str, str] | None = None
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -62,6 +64,8 @@ class HerdConfig:
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
             sweep_b_steps=self.sweep[1],
+            base_range_file=self.calibration[0] if self.calibration else None,
+            base_gait_file=self.calibration[1] if self.calibration else None,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -80,6 +84,8 @@ class HerdConfig:
             "formats": list(self.formats),
             "breed_file": self.breed_file,
             "breed_file_sha256": breed_digest,
+            # only when set: herds made before the option resume with the same herd_config.json
+            **({"calibration": list(self.calibration)} if self.calibration else {}),
         }
 
 

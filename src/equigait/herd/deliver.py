@@ -34,9 +34,15 @@ from equigait.physics.rollout import simulate
 from equigait.physics.sd_io import load_sd
 from equigait.physics.sim_config import SimConfig
 
-# Files of a finished run the delivery is made from (their bytes go into the digest).
+# Files of a finished run the delivery is made from.
 SOURCES = ("config.json", "result.json", "best_gait.toml", "best_sd.toml")
-DELIVERY_VERSION = 1  # bump when the delivered motion changes for the same run
+# What of them the digest covers: the whole files that determine the motion (horse, seed and sim
+# settings; gait; spring-dampers), and of result.json only the fields the delivery reads. Never
+# result.json whole: its wall times differ between two identical runs, so they would never export
+# identical files.
+DIGEST_FILES = ("config.json", "best_gait.toml", "best_sd.toml")
+DIGEST_RESULT_KEYS = ("validation_cycles", "gait_fitness")
+DELIVERY_VERSION = 2  # bump when the delivered motion changes for the same run (2: content digest)
 FPS = 30.0
 
 
@@ -57,9 +63,13 @@ def _read_json(path: Path) -> dict[str, Any]:
 
 
 def source_digest(run_dir: Path, horse_id: str) -> str:
+    """SHA-256 of what determines the delivered motion and its metadata (see DIGEST_FILES)."""
     h = hashlib.sha256(f"equigait-delivery-{DELIVERY_VERSION}\0{horse_id}\0".encode())
-    for name in SOURCES:
+    for name in DIGEST_FILES:
         h.update(name.encode() + b"\0" + (run_dir / name).read_bytes() + b"\0")
+    result = _read_json(run_dir / "result.json")
+    used = {k: result.get(k) for k in DIGEST_RESULT_KEYS}
+    h.update(b"result.json\0" + json.dumps(used, sort_keys=True).encode() + b"\0")
     return h.hexdigest()
 
 
