@@ -29,6 +29,10 @@ MAX_RUNS = 10_000  # experiment runs per (model, approach): the paper uses 30
 MAX_HORSES = 10_000  # horses in a herd
 MAX_SWEEP_STEPS = 1_000  # s-d sweep grid steps per axis (the default is 8x4)
 MAX_ROUNDS = 100  # calibration rounds (the shipped calibration used 3)
+MAX_WRAPS = 1_000  # GE genome wraps (Table 1: 3); each wrap re-reads the genome, so this bounds mapping time
+# Worker processes: each holds a MuJoCo model and a Python interpreter (~150 MB); 1024 is past the
+# largest single machine's cores, and more than the OS lets one user start on a small one.
+MAX_WORKERS = 1024
 # Joint gains, as multiples of the horse's own mass-scaled defaults (physics.model.default_gains).
 # The calibrated adult moves between 1x and 8x k and 0.5x and 4x b (data/sd_base_range.toml); at
 # 1e12 N m s/rad damping the horse is rigid and reported neither fallen nor diverged, which is

@@ -102,7 +102,21 @@ ROWS: list[tuple[list[str], str]] = [
     (["ge", "run", "--out", "{no_ckpt}", "--resume"], "checkpoint"),
     (["ge", "run", "--out", "{tmp}/ge5", "--grammar", "{latin1_toml}"], "latin1.toml"),
     (["ge", "map", "--grammar", "{latin1_toml}", "--genome", "1,2"], "latin1.toml"),
+    (
+        ["ge", "map", "--grammar", "{tmp}/none.bnf", "--genome", "1", "--max-wraps", "1000000000"],
+        "--max-wraps",
+    ),
     # optimise / calibrate / play
+    (
+        ["optimise", "--age", "365", "--out", "{tmp}/o11", "--workers", "100000", "--executor", "local"],
+        "--workers",
+    ),
+    (
+        ["herd", "--out", "{tmp}/h7", "--count", "1", "--workers", "100000", "--executor", "local"],
+        "--workers",
+    ),
+    (["experiment", "paper", "--out", "{tmp}/e3", "--workers", "100000"], "--workers"),
+    (["simulate", "--age", "365", "--timestep", "0.5"], "--timestep"),
     (["optimise", "--age", "365", "--out", "{tmp}/o1", "--cycles", "0"], "--cycles"),
     (["optimise", "--age", "365", "--out", "{tmp}/o2", "--cycles", "-1"], "--cycles"),
     (["optimise", "--age", "365", "--out", "{tmp}/o3", "--cycles", "nan"], "--cycles"),
@@ -236,3 +250,21 @@ def test_rigid_sd_file_is_refused(files: dict[str, Path], capsys: pytest.Capture
     assert main(["simulate", "--age", "365", "--sd", str(sd)]) == 2
     err = capsys.readouterr().err
     assert "rigid_sd.toml: joints." in err and ".b: 1e+12 is over 1000x" in err, err
+
+
+def test_library_errors_name_fields_and_the_cli_names_flags(
+    files: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    from equigait.errors import InputError
+    from equigait.experiments.design import ExperimentConfig
+    from equigait.herd import HerdConfig
+
+    with pytest.raises(InputError, match=r"^HerdConfig.count: ") as herd_err:
+        HerdConfig(count=0, ages=(300.0, 400.0))
+    with pytest.raises(InputError, match=r"^ExperimentConfig.runs: ") as exp_err:
+        ExperimentConfig(runs=0)
+    assert "--" not in str(herd_err.value) and "--" not in str(exp_err.value)
+    # demo has --age (one horse), not the herd's --ages
+    assert main(["demo", "--out", str(files["tmp"] / "d9"), "--age", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "--age: " in err and "--ages" not in err, err

@@ -19,7 +19,8 @@ from equigait.files import read_json_object
 
 @contextmanager
 def flag_errors(fields: Mapping[str, str]) -> Iterator[None]:
-    """Re-raise an InputError or ValueError that names one of `fields` as an InputError of its flag."""
+    """Re-raise an InputError or ValueError that names one of `fields` as an InputError of its flag
+    (any other error passes unchanged: a ValueError about something else is a bug, not input)."""
     try:
         yield
     except (InputError, ValueError) as exc:
@@ -27,9 +28,7 @@ def flag_errors(fields: Mapping[str, str]) -> Iterator[None]:
         for field, flag in fields.items():
             if field in text:
                 raise InputError(text, source=flag) from None
-        if isinstance(exc, InputError):
-            raise
-        raise InputError(text) from None
+        raise
 
 
 def check_cycles(cycles: float, flag: str = "--cycles", *, timestep: float | None = None) -> None:
@@ -102,3 +101,37 @@ def check_run_files(run: Path) -> None:
     for name in RUN_JSON_FILES:
         for path in sorted(run.rglob(name)):
             read_json_object(path)
+
+
+def check_workers(workers: int | None) -> None:
+    """--workers: None (the default) or a whole number in [1, limits.MAX_WORKERS]."""
+    if workers is not None:
+        limits.check_count(workers, 1, limits.MAX_WORKERS, field="--workers")
+
+
+# The fields of the herd and experiment libraries, and the flags that set them.
+HERD_FLAGS = {
+    "HerdConfig.ages": "--ages",
+    "HerdConfig.count": "--count",
+    "HerdConfig.seed": "--seed",
+    "HerdConfig.validation_cycles": "--validation-cycles",
+    "HerdConfig.cycles": "--cycles",
+    "HerdConfig.budget": "--budget",
+    "run_herd.executor": "--executor",
+    "run_herd.workers": "--workers",
+    "run_herd.address": "--address",
+}
+EXPERIMENT_FLAGS = {
+    "ExperimentConfig.models/approaches": "--models/--approaches",
+    "ExperimentConfig.models": "--models",
+    "ExperimentConfig.approaches": "--approaches",
+    "ExperimentConfig.runs": "--runs",
+    "ExperimentConfig.generations": "--generations",
+    "ExperimentConfig.population": "--population",
+    "ExperimentConfig.cycles": "--cycles",
+    "ExperimentConfig.sweep_steps": "--sweep-steps",
+    "ExperimentConfig.base_seed": "--seed",
+    "run_experiment.runner": "--executor",
+    "run_experiment.workers": "--workers",
+    "run_experiment.address": "--address",
+}

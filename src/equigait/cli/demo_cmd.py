@@ -42,25 +42,27 @@ def demo_command(
     """Optimise and export a yearling on the shipped data, then print how to look at it."""
     from rich.console import Console
 
-    from equigait.cli.checks import check_age
+    from equigait.cli.checks import HERD_FLAGS, check_age, flag_errors
     from equigait.cli.herd_cmd import herd_config
     from equigait.cli.optimise_cmd import RichProgress, print_result
     from equigait.herd import run_herd
     from equigait.herd.horse_job import HORSES_DIR
 
     check_age(age)  # demo has --age, not a herd's --ages range
-    cfg = herd_config(
-        count=1,
-        ages=f"{age!r}",
-        breed=None,
-        variation=None,
-        seed=DEMO_SEED,
-        budget=budget,
-        cycles=cycles,
-        validation_cycles=validation_cycles,
-        sweep=sweep,
-        formats="glb,bvh,csv,mp4",
-    )
+    flags = {**HERD_FLAGS, "HerdConfig.ages": "--age"}
+    with flag_errors(flags):
+        cfg = herd_config(
+            count=1,
+            ages=f"{age!r}",
+            breed=None,
+            variation=None,
+            seed=DEMO_SEED,
+            budget=budget,
+            cycles=cycles,
+            validation_cycles=validation_cycles,
+            sweep=sweep,
+            formats="glb,bvh,csv,mp4",
+        )
     cfg = replace(cfg, variation={})  # one horse of the shipped build: no conformation variation
     horse = cfg.horses()[0]
     spec = cfg.optimise_config(horse).horse.spec()
@@ -69,7 +71,7 @@ def demo_command(
         f"[bold]equigait demo[/]: a {age:g}-day horse ({spec.mass_kg:.0f} kg, hip height {spec.hip_height_m:.2f} m); "
         f"searching spring-dampers, then a gait (budget {budget}, {cycles:g} cycles per evaluation)"
     )
-    with RichProgress() as bars:
+    with RichProgress() as bars, flag_errors(flags):
         manifest = run_herd(cfg, out, progress=bars)
     entry = manifest["horses"][0]
     run_dir = out / HORSES_DIR / horse.id

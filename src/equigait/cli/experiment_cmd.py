@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
 from equigait.errors import InputError
 
 experiment_app = typer.Typer(
@@ -150,7 +151,8 @@ def paper_cmd(
 
     from equigait.experiments.runner import run_experiment
 
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep)
+    with flag_errors(EXPERIMENT_FLAGS):
+        cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep)
     console = Console(stderr=True)
 
     def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:
@@ -159,7 +161,11 @@ def paper_cmd(
             f"{result['gait_fitness']:.4g}, {result['evaluations']} evaluations"
         )
 
-    summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
+    from equigait.cli.checks import check_workers
+
+    check_workers(workers)
+    with flag_errors(EXPERIMENT_FLAGS):
+        summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
     _print_claims(console, summary, out)
     if summary["failed_runs"]:
         for f in summary["failed_runs"]:
@@ -202,7 +208,8 @@ def estimate_cmd(
     from equigait.experiments.estimate import estimate
     from equigait.experiments.runner import available_cpus
 
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
+    with flag_errors(EXPERIMENT_FLAGS):
+        cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
     typer.echo(json.dumps(estimate(cfg, cores or available_cpus()), indent=2))

@@ -10,6 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
 from equigait.cli.checks import flag_errors, writable_dir
 from equigait.errors import InputError
 from equigait.ge.checkpoint import CHECKPOINT_NAME
@@ -47,8 +48,7 @@ def map_cmd(
 
     if consumption not in ("geva", "eager"):
         raise InputError(f"--consumption: expected geva or eager, got {consumption!r}")
-    if max_wraps < 0:
-        raise InputError("--max-wraps: expected an integer >= 0")
+    limits.check_count(max_wraps, 0, limits.MAX_WRAPS, field="--max-wraps")
     g = load_grammar(grammar)
     r = map_genome(g, _parse_genome(genome), max_wraps=max_wraps, consumption=consumption)  # type: ignore[arg-type]
     out = dataclasses.asdict(r)

@@ -112,22 +112,28 @@ def herd_command(
     ] = None,
 ) -> None:
     """Optimise a herd of distinct horses of different ages and builds, export each, write herd.json."""
+    from equigait.cli.checks import HERD_FLAGS, flag_errors
     from equigait.herd import run_herd
 
-    cfg = herd_config(
-        count=count,
-        ages=ages,
-        breed=breed,
-        variation=variation,
-        seed=seed,
-        budget=budget,
-        cycles=cycles,
-        validation_cycles=validation_cycles,
-        sweep=sweep,
-        formats=formats,
-        calibration=calibration,
-    )
-    manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
+    with flag_errors(HERD_FLAGS):
+        cfg = herd_config(
+            count=count,
+            ages=ages,
+            breed=breed,
+            variation=variation,
+            seed=seed,
+            budget=budget,
+            cycles=cycles,
+            validation_cycles=validation_cycles,
+            sweep=sweep,
+            formats=formats,
+            calibration=calibration,
+        )
+    from equigait.cli.checks import check_workers
+
+    check_workers(workers)
+    with flag_errors(HERD_FLAGS):
+        manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
     typer.echo(
         f"herd of {manifest['done']} horses in {out}: herd.json; look at it with `equigait view {out}`"
     )

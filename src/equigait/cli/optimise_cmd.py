@@ -9,7 +9,14 @@ from typing import Annotated, Any
 import typer
 
 from equigait import limits
-from equigait.cli.checks import check_age, check_cycles, check_run_files, flag_errors, writable_dir
+from equigait.cli.checks import (
+    check_age,
+    check_cycles,
+    check_run_files,
+    check_workers,
+    flag_errors,
+    writable_dir,
+)
 from equigait.cli.model_cmd import parse_age, parse_conformation
 from equigait.errors import InputError
 from equigait.files import read_json_object
@@ -135,6 +142,7 @@ def optimise_command(
         breed_file=str(growth) if growth else None,
         **calibration_fields(calibration),
     )
+    check_workers(workers)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     console = Console(stderr=True)
@@ -224,6 +232,7 @@ def calibrate_command(
     check_cycles(cycles)
     writable_dir(out)
     check_run_files(out)
+    check_workers(workers)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     try:

@@ -73,25 +73,32 @@ class ExperimentConfig:
     def __post_init__(self) -> None:
         for name in self.models:
             if name not in MODELS:
-                raise InputError(f"unknown model {name!r}; expected {', '.join(MODELS)}", source="--models")
+                raise InputError(
+                    f"unknown model {name!r}; expected {', '.join(MODELS)}", source="ExperimentConfig.models"
+                )
         for a in self.approaches:
             if a not in SERIES:
                 raise InputError(
-                    f"unknown approach {a!r}; expected one of {', '.join(SERIES)}", source="--approaches"
+                    f"unknown approach {a!r}; expected one of {', '.join(SERIES)}",
+                    source="ExperimentConfig.approaches",
                 )
         if not self.models or not self.approaches:
-            raise InputError("needs at least one model and one approach", source="--models/--approaches")
-        _at_least(self.runs, 1, "--runs")
-        _at_least(self.generations, 1, "--generations")
-        _at_least(self.population, 2, "--population")
+            raise InputError(
+                "needs at least one model and one approach", source="ExperimentConfig.models/approaches"
+            )
+        _at_least(self.runs, 1, "ExperimentConfig.runs")
+        _at_least(self.generations, 1, "ExperimentConfig.generations")
+        _at_least(self.population, 2, "ExperimentConfig.population")
         if not (isinstance(self.cycles, int | float) and self.cycles >= 2):
-            raise InputError(f"expected a number >= 2, got {self.cycles!r}", source="--cycles")
+            raise InputError(f"expected a number >= 2, got {self.cycles!r}", source="ExperimentConfig.cycles")
         if len(self.sweep_steps) != 2:
-            raise InputError(f"expected K,B, got {self.sweep_steps!r}", source="--sweep-steps")
+            raise InputError(f"expected K,B, got {self.sweep_steps!r}", source="ExperimentConfig.sweep_steps")
         for n in self.sweep_steps:
-            _at_least(n, 1, "--sweep-steps")
+            _at_least(n, 1, "ExperimentConfig.sweep_steps")
         if not isinstance(self.base_seed, int) or self.base_seed < 0:
-            raise InputError(f"expected a whole number >= 0, got {self.base_seed!r}", source="--seed")
+            raise InputError(
+                f"expected a whole number >= 0, got {self.base_seed!r}", source="ExperimentConfig.base_seed"
+            )
 
     def ge_params(self) -> GEParams:
         return table1_params(self.generations, self.population)

@@ -46,8 +46,9 @@ def parse_models(text: str) -> tuple[str, ...]:
     bad = [n for n in names if n not in MODELS]
     if not names or bad:
         raise InputError(
-            f"expected a comma-separated list of {', '.join(MODELS)}, got {text!r}", source="--models"
+            f"expected a comma-separated list of {', '.join(MODELS)}, got {text!r}",
+            source="ExperimentConfig.models",
         )
     if len(set(names)) != len(names):
-        raise InputError(f"a model is listed twice in {text!r}", source="--models")
+        raise InputError(f"a model is listed twice in {text!r}", source="ExperimentConfig.models")
     return names

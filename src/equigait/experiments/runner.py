@@ -151,11 +151,13 @@ def _init_local_worker(parent: int) -> None:
 # ---------------------------------------------------------------------- dispatch
 def check_runner(runner: str, workers: int | None, address: str | None) -> None:
     if runner not in RUNNERS:
-        raise InputError(f"expected one of {', '.join(RUNNERS)}, got {runner!r}", source="--executor")
+        raise InputError(
+            f"expected one of {', '.join(RUNNERS)}, got {runner!r}", source="run_experiment.runner"
+        )
     if address is not None and runner != "ray":
-        raise InputError("a cluster address is only used with --executor ray", source="--address")
+        raise InputError("a cluster address is only used with runner 'ray'", source="run_experiment.address")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
+        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="run_experiment.workers")
 
 
 def execute(
@@ -249,7 +251,9 @@ def _run_ray(
     try:
         import ray
     except ImportError:
-        raise InputError("needs Ray: pip install 'equigait[ray]'", source="--executor ray") from None
+        raise InputError(
+            "needs Ray: pip install 'equigait[ray]'", source="run_experiment.runner ray"
+        ) from None
     owns, temp_dir = False, None
     if not ray.is_initialized():
         quiet: dict[str, Any] = {"logging_level": logging.WARNING, "log_to_driver": False}
@@ -258,7 +262,8 @@ def _run_ray(
                 ray.init(address=address, **quiet)
             except ConnectionError as err:
                 raise InputError(
-                    f"could not connect to a Ray cluster at {address!r}: {err}", source="--address"
+                    f"could not connect to a Ray cluster at {address!r}: {err}",
+                    source="run_experiment.address",
                 ) from None
         else:
             temp_dir = tempfile.mkdtemp(prefix="equigait-ray-")

@@ -84,7 +84,7 @@ _INT_MIN = {
 _INT_MAX = {
     "generations": limits.MAX_GENERATIONS,
     "population_size": limits.MAX_POPULATION,
-    "max_wraps": 1_000,
+    "max_wraps": limits.MAX_WRAPS,
     "elite_size": limits.MAX_POPULATION,
     "tournament_size": limits.MAX_POPULATION,
     "max_depth": 10_000,

@@ -20,7 +20,7 @@ _GEN_X_POP = re.compile(r"^\s*(\d+)\s*x\s*(\d+)\s*$", re.IGNORECASE)
 
 
 def budget_params(budget: str) -> GEParams:
-    """GE parameters of a budget name; InputError naming --budget for anything else."""
+    """GE parameters of a budget name; InputError naming HerdConfig.budget for anything else."""
     table1 = load_params(data_path("table1.toml"))
     name = budget.strip().lower()
     if name == "table1":
@@ -32,14 +32,14 @@ def budget_params(budget: str) -> GEParams:
         if m is None:
             raise InputError(
                 f"expected quick, table1 or GENERATIONSxPOPULATION (e.g. 10x20), got {budget!r}",
-                source="--budget",
+                source="HerdConfig.budget",
             )
         generations, population = int(m.group(1)), int(m.group(2))
     if not (1 <= generations <= limits.MAX_GENERATIONS and 2 <= population <= limits.MAX_POPULATION):
         raise InputError(
             f"needs 1 to {limits.MAX_GENERATIONS} generations and a population of 2 to {limits.MAX_POPULATION}, "
             f"got {generations}x{population}",
-            source="--budget",
+            source="HerdConfig.budget",
         )
     return replace(
         table1,

@@ -99,7 +99,7 @@ def parse_ages(text: str | None, youngest: float) -> tuple[float, float]:
         hi = float(hi_text) if sep else lo
     except ValueError:
         raise InputError(
-            f"expected LOW:HIGH ages in days (e.g. 120:2000), got {text!r}", source="--ages"
+            f"expected LOW:HIGH ages in days (e.g. 120:2000), got {text!r}", source="HerdConfig.ages"
         ) from None
     return lo, hi
 
@@ -112,33 +112,35 @@ def check_herd(cfg: HerdConfig) -> None:
     ):
         raise InputError(
             f"expected a whole number of horses in [1, {limits.MAX_HORSES}], got {cfg.count!r}",
-            source="--count",
+            source="HerdConfig.count",
         )
     if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int) or cfg.seed < 0:
-        raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="--seed")
+        raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="HerdConfig.seed")
     growth = load_growth(Path(cfg.breed_file) if cfg.breed_file else None)
     lo, hi = cfg.ages
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise InputError(f"ages must be finite numbers of days, got {lo:g}:{hi:g}", source="--ages")
+        raise InputError(f"ages must be finite numbers of days, got {lo:g}:{hi:g}", source="HerdConfig.ages")
     if lo > hi:
         raise InputError(
-            f"the range {lo:g}:{hi:g} is inverted: expected LOW:HIGH with LOW <= HIGH", source="--ages"
+            f"the range {lo:g}:{hi:g} is inverted: expected LOW:HIGH with LOW <= HIGH",
+            source="HerdConfig.ages",
         )
     if lo < growth.youngest_age_days or hi > MAX_AGE_DAYS:
         raise InputError(
             f"{lo:g}:{hi:g} d is outside the supported ages {growth.youngest_age_days:g}:{MAX_AGE_DAYS:g} d "
             f"(youngest from 'youngest_age_days' of {growth.source})",
-            source="--ages",
+            source="HerdConfig.ages",
         )
     top = limits.MAX_CYCLES
     if not (math.isfinite(cfg.cycles) and 2.0 <= cfg.cycles <= top):
         raise InputError(
-            f"expected 2 to {top:g} gait cycles per evaluation, got {cfg.cycles:g}", source="--cycles"
+            f"expected 2 to {top:g} gait cycles per evaluation, got {cfg.cycles:g}",
+            source="HerdConfig.cycles",
         )
     if not (math.isfinite(cfg.validation_cycles) and 2.0 <= cfg.validation_cycles <= top):
         raise InputError(
             f"expected 2 to {top:g} validation cycles, got {cfg.validation_cycles:g}",
-            source="--validation-cycles",
+            source="HerdConfig.validation_cycles",
         )
     parse_formats(",".join(cfg.formats))
     budget_params(cfg.budget)

@@ -141,13 +141,13 @@ def run_herd(
     """
     if executor not in EXECUTOR_KINDS:
         raise InputError(
-            f"expected one of {', '.join(EXECUTOR_KINDS)}, got {executor!r}", source="--executor"
+            f"expected one of {', '.join(EXECUTOR_KINDS)}, got {executor!r}", source="run_herd.executor"
         )
     if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
+        raise InputError(f"expected a whole number >= 1, got {workers!r}", source="run_herd.workers")
     if address is not None and executor != "ray":
         raise InputError(
-            f"a cluster address is only used by --executor ray, not {executor!r}", source="--address"
+            f"a cluster address is only used by executor 'ray', not {executor!r}", source="run_herd.address"
         )
     out = Path(out)
     check_out_dir(out, cfg)

@@ -59,8 +59,8 @@ def sample_herd(
         else:
             raise InputError(
                 f"cannot draw {count} distinct horses from ages {ages[0]:g}-{ages[1]:g} d with this "
-                "variation: widen --ages or the variation",
-                source="--count",
+                "variation: widen the ages or the variation",
+                source="HerdConfig.count",
             )
         seen.add((age, conf))
         horses.append(HorseDraw(i, horse_id(i, age), age, conf, int(rng.integers(1, SEED_LIMIT))))

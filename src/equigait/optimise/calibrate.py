@@ -49,7 +49,7 @@ def calibrate(
     progress: Callable[[Progress], None] | None = None,
 ) -> Calibration:
     if rounds < 1:
-        raise InputError(f"must be >= 1, got {rounds}", source="--rounds")
+        raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
         age_days=ADULT_AGE_DAYS,
         params=params,
