@@ -53,6 +53,13 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         run.mkdir()
         (run / "config.json").write_bytes(content)
         f[name] = run
+    f["sweep_corrupt"] = d / "sweep_corrupt"
+    f["sweep_corrupt"].mkdir()
+    (f["sweep_corrupt"] / "config.json").write_text("{}")
+    (f["sweep_corrupt"] / "sweep.json").write_bytes(b'{"k": [1.0, \xe9')
+    f["herd_horse"] = d / "herd_horse"
+    (f["herd_horse"] / "horses" / "h0" / "phases" / "0_sd").mkdir(parents=True)
+    (f["herd_horse"] / "horses" / "h0" / "phases" / "0_sd" / "phase.json").write_text('{"name": ')
     f["exp_corrupt"] = d / "exp_corrupt"
     f["exp_corrupt"].mkdir()
     (f["exp_corrupt"] / "manifest.json").write_text('{"config": ')
@@ -133,6 +140,9 @@ ROWS: list[tuple[list[str], str]] = [
     (["optimise", "--age", "365", "--out", "{cfg_corrupt}"], "config.json"),
     (["optimise", "--age", "365", "--out", "{cfg_latin1}"], "config.json"),
     (["optimise", "--age", "365", "--out", "{cfg_list}"], "config.json"),
+    (["optimise", "--age", "365", "--out", "{sweep_corrupt}"], "sweep.json: not UTF-8"),
+    (["play", "{sweep_corrupt}", "{latin1_txt}"], "sweep.json: not UTF-8"),
+    (["herd", "--out", "{herd_horse}", "--count", "1"], "phase.json: line 1"),
     (["calibrate", "--out", "{tmp}/c1", "--cycles", "0"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c2", "--cycles", "nan"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c3", "--rounds", "0"], "--rounds"),
@@ -150,6 +160,9 @@ ROWS: list[tuple[list[str], str]] = [
     (["experiment", "report", "--out", "{exp_list}"], "manifest.json"),
     (["experiment", "paper", "--out", "{exp_corrupt}", "--scale", "quick"], "manifest.json"),
     (["experiment", "paper", "--out", "{tmp}/e1", "--runs", "100000000"], "--runs"),
+    (["experiment", "estimate", "--runs", "100000000"], "--runs"),
+    (["experiment", "estimate", "--cores", "0"], "--cores"),
+    (["experiment", "paper", "--out", "{tmp}/e4", "--executor", "cloud"], "--executor"),
     (["experiment", "paper", "--out", "{tmp}/e2", "--population", "1000000000000"], "--population"),
     # herd / demo
     (["herd", "--out", "{herd_cfg}", "--count", "1"], "herd_config.json"),

@@ -89,3 +89,16 @@ def test_sd_multipliers_are_required_not_defaulted(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="r.toml: not valid TOML"):
         load_sd_multipliers(p)
     assert load_sd_multipliers() == (8.0, 0.5)  # the shipped calibration has it
+
+
+def test_a_herd_carries_the_user_calibration_into_each_horse(tmp_path: Path) -> None:
+    from equigait.herd import HerdConfig
+
+    files = (str(tmp_path / "sd_base_range.toml"), str(tmp_path / "base_gait.toml"))
+    plain = HerdConfig(count=1, ages=(300.0, 300.0))
+    mine = HerdConfig(count=1, ages=(300.0, 300.0), calibration=files)
+    assert "calibration" not in plain.to_json()  # herds made before the option resume unchanged
+    assert mine.to_json()["calibration"] == list(files)
+    opt = mine.optimise_config(mine.horses()[0])
+    assert (opt.base_range_file, opt.base_gait_file) == files
+    assert plain.optimise_config(plain.horses()[0]).base_range_file is None

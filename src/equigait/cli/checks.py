@@ -20,13 +20,19 @@ from equigait.files import read_json_object
 @contextmanager
 def flag_errors(fields: Mapping[str, str]) -> Iterator[None]:
     """Re-raise an InputError or ValueError that names one of `fields` as an InputError of its flag
-    (any other error passes unchanged: a ValueError about something else is a bug, not input)."""
+    (any other error passes unchanged: a ValueError about something else is a bug, not input).
+
+    A qualified field (`SimConfig.cycles`, `'population_size'`) matches anywhere in the message; a
+    bare one (`age_days`) only an InputError whose source it is, so `youngest_age_days` in a growth
+    file's message is not taken for it."""
     try:
         yield
     except (InputError, ValueError) as exc:
         text = str(exc)
+        source = exc.source if isinstance(exc, InputError) else None
         for field, flag in fields.items():
-            if field in text:
+            qualified = "." in field or "'" in field
+            if source == field or (qualified and field in text):
                 raise InputError(text, source=flag) from None
         raise
 
@@ -47,16 +53,21 @@ def check_cycles(cycles: float, flag: str = "--cycles", *, timestep: float | Non
 
 
 def check_age(age: float, flag: str = "--age") -> float:
-    """A finite age in (0, MAX_AGE_DAYS] (older horses are all the mature base model)."""
+    """A finite age of at most MAX_AGE_DAYS (older horses are all the mature base model). The
+    youngest supported age is the growth file's; `build_spec` checks it (field `age_days`, which
+    the commands map to --age with `AGE_FLAGS`)."""
     from equigait.herd.config import MAX_AGE_DAYS
 
-    if not (isinstance(age, int | float) and math.isfinite(age) and 0 < age <= MAX_AGE_DAYS):
+    if not (isinstance(age, int | float) and math.isfinite(age) and age <= MAX_AGE_DAYS):
         raise InputError(
-            f"expected an age in days in (0, {MAX_AGE_DAYS:g}] (older horses are the mature base model), "
+            f"expected an age in days of at most {MAX_AGE_DAYS:g} (older horses are the mature base model), "
             f"got {age!r}",
             source=flag,
         )
     return float(age)
+
+
+AGE_FLAGS = {"age_days": "--age"}
 
 
 def writable_dir(path: Path, flag: str = "--out") -> Path:
@@ -67,7 +78,7 @@ def writable_dir(path: Path, flag: str = "--out") -> Path:
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
-        raise InputError(f"cannot write to this folder ({exc.strerror})", source=f"{flag} {path}") from None
+        raise InputError(f"not writable ({exc.strerror})", source=f"{flag} {path}") from None
     return path
 
 

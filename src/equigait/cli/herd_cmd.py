@@ -129,9 +129,11 @@ def herd_command(
             formats=formats,
             calibration=calibration,
         )
-    from equigait.cli.checks import check_workers
+    from equigait.cli.checks import check_run_files, check_workers
+    from equigait.herd.horse_job import HORSES_DIR
 
     check_workers(workers)
+    check_run_files(out / HORSES_DIR)  # the horses' run folders a resume reads back
     with flag_errors(HERD_FLAGS):
         manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
     typer.echo(

@@ -73,14 +73,15 @@ def model_command(
 ) -> None:
     """Build the horse of one age: print total mass, hip and withers height and the segment table."""
     from equigait.anatomy import build_spec, load_base_model, load_growth
-    from equigait.cli.checks import check_age
+    from equigait.cli.checks import AGE_FLAGS, check_age, flag_errors
 
-    spec = build_spec(
-        check_age(parse_age(age)),
-        growth=load_growth(growth),
-        base=load_base_model(breed),
-        conformation=parse_conformation(conformation),
-    )
+    with flag_errors(AGE_FLAGS):
+        spec = build_spec(
+            check_age(parse_age(age)),
+            growth=load_growth(growth),
+            base=load_base_model(breed),
+            conformation=parse_conformation(conformation),
+        )
     if out is not None:
         from equigait.physics.model import build_mjcf
 

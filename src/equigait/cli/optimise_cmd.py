@@ -10,6 +10,7 @@ import typer
 
 from equigait import limits
 from equigait.cli.checks import (
+    AGE_FLAGS,
     check_age,
     check_cycles,
     check_run_files,
@@ -129,8 +130,6 @@ def optimise_command(
     from equigait.optimise.pipeline import OptimiseConfig, Pipeline, open_executor
 
     check_cycles(cycles)
-    writable_dir(out)
-    check_run_files(out)  # a resume reads them back: a damaged one is named now, not a traceback later
     cfg = OptimiseConfig(
         age_days=check_age(parse_age(age)),
         params=load_run_params(params, generations, population),
@@ -142,6 +141,10 @@ def optimise_command(
         breed_file=str(growth) if growth else None,
         **calibration_fields(calibration),
     )
+    with flag_errors(AGE_FLAGS):
+        cfg.horse.spec()  # a horse too young for the growth file is named before anything is written
+    writable_dir(out)
+    check_run_files(out)  # a resume reads them back: a damaged one is named now, not a traceback later
     check_workers(workers)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)

@@ -10,7 +10,7 @@ from typing import Annotated, Any
 import typer
 
 from equigait import limits
-from equigait.cli.checks import check_age, check_cycles
+from equigait.cli.checks import AGE_FLAGS, check_age, check_cycles, flag_errors
 from equigait.errors import InputError
 
 
@@ -73,7 +73,8 @@ def simulate_cmd(
     check_cycles(cycles, timestep=timestep)
     config = SimConfig(cycles=cycles, timestep=timestep)
 
-    spec = build_spec(age)
+    with flag_errors(AGE_FLAGS):
+        spec = build_spec(age)
     g = load_gait(gait) if gait is not None else seed_gait()
     k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
     if sd is not None:

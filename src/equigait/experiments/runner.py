@@ -34,7 +34,7 @@ from typing import Any
 from equigait.errors import InputError
 from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
 from equigait.files import read_json_object
-from equigait.ge.executors import WORKER_THREAD_ENV
+from equigait.ge.executors import WORKER_THREAD_ENV, worker_spawn_environment
 from equigait.optimise.pipeline import write_json
 
 MANIFEST = "manifest.json"
@@ -144,7 +144,7 @@ def _watch_parent(parent: int) -> None:
 
 
 def _init_local_worker(parent: int) -> None:
-    os.environ.update(WORKER_THREAD_ENV)
+    os.environ.update(WORKER_THREAD_ENV)  # for subprocesses the run may start; BLAS read it at spawn
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
@@ -224,8 +224,11 @@ def _run_local(
     )
     futures: dict[Future[dict[str, Any]], RunSpec] = {}
     try:
-        for s in pending:
-            futures[pool.submit(run_one, s.to_json(), str(run_dir(out, s)))] = s
+        # Workers are spawned inside submit(): in this environment, so one BLAS/OpenMP thread is set
+        # before the child imports numpy (the initializer runs after the imports: too late for BLAS).
+        with worker_spawn_environment():
+            for s in pending:
+                futures[pool.submit(run_one, s.to_json(), str(run_dir(out, s)))] = s
         waiting = set(futures)
         while waiting:
             ready, waiting = wait(waiting, return_when=FIRST_COMPLETED)

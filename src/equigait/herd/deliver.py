@@ -57,6 +57,8 @@ def _read_json(path: Path) -> dict[str, Any]:
         raise InputError(f"cannot read {path.name}: {exc.strerror}", source=str(path)) from None
     except json.JSONDecodeError as exc:
         raise InputError(f"line {exc.lineno}: not valid JSON ({exc.msg})", source=str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", source=str(path)) from None
     if not isinstance(data, dict):
         raise InputError("expected a JSON object", source=str(path))
     return data

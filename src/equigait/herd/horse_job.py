@@ -53,7 +53,7 @@ def read_done_entry(horse_dir: Path) -> dict[str, Any] | None:
         return None
     try:
         entry = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
+    except (OSError, ValueError):  # unreadable, not UTF-8, not JSON: the horse is done again
         return None
     herd_dir = horse_dir.parent.parent
     files = entry.get("files", {}) if isinstance(entry, dict) else {}
