@@ -281,3 +281,12 @@ def test_library_errors_name_fields_and_the_cli_names_flags(
     assert main(["demo", "--out", str(files["tmp"] / "d9"), "--age", "5"]) == 2
     err = capsys.readouterr().err
     assert "--age: " in err and "--ages" not in err, err
+
+
+def test_a_command_module_that_fails_to_import_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Not silently dropped from the CLI: the error names the module."""
+    import equigait.cli.main as cli_main
+
+    monkeypatch.setattr(cli_main, "_COMMANDS", (("equigait.cli.no_such_cmd", "register"),))
+    with pytest.raises(ImportError, match=r"command module equigait.cli.no_such_cmd failed to import"):
+        cli_main._register_all()
