@@ -48,25 +48,28 @@ def demo_command(
     """Optimise and export a yearling on the shipped data, then print how to look at it."""
     from rich.console import Console
 
+    from equigait.cli.checks import HERD_FLAGS, check_age, flag_errors
     from equigait.cli.herd_cmd import budget_text, herd_config
     from equigait.cli.optimise_cmd import RichProgress, print_result
     from equigait.herd import run_herd
     from equigait.herd.horse_job import HORSES_DIR
 
     budget = budget_text(generations, population, old_budget, default=DEMO_BUDGET)
-    age_days = parse_age(age)
-    cfg = herd_config(
-        count=1,
-        ages=f"{age_days!r}",
-        breed=None,
-        variation=None,
-        seed=DEMO_SEED,
-        budget=budget,
-        cycles=cycles,
-        validation_cycles=validation_cycles,
-        sweep=sweep,
-        formats="glb,bvh,csv,mp4",
-    )
+    age_days = check_age(parse_age(age))  # demo has --age, not a herd's --ages range
+    flags = {**HERD_FLAGS, "HerdConfig.ages": "--age"}
+    with flag_errors(flags):
+        cfg = herd_config(
+            count=1,
+            ages=f"{age_days!r}",
+            breed=None,
+            variation=None,
+            seed=DEMO_SEED,
+            budget=budget,
+            cycles=cycles,
+            validation_cycles=validation_cycles,
+            sweep=sweep,
+            formats="glb,bvh,csv,mp4",
+        )
     cfg = replace(cfg, variation={})  # one horse of the shipped build: no conformation variation
     horse = cfg.horses()[0]
     spec = cfg.optimise_config(horse).horse.spec()
@@ -75,7 +78,7 @@ def demo_command(
         f"[bold]equigait demo[/]: a {age_days:g}-day horse ({spec.mass_kg:.0f} kg, hip height {spec.hip_height_m:.2f} m); "
         f"searching spring-dampers, then a gait (budget {budget}, {cycles:g} cycles per evaluation)"
     )
-    with RichProgress() as bars:
+    with RichProgress() as bars, flag_errors(flags):
         manifest = run_herd(cfg, out, progress=bars)
     entry = manifest["horses"][0]
     run_dir = out / HORSES_DIR / horse.id

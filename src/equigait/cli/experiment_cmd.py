@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
 from equigait.cli.options import OldSweepSteps, Sweep, alias, parse_steps
 from equigait.errors import InputError
 
@@ -48,6 +49,20 @@ def _design(
         raise InputError(
             f"expected distinct names among {', '.join(SERIES)}, got {approaches!r}", source="--approaches"
         )
+    from equigait import limits
+    from equigait.cli.checks import check_cycles
+
+    if runs is not None:
+        limits.check_count(runs, 1, limits.MAX_RUNS, field="--runs")
+    if generations is not None:
+        limits.check_count(generations, 1, limits.MAX_GENERATIONS, field="--generations")
+    if population is not None:
+        limits.check_count(population, 2, limits.MAX_POPULATION, field="--population")
+    if cycles is not None:
+        check_cycles(cycles)
+    steps = parse_steps(sweep, sweep_source)
+    for n in steps:
+        limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)
     return ExperimentConfig(
         models=parse_models(models),
         approaches=names,
@@ -56,7 +71,7 @@ def _design(
         population=s.population if population is None else population,
         cycles=s.cycles if cycles is None else cycles,
         base_seed=seed,
-        sweep_steps=parse_steps(sweep, sweep_source),
+        sweep_steps=steps,
     )
 
 
@@ -128,7 +143,10 @@ def paper_cmd(
 
     old = alias(None, sweep_steps, new_name="--sweep", old_name="--sweep-steps")
     sweep_text, source = (sweep, "--sweep") if old is None else (old, "--sweep-steps")
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source)
+    with flag_errors(EXPERIMENT_FLAGS):
+        cfg = _design(
+            scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source
+        )
     console = Console(stderr=True)
 
     def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:
@@ -137,7 +155,11 @@ def paper_cmd(
             f"{result['gait_fitness']:.4g}, {result['evaluations']} evaluations"
         )
 
-    summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
+    from equigait.cli.checks import check_workers
+
+    check_workers(workers)
+    with flag_errors(EXPERIMENT_FLAGS):
+        summary = run_experiment(cfg, out, runner=executor, workers=workers, address=address, on_done=done)
     _print_claims(console, summary, out)
     if summary["failed_runs"]:
         for f in summary["failed_runs"]:
@@ -180,7 +202,8 @@ def estimate_cmd(
     from equigait.experiments.estimate import estimate
     from equigait.experiments.runner import available_cpus
 
-    cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
+    with flag_errors(EXPERIMENT_FLAGS):
+        cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
     typer.echo(json.dumps(estimate(cfg, cores or available_cpus()), indent=2))
@@ -191,7 +214,11 @@ def _print_claims(console: Any, summary: dict[str, Any], out: Path) -> None:
 
     t = Table("claim", "verdict")
     for c in summary["claims"]:
-        t.add_row(c["id"], {True: "held", False: "not held", None: "not testable"}[c["held"]])
+        kind = c.get("kind", "finding")
+        t.add_row(
+            c["id"] + ("" if kind == "finding" else f" ({kind})"),
+            {True: "held", False: "not held", None: "not testable"}[c["held"]],
+        )
     console.print(t)
     console.print(f"{summary['runs_finished']}/{summary['runs_total']} runs; report in {out / 'report.html'}")
 

@@ -10,8 +10,11 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import flag_errors, writable_dir
 from equigait.cli.options import Generations, Population, Seed
 from equigait.errors import InputError
+from equigait.ge.checkpoint import CHECKPOINT_NAME
 
 ge_app = typer.Typer(
     help="Grammatical Evolution (GEVA semantics): map genomes, run benchmark problems.", no_args_is_help=True
@@ -46,8 +49,7 @@ def map_cmd(
 
     if consumption not in ("geva", "eager"):
         raise InputError(f"--consumption: expected geva or eager, got {consumption!r}")
-    if max_wraps < 0:
-        raise InputError("--max-wraps: expected an integer >= 0")
+    limits.check_count(max_wraps, 0, limits.MAX_WRAPS, field="--max-wraps")
     g = load_grammar(grammar, dialect=dialect_for(consumption))  # the reader of the same system
     r = map_genome(g, _parse_genome(genome), max_wraps=max_wraps, consumption=consumption)  # type: ignore[arg-type]
     out = dataclasses.asdict(r)
@@ -98,21 +100,20 @@ def run_cmd(
     if generations is not None:
         overrides["generations"] = generations
     if population is not None:
+        # as `optimise` does: Table 1's 7 elites shrink to fit a smaller population
         overrides["population_size"] = population
-    try:
+        overrides["elite_size"] = min(p.elite_size, population - 1)
+    with flag_errors({"'generations'": "--generations", "'population_size'": "--population"}):
         p = dataclasses.replace(p, **overrides)
-    except InputError as exc:
-        raise InputError(f"command-line override: {exc}") from exc
     g = load_grammar(grammar or quartic_grammar_path(), dialect=dialect_for(p.codon_consumption))
-    from equigait.ge.checkpoint import CHECKPOINT_NAME
     from equigait.jobs import exclusive_dir
 
-    if resume and not (out / CHECKPOINT_NAME).exists():
-        raise InputError("--resume: the folder holds no GE run to resume", source=str(out))
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"output directory is not writable: {exc.strerror}", source=str(out)) from None
+    if resume and not (out / CHECKPOINT_NAME).is_file():
+        raise InputError(
+            f"--resume: no {CHECKPOINT_NAME} to resume from; run without --resume to start a run there",
+            source=str(out),
+        )
+    writable_dir(out)
     with exclusive_dir(out, "equigait ge run"):
         _run(g, p, seed, out, problem, quiet)
 

@@ -53,11 +53,13 @@ def herd_config(
     validation_cycles: float,
     sweep: str,
     formats: str,
+    calibration: Path | None = None,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
     from equigait.export.bundle import parse_formats
     from equigait.herd import HerdConfig, load_variation, parse_ages
+    from equigait.optimise.calibration_data import calibration_files
 
     if count < 1:
         raise InputError(f"expected a whole number of horses >= 1, got {count}", source="--count")
@@ -73,6 +75,7 @@ def herd_config(
         sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
+        calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
     )
 
 
@@ -123,25 +126,42 @@ def herd_command(
     formats: Annotated[
         str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
     ] = "glb,bvh,csv",
+    calibration: Annotated[
+        Path | None,
+        typer.Option(
+            "--calibration",
+            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
+            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
+        ),
+    ] = None,
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
     """Optimise a herd of distinct horses of different ages and builds, export each, write herd.json."""
+    from equigait.cli.checks import HERD_FLAGS, flag_errors
     from equigait.herd import run_herd
 
-    cfg = herd_config(
-        count=count,
-        ages=ages,
-        breed=alias(growth, breed, new_name="--growth", old_name="--breed"),
-        variation=variation,
-        seed=seed,
-        budget=budget_text(generations, population, budget, default=QUICK),
-        cycles=cycles,
-        validation_cycles=validation_cycles,
-        sweep=sweep,
-        formats=formats,
-    )
-    manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
+    with flag_errors(HERD_FLAGS):
+        cfg = herd_config(
+            count=count,
+            ages=ages,
+            breed=alias(growth, breed, new_name="--growth", old_name="--breed"),
+            variation=variation,
+            seed=seed,
+            budget=budget_text(generations, population, budget, default=QUICK),
+            cycles=cycles,
+            validation_cycles=validation_cycles,
+            sweep=sweep,
+            formats=formats,
+            calibration=calibration,
+        )
+    from equigait.cli.checks import check_run_files, check_workers
+    from equigait.herd.horse_job import HORSES_DIR
+
+    check_workers(workers)
+    check_run_files(out / HORSES_DIR)  # the horses' run folders a resume reads back
+    with flag_errors(HERD_FLAGS):
+        manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
     typer.echo(
         f"herd of {manifest['done']} horses in {out}: herd.json; look at it with `equigait view {out}`"
     )

@@ -8,6 +8,16 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import (
+    AGE_FLAGS,
+    check_age,
+    check_cycles,
+    check_run_files,
+    check_workers,
+    flag_errors,
+    writable_dir,
+)
 from equigait.cli.model_cmd import parse_conformation
 from equigait.cli.options import (
     Address,
@@ -24,6 +34,7 @@ from equigait.cli.options import (
     parse_age,
 )
 from equigait.errors import InputError
+from equigait.limits import check_count
 
 
 def load_run_params(params: Path | None, generations: int | None, population: int | None):  # type: ignore[no-untyped-def]
@@ -32,14 +43,20 @@ def load_run_params(params: Path | None, generations: int | None, population: in
 
     p = load_params(params or data_path("table1.toml"))
     if generations is not None:
-        if generations < 1:
-            raise InputError(f"must be >= 1, got {generations}", source="--generations")
+        check_count(generations, 1, limits.MAX_GENERATIONS, field="--generations")
         p = replace(p, generations=generations)
     if population is not None:
-        if population < 2:
-            raise InputError(f"must be >= 2, got {population}", source="--population")
+        check_count(population, 2, limits.MAX_POPULATION, field="--population")
         p = replace(p, population_size=population, elite_size=min(p.elite_size, population - 1))
     return p
+
+
+def calibration_fields(directory: Path | None) -> dict[str, Any]:
+    """OptimiseConfig's base_range_file / base_gait_file: a user calibration, or {} for the shipped one."""
+    from equigait.optimise.calibration_data import calibration_files
+
+    files = calibration_files(directory)
+    return {} if files is None else {"base_range_file": str(files[0]), "base_gait_file": str(files[1])}
 
 
 class RichProgress:
@@ -100,6 +117,14 @@ def optimise_command(
         str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
     ] = None,
     growth: Growth = None,
+    calibration: Annotated[
+        Path | None,
+        typer.Option(
+            "--calibration",
+            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
+            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
+        ),
+    ] = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -109,8 +134,9 @@ def optimise_command(
     from equigait.optimise.pipeline import Pipeline
     from equigait.optimise.search import open_executor
 
+    check_cycles(cycles)
     cfg = OptimiseConfig(
-        age_days=parse_age(age),
+        age_days=check_age(parse_age(age)),
         params=load_run_params(params, generations, population),
         approach=approach,
         optimiser=optimiser,
@@ -118,8 +144,15 @@ def optimise_command(
         cycles=cycles,
         conformation=tuple(sorted(parse_conformation(conformation).items())),
         breed_file=str(growth) if growth else None,
+        **calibration_fields(calibration),
     )
-    ex, nthread = open_executor(executor, workers=workers, address=address)
+    with flag_errors(AGE_FLAGS):
+        cfg.horse.spec()  # a horse too young for the growth file is named before anything is written
+    writable_dir(out)
+    check_run_files(out)  # a resume reads them back: a damaged one is named now, not a traceback later
+    check_workers(workers)
+    with flag_errors({"workers": "--workers", "address": "--address"}):
+        ex, nthread = open_executor(executor, workers=workers, address=address)
     console = Console(stderr=True)
     try:
         with RichProgress() as bars:
@@ -178,7 +211,12 @@ def calibrate_command(
     seed: Seed = 1,
     cycles: Cycles = 6.0,
     write_data: Annotated[
-        bool, typer.Option("--write-data", help="Replace the shipped sd_base_range.toml and base_gait.toml.")
+        bool,
+        typer.Option(
+            "--write-data",
+            help="Also write sd_base_range.toml and base_gait.toml to the user data folder ($EQUIGAIT_DATA_DIR, "
+            "default ~/.local/share/equigait), where `optimise` picks them up instead of the shipped ones.",
+        ),
     ] = False,
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -188,11 +226,17 @@ def calibrate_command(
     from rich.console import Console
 
     from equigait.optimise.calibrate import calibrate, write_calibration
-    from equigait.optimise.calibration_data import data_path
+    from equigait.optimise.calibration_data import user_data_dir
     from equigait.optimise.search import open_executor
 
     p = load_run_params(params, generations, population)
-    ex, nthread = open_executor(executor, workers=workers, address=address)
+    check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
+    check_cycles(cycles)
+    writable_dir(out)
+    check_run_files(out)
+    check_workers(workers)
+    with flag_errors({"workers": "--workers", "address": "--address"}):
+        ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
         with RichProgress() as bars:
             c = calibrate(
@@ -203,8 +247,15 @@ def calibrate_command(
             ex.close()
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
-    target = data_path("") if write_data else out
-    paths = write_calibration(c, Path(target), command=command)
+    paths = list(write_calibration(c, out, command=command))
+    if write_data:
+        try:
+            paths += list(write_calibration(c, user_data_dir(), command=command))
+        except OSError as exc:
+            raise InputError(
+                f"cannot write the calibration ({exc.strerror}); set $EQUIGAIT_DATA_DIR to a writable folder",
+                source=str(user_data_dir()),
+            ) from None
     console.print(
         f"base range: k x{c.base_range.k_multiplier[0]:.3g}-{c.base_range.k_multiplier[1]:.3g}, "
         f"b x{c.base_range.b_multiplier[0]:.3g}-{c.base_range.b_multiplier[1]:.3g} of the adult's default gains; "
@@ -226,13 +277,17 @@ def play_command(
     from equigait.optimise.pipeline import Pipeline
     from equigait.optimise.rundir import RunDir
 
+    check_cycles(cycles)
+    check_run_files(run)
     cfg = RunDir(run).config()
     try:
         text = phenotype.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", source=str(phenotype)) from None
-    except UnicodeDecodeError:
-        raise InputError("is not UTF-8 text", source=str(phenotype)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"phenotype file is not UTF-8 text (byte {exc.start})", source=str(phenotype)
+        ) from None
     pipe = Pipeline(cfg, run)
     cand = pipe.load_phenotype(text, source=str(phenotype))
     from dataclasses import replace as _replace

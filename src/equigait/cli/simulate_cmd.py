@@ -8,6 +8,8 @@ from typing import Annotated, Any
 
 import typer
 
+from equigait import limits
+from equigait.cli.checks import AGE_FLAGS, check_age, check_cycles, flag_errors
 from equigait.cli.options import Age, SimCycles, parse_age
 from equigait.errors import InputError
 from equigait.io import dumps_json
@@ -88,6 +90,7 @@ def simulate_cmd(
     from equigait.anatomy import build_spec
     from equigait.gait import load_gait
     from equigait.optimise.default_walk import default_walk
+    from equigait.physics.model import default_gains
     from equigait.physics.rollout import simulate
     from equigait.physics.sd_io import load_sd
     from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_KICK_MPS, MAX_PUSH_N, SimConfig
@@ -99,12 +102,20 @@ def simulate_cmd(
             raise InputError(
                 f"{flag}: expected a finite number {'> 0' if flag == '--kp' else '>= 0'}, got {value}"
             )
-    age_days = parse_age(age)
+    age_days = check_age(parse_age(age))
     if age_days <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")
+    check_cycles(cycles, timestep=timestep)
     kick_v, kick_c = _perturbation(kick, "--kick", "DV", MAX_KICK_MPS)
     push_v, push_c = _perturbation(push, "--push", "NEWTONS", MAX_PUSH_N)
-    try:
+    flags = {
+        "SimConfig.cycles": "--cycles",
+        "SimConfig.timestep": "--timestep",
+        "SimConfig.friction": "--friction",
+        "SimConfig.kick_cycle": "--kick",
+        "SimConfig.push_cycle": "--push",
+    }
+    with flag_errors(flags):
         config = SimConfig(
             cycles=cycles,
             timestep=timestep,
@@ -114,17 +125,9 @@ def simulate_cmd(
             push_n=push_v,
             push_cycle=push_c,
         )
-    except ValueError as exc:
-        raise InputError(
-            str(exc)
-            .replace("SimConfig.cycles", "--cycles")
-            .replace("SimConfig.timestep", "--timestep")
-            .replace("SimConfig.friction", "--friction")
-            .replace("SimConfig.kick_cycle", "--kick cycle")
-            .replace("SimConfig.push_cycle", "--push cycle")
-        ) from None
 
-    spec = build_spec(age_days)
+    with flag_errors(AGE_FLAGS):
+        spec = build_spec(age_days)
     walk = default_walk(spec)
     g = load_gait(gait) if gait is not None else walk.gait
     k0, b0 = walk.kp, walk.kv
@@ -133,6 +136,8 @@ def simulate_cmd(
     else:
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
+    d0, e0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+    check_gains(k, b, d0, e0, source=str(sd) if sd is not None else None)
     result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
     if record is not None:
         from equigait.physics.record import write_recording
@@ -141,6 +146,26 @@ def simulate_cmd(
     print_metrics(
         result.metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age_days:g}-day-old horse"
     )
+
+
+def check_gains(k: Any, b: Any, k0: Any, b0: Any, *, source: str | None) -> None:
+    """Gains at most `limits.MAX_GAIN_MULTIPLE` x the horse's defaults, per joint (see limits.py)."""
+    import numpy as np
+
+    from equigait.anatomy.names import joint_names
+
+    m = limits.MAX_GAIN_MULTIPLE
+    for name, values, default, flag in (("k", k, k0, "--kp"), ("b", b, b0, "--kv")):
+        over = np.flatnonzero(np.asarray(values) > m * np.asarray(default))
+        if over.size:
+            j = int(over[0])
+            where = f"joints.{joint_names()[j]}.{name}" if source else flag
+            raise InputError(
+                f"{where}: {float(values[j]):g} is over {m:g}x this horse's default "
+                f"{float(default[j]):.4g} ({m * float(default[j]):.4g}): the horse would be rigid, a walk "
+                "neither fallen nor diverged that means nothing",
+                source=source,
+            )
 
 
 def print_metrics(payload: dict[str, Any], *, as_json: bool, title: str) -> None:

@@ -108,7 +108,13 @@ def _test_line(name: str, t: Mapping[str, Any]) -> str:
     return (
         f"{name}: median {_num(t['x']['median'])} vs {_num(t['y']['median'])} (n = {t['n_x']} / {t['n_y']}), "
         f"U = {_num(t['U'])}, p = {_num(t['p'], 3)} ({t['alternative']}), A = {_num(t['A'], 3)}, "
-        f"r = {_num(t['rank_biserial'], 3)}" + ("" if t["testable"] else " — not testable at this n")
+        f"r = {_num(t['rank_biserial'], 3)}"
+        + ("" if t["testable"] else " — not testable at this n")
+        + (
+            f"; non-finite runs counted as worst: {t['nonfinite_x']} / {t['nonfinite_y']}"
+            if t.get("nonfinite_x") or t.get("nonfinite_y")
+            else ""
+        )
     )
 
 
@@ -223,8 +229,9 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         word, cls = _verdict(c["held"])
         nums = "<br>".join(_e(x) for x in claim_numbers(c))
         note = f"<br><span class=note>{_e(c['note'])}</span>" if c["note"] else ""
+        kind = f" <span class=note>({_e(c['kind'])})</span>" if c.get("kind", "finding") != "finding" else ""
         parts.append(
-            f"<tr><td>{_e(c['claim'])}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
+            f"<tr><td>{_e(c['claim'])}{kind}</td><td class={cls}><b>{word}</b></td><td>{nums}{note}</td>"
             f"<td class=note>{_e(c['rule'])}</td></tr>"
         )
     parts.append(

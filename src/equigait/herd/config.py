@@ -9,16 +9,17 @@ on it.
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from equigait import limits
 from equigait.anatomy import load_growth
 from equigait.errors import InputError
 from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
+from equigait.files import read_json_object
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
@@ -42,6 +43,8 @@ class HerdConfig:
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
+    # (s-d base range file, base gait file) of a user calibration (absolute paths), None: the shipped one
+    calibration: tuple[str, str] | None = None
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -61,6 +64,8 @@ class HerdConfig:
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
             sweep_b_steps=self.sweep[1],
+            base_range_file=self.calibration[0] if self.calibration else None,
+            base_gait_file=self.calibration[1] if self.calibration else None,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -79,6 +84,8 @@ class HerdConfig:
             "formats": list(self.formats),
             "breed_file": self.breed_file,
             "breed_file_sha256": breed_digest,
+            # only when set: herds made before the option resume with the same herd_config.json
+            **({"calibration": list(self.calibration)} if self.calibration else {}),
         }
 
 
@@ -92,38 +99,48 @@ def parse_ages(text: str | None, youngest: float) -> tuple[float, float]:
         hi = float(hi_text) if sep else lo
     except ValueError:
         raise InputError(
-            f"expected LOW:HIGH ages in days (e.g. 120:2000), got {text!r}", source="--ages"
+            f"expected LOW:HIGH ages in days (e.g. 120:2000), got {text!r}", source="HerdConfig.ages"
         ) from None
     return lo, hi
 
 
 def check_herd(cfg: HerdConfig) -> None:
-    if isinstance(cfg.count, bool) or not isinstance(cfg.count, int) or cfg.count < 1:
-        raise InputError(f"expected a whole number of horses >= 1, got {cfg.count!r}", source="--count")
+    if (
+        isinstance(cfg.count, bool)
+        or not isinstance(cfg.count, int)
+        or not 1 <= cfg.count <= limits.MAX_HORSES
+    ):
+        raise InputError(
+            f"expected a whole number of horses in [1, {limits.MAX_HORSES}], got {cfg.count!r}",
+            source="HerdConfig.count",
+        )
     if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int) or cfg.seed < 0:
-        raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="--seed")
+        raise InputError(f"expected a whole number >= 0, got {cfg.seed!r}", source="HerdConfig.seed")
     growth = load_growth(Path(cfg.breed_file) if cfg.breed_file else None)
     lo, hi = cfg.ages
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise InputError(f"ages must be finite numbers of days, got {lo:g}:{hi:g}", source="--ages")
+        raise InputError(f"ages must be finite numbers of days, got {lo:g}:{hi:g}", source="HerdConfig.ages")
     if lo > hi:
         raise InputError(
-            f"the range {lo:g}:{hi:g} is inverted: expected LOW:HIGH with LOW <= HIGH", source="--ages"
+            f"the range {lo:g}:{hi:g} is inverted: expected LOW:HIGH with LOW <= HIGH",
+            source="HerdConfig.ages",
         )
     if lo < growth.youngest_age_days or hi > MAX_AGE_DAYS:
         raise InputError(
             f"{lo:g}:{hi:g} d is outside the supported ages {growth.youngest_age_days:g}:{MAX_AGE_DAYS:g} d "
             f"(youngest from 'youngest_age_days' of {growth.source})",
-            source="--ages",
+            source="HerdConfig.ages",
         )
-    if not (math.isfinite(cfg.cycles) and cfg.cycles >= 2.0):
+    top = limits.MAX_CYCLES
+    if not (math.isfinite(cfg.cycles) and 2.0 <= cfg.cycles <= top):
         raise InputError(
-            f"expected at least 2 gait cycles per evaluation, got {cfg.cycles:g}", source="--cycles"
+            f"expected 2 to {top:g} gait cycles per evaluation, got {cfg.cycles:g}",
+            source="HerdConfig.cycles",
         )
-    if not (math.isfinite(cfg.validation_cycles) and cfg.validation_cycles >= 2.0):
+    if not (math.isfinite(cfg.validation_cycles) and 2.0 <= cfg.validation_cycles <= top):
         raise InputError(
-            f"expected at least 2 validation cycles, got {cfg.validation_cycles:g}",
-            source="--validation-cycles",
+            f"expected 2 to {top:g} validation cycles, got {cfg.validation_cycles:g}",
+            source="HerdConfig.validation_cycles",
         )
     parse_formats(",".join(cfg.formats))
     budget_params(cfg.budget)
@@ -141,10 +158,7 @@ def check_out_dir(out: Path, cfg: HerdConfig) -> None:
         raise InputError(f"output directory is not writable: {exc.strerror}", source=str(out)) from None
     mine = cfg.to_json()
     if path.exists():
-        try:
-            old = json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise InputError(f"line {exc.lineno}: not valid JSON ({exc.msg})", source=str(path)) from None
+        old = read_json_object(path)
         if old != mine:
             changed = sorted(k for k in set(old) | set(mine) if old.get(k) != mine.get(k))
             raise InputError(

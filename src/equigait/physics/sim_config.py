@@ -31,6 +31,8 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+from equigait import limits
+
 
 def default_nthread() -> int:
     """Two threads: the project's machines have 2 cores, and callers may run several simulators."""
@@ -38,7 +40,7 @@ def default_nthread() -> int:
 
 
 DEFAULT_FRICTION = 0.8  # [ESTIMATE], see the module docstring
-MAX_CYCLES = 200.0  # a 200-cycle run of a 1.3 s gait at 0.5 ms is ~520k steps: bounded memory
+MAX_CYCLES = limits.MAX_CYCLES
 MAX_FRICTION = 5.0
 MAX_KICK_MPS = 5.0
 MAX_PUSH_N = 1e5
@@ -66,8 +68,11 @@ class SimConfig:
     push_duration_s: float = 0.2
 
     def __post_init__(self) -> None:
-        if not 1e-5 <= self.timestep <= 0.02:
-            raise ValueError(f"SimConfig.timestep must be in [1e-05, 0.02] s, got {self.timestep}")
+        if not limits.MIN_TIMESTEP_S <= self.timestep <= limits.MAX_TIMESTEP_S:
+            raise ValueError(
+                f"SimConfig.timestep must be in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}] s, "
+                f"got {self.timestep}"
+            )
         if not self.cycles <= MAX_CYCLES:
             raise ValueError(f"SimConfig.cycles must be <= {MAX_CYCLES:g}, got {self.cycles}")
         if not 0.0 < self.friction <= MAX_FRICTION:
