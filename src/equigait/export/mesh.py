@@ -139,6 +139,18 @@ def box(half_sizes: np.ndarray) -> TriMesh:
     return TriMesh(np.concatenate(positions), np.concatenate(normals), np.concatenate(indices))
 
 
+MESHABLE = frozenset(
+    int(t)
+    for t in (
+        mujoco.mjtGeom.mjGEOM_CAPSULE,
+        mujoco.mjtGeom.mjGEOM_SPHERE,
+        mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        mujoco.mjtGeom.mjGEOM_CYLINDER,
+        mujoco.mjtGeom.mjGEOM_BOX,
+    )
+)
+
+
 def geom_mesh(geom_type: int, size: np.ndarray) -> TriMesh:
     if geom_type == mujoco.mjtGeom.mjGEOM_CAPSULE:
         return capsule(float(size[0]), float(size[1]))

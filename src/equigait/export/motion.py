@@ -1,31 +1,52 @@
-"""A recorded gait cycle, ready to export: one looping cycle of joint positions at a fixed rate.
+"""A recorded gait cycle, ready to export: one looping cycle of joint positions at an exact frame rate.
 
 `motion_from_qpos` turns a steady-state stretch of a simulation into such a cycle:
 
-1. take one period of the recording (by default the last one: the most settled);
-2. resample it at a whole number of frames per cycle (`fps` is adjusted so frame N lands exactly on
-   the period; a quaternion-aware interpolation handles free and ball joints);
-3. remove the forward drift: the root's x advances by v*T over the cycle, v = (x(T) - x(0)) / T is
-   the root speed, and the in-place clip subtracts v*t; the clip is then centred horizontally on
-   the origin so horses placed side by side stay where they are put;
-4. close the loop: whatever still differs between frame N and frame 0 (lateral drift, turning,
-   the cycle-to-cycle variation of a real simulation) is reported as `loop_closure_error` and spread
-   linearly over the cycle, and frame N is set to frame 0 exactly.
+1. take one period T of the recording (by default the last one: the most settled);
+2. resample it at a whole number of frames N = round(T * fps) at exactly `fps` (24, 25, 30, 50 or
+   60): the cycle is stretched by at most half a frame, so every key sits on an integer frame of a
+   scene at that rate; the clip's period is N / fps and `time_scale` (clip period / simulated
+   period) says by how much it was stretched. A quaternion-aware interpolation handles free and
+   ball joints;
+3. align the heading: the root's horizontal displacement over the cycle is the direction the horse
+   walked; the whole cycle is rotated about the vertical so that this direction is +x (exports'
+   forward), so the trunk faces the way it walks instead of crabbing sideways along +x;
+4. remove the forward drift: x advances by v * N/fps over the cycle, the in-place clip subtracts
+   v * t; the clip is then centred horizontally on the origin so horses placed side by side stay
+   where they are put;
+5. close the loop: whatever still differs between frame N and frame 0 (the cycle-to-cycle change of
+   a real simulation: turning, bobbing, joint angles) is reported as `loop_closure_error` and spread
+   linearly over the cycle, and frame N is set to frame 0 exactly;
+6. put the hooves on the ground: at every frame where a hoof touches (its lowest point within
+   `CONTACT_HEIGHT_M` of the floor) the root is moved vertically so the lowest hoof sits exactly on
+   the plane z = 0 (simulated contacts sink by a few millimetres); frames with no hoof in contact
+   take the offset interpolated between their neighbours. Only the vertical moves, so no horizontal
+   hoof motion (skate) is added.
 
-The root-motion variant (`root_motion_qpos`) adds v*t back to the root's x.
+The root-motion variant (`root_motion_qpos`) adds v * t back to the root's x. Every step is a rigid
+rotation, a pure translation, a re-timing, or the spread of a residual that `loop_closure_error`
+reports, so the export adds no foot skate beyond that residual.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Final
 
 import mujoco
 import numpy as np
 
 from equigait.errors import InputError
 from equigait.export import quat
+
+FPS_CHOICES: Final = (24, 25, 30, 50, 60)  # film, PAL, NTSC-integer and their doubles
+DEFAULT_FPS: Final = 30
+# [ESTIMATE] A hoof whose lowest point is within 1 cm of the floor touches it: MuJoCo contacts sink a
+# few millimetres, and a swinging hoof clears the ground by several centimetres at a walk.
+CONTACT_HEIGHT_M: Final = 0.01
+_MIN_TRAVEL_M = 1e-4  # below this the horse stands still and has no heading to align with
 
 
 @dataclass(frozen=True)
@@ -56,6 +77,16 @@ class Motion:
     @property
     def horse_id(self) -> str:
         return str(self.metadata.get("horse_id", "horse"))
+
+
+def check_fps(fps: float, source: str = "--fps") -> int:
+    """The frame rate as an int; InputError unless it is one of FPS_CHOICES."""
+    if isinstance(fps, bool) or not isinstance(fps, int | float) or fps not in FPS_CHOICES:
+        raise InputError(
+            f"frame rate {fps!r} is not supported: expected one of {', '.join(map(str, FPS_CHOICES))}",
+            source=source,
+        )
+    return int(fps)
 
 
 def free_joint_qposadr(model: mujoco.MjModel) -> int | None:
@@ -129,21 +160,105 @@ def _close_loop(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     return out
 
 
+def _yaw_quat(angle: float) -> np.ndarray:
+    return np.array([math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2)])
+
+
+def _rotate_about_z(qpos: np.ndarray, free: int, angle: float) -> np.ndarray:
+    """The whole cycle turned by `angle` (rad) about the vertical through the world origin."""
+    out = qpos.copy()
+    c, s = math.cos(angle), math.sin(angle)
+    x, y = qpos[:, free], qpos[:, free + 1]
+    out[:, free], out[:, free + 1] = c * x - s * y, s * x + c * y
+    out[:, free + 3 : free + 7] = quat.normalize(quat.mul(_yaw_quat(angle), qpos[:, free + 3 : free + 7]))
+    return out
+
+
+def trunk_heading_deg(qpos: np.ndarray, free: int) -> float:
+    """Mean heading of the root body's forward (+x) axis over the rows, degrees from +x, CCW from above."""
+    fwd = quat.rotate(quat.normalize(qpos[:, free + 3 : free + 7]), np.array([1.0, 0.0, 0.0]))
+    mean = fwd[:, :2].mean(axis=0)
+    return math.degrees(math.atan2(mean[1], mean[0]))
+
+
+def _wrap_deg(angle: float) -> float:
+    return (angle + 180.0) % 360.0 - 180.0
+
+
+def hoof_bodies(model: mujoco.MjModel) -> np.ndarray:
+    """Ids of bodies named `*hoof` that carry geometry: what stands on the ground."""
+    ids = []
+    for b in range(1, model.nbody):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or ""
+        if name.endswith("hoof") and model.body_geomnum[b] > 0:
+            ids.append(b)
+    return np.array(ids, dtype=int)
+
+
+def hoof_heights(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
+    """(F, H) lowest point (m above z = 0) of each hoof's geometry at each qpos row (`hoof_bodies` order).
+
+    Uses the vertices of each geom's preview mesh: exact for the box soles that touch the ground.
+    """
+    from equigait.export import mesh
+
+    points = []  # per hoof: [(geom id, (V, 3) vertices in the geom frame)]
+    for b in hoof_bodies(model):
+        start, count = int(model.body_geomadr[b]), int(model.body_geomnum[b])
+        points.append(
+            [
+                (g, mesh.geom_mesh(int(model.geom_type[g]), model.geom_size[g]).positions)
+                for g in range(start, start + count)
+                if int(model.geom_type[g]) in mesh.MESHABLE
+            ]
+        )
+    data = mujoco.MjData(model)
+    out = np.empty((qpos.shape[0], len(points)))
+    for f, row in enumerate(qpos):
+        data.qpos[:] = row
+        mujoco.mj_kinematics(model, data)
+        for h, geoms in enumerate(points):
+            out[f, h] = min(
+                float((data.geom_xpos[g, 2] + pts @ data.geom_xmat[g].reshape(3, 3)[2]).min())
+                for g, pts in geoms
+            )
+    return out
+
+
+def ground_offsets(heights: np.ndarray, contact_m: float = CONTACT_HEIGHT_M) -> np.ndarray:
+    """(F,) vertical shift per frame putting the lowest touching hoof on z = 0 (see module doc, step 6).
+
+    heights (F, H) of a closed cycle (row F-1 == row 0). Frames with no hoof within contact_m of the
+    floor take the offset interpolated (periodically) between their touching neighbours; with no
+    touching frame at all the motion is left where it is.
+    """
+    low = heights.min(axis=1)
+    touching = low <= contact_m
+    if not touching.any():
+        return np.zeros(heights.shape[0])
+    f = np.arange(heights.shape[0])
+    period = heights.shape[0] - 1
+    return np.interp(f, f[touching], -low[touching], period=period) if not touching.all() else -low
+
+
 def motion_from_qpos(
     model: mujoco.MjModel,
     times: np.ndarray,
     qpos: np.ndarray,
     period_s: float,
-    fps: float = 30.0,
+    fps: float = DEFAULT_FPS,
     *,
     start_s: float | None = None,
     metadata: Mapping[str, Any] | None = None,
+    ground: bool = True,
 ) -> Motion:
     """One looping in-place cycle from a recording (times (T,), qpos (T, nq)) of period period_s.
 
-    start_s picks where the cycle starts; by default the last whole period of the recording.
-    metadata (JSON-ready) is copied into the Motion, with `loop_closure_error` and its parts added.
+    fps is one of FPS_CHOICES. start_s picks where the cycle starts; by default the last whole
+    period of the recording. metadata (JSON-ready) is copied into the Motion, with the closure
+    error, heading and timing added (see the module doc). ground=False skips step 6.
     """
+    fps_i = check_fps(fps, "fps")
     times = np.asarray(times, dtype=np.float64)
     qpos = np.asarray(qpos, dtype=np.float64)
     if qpos.ndim != 2 or qpos.shape[1] != model.nq or times.shape != (qpos.shape[0],):
@@ -151,8 +266,8 @@ def motion_from_qpos(
             f"recorded motion: expected times (T,) and qpos (T, nq={model.nq}), "
             f"got {times.shape} and {qpos.shape}"
         )
-    if not (period_s > 0 and fps > 0):
-        raise InputError(f"recorded motion: period_s and fps must be > 0, got {period_s} and {fps}")
+    if not period_s > 0:
+        raise InputError(f"recorded motion: period_s must be > 0, got {period_s}")
     if np.any(np.diff(times) <= 0):
         raise InputError("recorded motion: times must be strictly increasing")
     t0 = times[-1] - period_s if start_s is None else float(start_s)
@@ -162,27 +277,86 @@ def motion_from_qpos(
             f"recorded motion: a cycle of {period_s} s from t={t0} s does not fit in the recording "
             f"[{times[0]}, {times[-1]}] s"
         )
-    n = max(1, round(period_s * fps))
+    n = max(2, round(period_s * fps_i))
     cycle = resample_qpos(model, times, qpos, t0 + np.linspace(0.0, period_s, n + 1))
-    t = np.linspace(0.0, period_s, n + 1)
+    return _finish(model, cycle, fps_i, float(period_s), dict(metadata or {}), {"cycle_start_s": float(t0)}, ground)
 
+
+def _finish(
+    model: mujoco.MjModel,
+    cycle: np.ndarray,
+    fps: int,
+    simulated_period_s: float,
+    meta: dict[str, Any],
+    extra: dict[str, Any],
+    ground: bool,
+) -> Motion:
+    n = cycle.shape[0] - 1
+    clip_period = n / fps
+    t = np.arange(n + 1) / fps
     free = free_joint_qposadr(model)
-    speed = 0.0
+    speed, heading = 0.0, 0.0
     if free is not None:
-        speed = float((cycle[-1, free] - cycle[0, free]) / period_s)
+        travel = cycle[-1, free : free + 2] - cycle[0, free : free + 2]
+        if np.linalg.norm(travel) > _MIN_TRAVEL_M:
+            heading = math.atan2(travel[1], travel[0])
+            facing = math.radians(trunk_heading_deg(cycle, free))
+            if math.cos(heading - facing) < 0.0:
+                # Sliding backwards (a horse that has not learnt to walk): keep it facing +x, speed < 0.
+                heading += math.pi
+            cycle = _rotate_about_z(cycle, free, -heading)
+        speed = float((cycle[-1, free] - cycle[0, free]) / clip_period)
         cycle[:, free] -= speed * t
         cycle[:, free : free + 2] -= cycle[:, free : free + 2].mean(axis=0)
     pos_err, ang_err = closure_error(model, cycle[0], cycle[-1])
     cycle = _close_loop(model, cycle)
+    offset = np.zeros(n + 1)
+    if ground and free is not None and hoof_bodies(model).size:
+        offset = ground_offsets(hoof_heights(model, cycle))
+        offset[-1] = offset[0]
+        cycle[:, free + 2] += offset
 
-    meta = dict(metadata or {})
+    meta.update(extra)
     meta.update(
         loop_closure_error=max(pos_err, ang_err),
         loop_closure_error_position_m=pos_err,
         loop_closure_error_angle_rad=ang_err,
-        cycle_start_s=float(t0),
+        travel_heading_deg=_wrap_deg(math.degrees(heading)),
+        trunk_heading_error_deg=_wrap_deg(trunk_heading_deg(cycle, free)) if free is not None else 0.0,
+        ground_offset_m=float(offset.mean()),
+        simulated_period_s=simulated_period_s,
+        time_scale=clip_period / simulated_period_s,
+        fps=fps,
     )
-    return Motion(fps=n / period_s, qpos=cycle, root_speed_mps=speed, period_s=float(period_s), metadata=meta)
+    return Motion(fps=float(fps), qpos=cycle, root_speed_mps=speed, period_s=clip_period, metadata=meta)
+
+
+def retime(model: mujoco.MjModel, motion: Motion, fps: float) -> Motion:
+    """The same cycle at another frame rate (one of FPS_CHOICES), keys on its integer frames.
+
+    A stored cycle is already in place and closed: it is resampled (periodically) at
+    round(period * fps) frames, then aligned, closed and grounded again, which leaves an already
+    exported cycle as it was.
+    """
+    fps_i = check_fps(fps)
+    if motion.fps == fps_i:
+        return motion
+    n = max(2, round(motion.period_s * fps_i))
+    # Resample the root-motion cycle so the travel is kept, then process it as a recording.
+    rm = root_motion_qpos(model, motion)
+    cycle = resample_qpos(model, motion.times, rm, np.linspace(0.0, motion.period_s, n + 1))
+    sim_period = float(motion.metadata.get("simulated_period_s", motion.period_s))
+    meta = dict(motion.metadata)
+    heading = float(meta.get("travel_heading_deg", 0.0))
+    out = _finish(model, cycle, fps_i, sim_period, meta, {}, True)
+    # The heading was removed when the cycle was first made: keep reporting the simulated one.
+    return Motion(
+        fps=out.fps,
+        qpos=out.qpos,
+        root_speed_mps=out.root_speed_mps,
+        period_s=out.period_s,
+        metadata={**out.metadata, "travel_heading_deg": heading + out.metadata["travel_heading_deg"]},
+    )
 
 
 def root_motion_qpos(model: mujoco.MjModel, motion: Motion) -> np.ndarray:
