@@ -41,6 +41,7 @@ ARGS = [
 ]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 AGES = (120, 540, 1460)
+HERD4_AGES = (150, 350, 900, 2500)  # one horse per quarter of log-age over 150-3000 d
 
 
 @pytest.fixture(scope="module")
@@ -115,17 +116,23 @@ def test_herd_walks_in_the_browser(browser, served):
     assert state["drawnCount"] == len(AGES)  # every horse has meshes inside the camera's view
     first = _canvas(page)
     assert first.std(axis=(0, 1)).max() > 10  # not blank
-    time.sleep(1.0)
+    # Wait until the page's clock has moved on by 0.3 s of animation (software WebGL on a loaded
+    # machine may draw only a few frames a second), then the picture must have changed.
+    t0 = float(page.locator("#clock").inner_text().split()[0])
+    page.wait_for_function(
+        f"() => Math.abs(parseFloat(document.getElementById('clock').textContent) - {t0}) > 0.3",
+        timeout=30_000,
+    )
     second = _canvas(page)
     assert np.abs(first - second).mean() > 0.2  # the animation runs
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "viewer.png"))
     print(f"screenshot: {ARTIFACTS / 'viewer.png'}")
     footfall = page.evaluate(
-        "() => { const c = document.getElementById('footfall'); const d = c.getContext('2d')"
-        ".getImageData(0, 0, c.width, c.height).data; let n = 0; for (let i = 3; i < d.length; i += 4) n += d[i] > 0; return n; }"
+        "() => [...document.querySelectorAll('#footfalls canvas')].map((c) => { const d = c.getContext('2d')"
+        ".getImageData(0, 0, c.width, c.height).data; let n = 0; for (let i = 3; i < d.length; i += 4) n += d[i] > 0; return n; })"
     )
-    assert footfall > 1000  # the footfall diagram is drawn
+    assert len(footfall) == len(AGES) and min(footfall) > 1000  # a footfall diagram per horse, drawn
     assert "horse_540d" in page.locator("#horse-list").inner_text()
     page.close()
     assert problems == []
@@ -194,3 +201,62 @@ def test_view_command_prints_the_url_and_serves(herd):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def _herd_of(d: Path, ages: tuple[int, ...]) -> Path:
+    entries = []
+    for age in ages:
+        model = build_model(build_spec(age))
+        motion = scripted_motion(model, f"horse_{age}d")
+        meta = dict(
+            motion.metadata,
+            age_days=age,
+            duty_factors={"LF": 0.62, "RF": 0.62, "LH": 0.64, "RH": 0.64},
+            footfall_phases={"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75},
+            footfall_order=["LH", "LF", "RH", "RF"],
+            conformation={"mass": 1.02, "height": 0.98},
+        )
+        motion = type(motion)(motion.fps, motion.qpos, motion.root_speed_mps, motion.period_s, meta)
+        files = export_all(model, motion, d / f"{age}", ["glb"])
+        entries.append(
+            manifest_entry(
+                motion,
+                files,
+                d,
+                mass_kg=float(model.body_subtreemass[1]),
+                footfall_order=meta["footfall_order"],
+                conformation=meta["conformation"],
+            )
+        )
+    (d / "herd.json").write_text(json.dumps({"horses": entries}))
+    return d
+
+
+@pytest.mark.parametrize("view", ["quarter", "side"])
+def test_every_horse_of_a_four_horse_herd_is_visible(browser, tmp_path_factory, view):
+    herd = _herd_of(tmp_path_factory.mktemp("herd4"), HERD4_AGES)
+    url, server = serve_viewer(herd)
+    try:
+        page, problems = _open(browser, f"{url}?view={view}")
+        state = page.evaluate("() => ({...window.equigaitViewer})")
+        assert state["error"] is None, state["error"]
+        assert state["horseCount"] == 4 and state["skinnedCount"] == 4  # one skinned mesh per horse
+        page.evaluate("() => window.equigaitViewer.pause()")
+        pixels = page.evaluate("() => window.equigaitViewer.visiblePixels()")
+        print(view, "visible pixels per horse:", pixels)
+        # Each horse is seen, not hidden behind another: a few hundred pixels at the least (the
+        # smallest, a foal, covers ~2000 in this 580x520 view).
+        assert len(pixels) == 4 and min(pixels) > 300, pixels
+        ARTIFACTS.mkdir(exist_ok=True)
+        shot = ARTIFACTS / f"viewer_herd4_{view}.png"
+        page.screenshot(path=str(shot))
+        print(f"screenshot: {shot}")
+        info = page.locator("#info").inner_text()
+        assert "[object Object]" not in info
+        assert "LH, LF, RH, RF" in info  # a list is a list, not "0 LH, 1 LF, ..."
+        assert "mass" in info and "1.020" in info  # a nested value is shown, key by key
+        page.close()
+        assert problems == []
+    finally:
+        server.shutdown()
+        server.server_close()

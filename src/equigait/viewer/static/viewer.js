@@ -1,5 +1,7 @@
-// equigait herd viewer: loads a herd manifest (herd.json), shows every horse walking its in-place
-// `walk` clip side by side, each with its own AnimationMixer and start phase.
+// equigait herd viewer: loads a herd manifest (herd.json), shows every skinned horse walking its
+// in-place `walk` clip, side by side in rows along the walking direction (the same layout as
+// equigait.export.layout), each with its own AnimationMixer, start phase, name label and footfall
+// diagram; the camera frames the whole herd.
 //
 // Manifest: ?manifest=URL (default herd/herd.json), {"horses": [{"id", "age_days", "mass_kg",
 // "speed_mps", "duty_factors": {"LF": ..}, "footfall_phases": {..}, "files": {"glb": "a/b.glb"}, ..}]}.
@@ -7,7 +9,8 @@
 // ?view=quarter (default), side or front picks the starting camera; the mouse orbits it.
 //
 // For tests and scripts, window.equigaitViewer exposes: ready, error, horseCount, drawnCount,
-// play(), pause(), setTime(seconds), select(index).
+// skinnedCount (horses drawn by a skinned mesh), play(), pause(), setTime(seconds), select(index), visiblePixels() (per horse, how
+// many pixels of the current view show it: each horse drawn in its own flat colour, off screen).
 
 import * as THREE from "three";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
@@ -15,7 +18,7 @@ import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { drawFootfall } from "./footfall.js";
 
 const CLIP = "walk";
-const api = { ready: false, error: null, horseCount: 0, drawnCount: 0 };
+const api = { ready: false, error: null, horseCount: 0, drawnCount: 0, skinnedCount: 0 };
 window.equigaitViewer = api;
 
 const $ = (id) => document.getElementById(id);
@@ -62,34 +65,62 @@ function makeScene() {
   return scene;
 }
 
-function infoRows(horse) {
-  const rows = [];
-  const fmt = (v) => (typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toFixed(3)) : String(v));
-  for (const [key, value] of Object.entries(horse)) {
-    if (key === "files") continue;
-    if (value !== null && typeof value === "object") {
-      rows.push([key, Object.entries(value).map(([k, v]) => `${k} ${fmt(v)}`).join(", ")]);
-    } else {
-      rows.push([key, fmt(value)]);
-    }
+function fmtNumber(v) {
+  return Number.isInteger(v) ? String(v) : Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(2) : v.toFixed(3);
+}
+
+// A value as text: numbers rounded, lists comma-joined, objects as "key value" pairs; nested
+// objects are shown by infoCell as a small table instead.
+function fmtValue(v) {
+  if (v === null || v === undefined) return "–";
+  if (typeof v === "number") return fmtNumber(v);
+  if (Array.isArray(v)) return v.map(fmtValue).join(", ");
+  if (typeof v === "object") {
+    return Object.entries(v)
+      .map(([k, x]) => `${k} ${fmtValue(x)}`)
+      .join(", ");
   }
-  return rows;
+  return String(v);
+}
+
+function infoCell(value) {
+  const td = document.createElement("td");
+  if (value !== null && typeof value === "object" && !Array.isArray(value)) {
+    const inner = document.createElement("table");
+    inner.className = "nested";
+    for (const [k, v] of Object.entries(value)) {
+      const tr = document.createElement("tr");
+      const a = document.createElement("td");
+      a.textContent = k;
+      tr.appendChild(a);
+      tr.appendChild(infoCell(v));
+      inner.appendChild(tr);
+    }
+    td.appendChild(inner);
+  } else {
+    td.textContent = fmtValue(value);
+  }
+  return td;
+}
+
+function infoRows(horse) {
+  return Object.entries(horse).filter(([key]) => key !== "files");
 }
 
 function showInfo(i) {
   const entry = state.horses[i].entry;
   const table = $("info");
   table.replaceChildren();
-  for (const [k, v] of [["clip period (s)", state.horses[i].period.toFixed(3)], ...infoRows(entry)]) {
+  for (const [k, v] of [["clip period (s)", state.horses[i].period], ...infoRows(entry)]) {
     const tr = document.createElement("tr");
-    for (const text of [k, v]) {
-      const td = document.createElement("td");
-      td.textContent = text;
-      tr.appendChild(td);
-    }
+    const key = document.createElement("td");
+    key.textContent = k;
+    tr.appendChild(key);
+    tr.appendChild(infoCell(v));
     table.appendChild(tr);
   }
   document.querySelectorAll("#horse-list button").forEach((b, j) => b.classList.toggle("selected", j === i));
+  document.querySelectorAll("#footfalls figure").forEach((f, j) => f.classList.toggle("selected", j === i));
 }
 
 function select(i) {
@@ -103,6 +134,47 @@ function horsePhase(h, time) {
   return (((time / h.period + h.startPhase) % 1) + 1) % 1;
 }
 
+// Rows along the walking direction (+Z), horses nose to tail with a gap; further rows behind
+// (along -X, away from a camera on the horses' left), every other row shifted half a place.
+// Mirrors equigait/export/layout.py.
+export function herdLayout(count, length, width) {
+  const rows = Math.max(1, Math.ceil(count / 6));
+  const perRow = Math.max(1, Math.ceil(count / rows));
+  const nRows = Math.ceil(count / perRow);
+  const step = length * 1.35;
+  const spacing = Math.max(width * 2.2, 1.0);
+  const out = [];
+  for (let i = 0; i < count; i++) {
+    const row = Math.floor(i / perRow), place = i % perRow;
+    const inRow = Math.min(perRow, count - row * perRow);
+    const shift = row % 2 ? 0.5 * step : 0;
+    const z = (place - (inRow - 1) / 2) * step + shift;
+    out.push([(row - (nRows - 1) / 2) * spacing, 0, -z]);
+  }
+  return out;
+}
+
+function makeLabel(text) {
+  const canvas = document.createElement("canvas");
+  const ctx = canvas.getContext("2d");
+  const font = "bold 40px system-ui, sans-serif";
+  ctx.font = font;
+  canvas.width = Math.ceil(ctx.measureText(text).width) + 24;
+  canvas.height = 56;
+  ctx.font = font;
+  ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+  ctx.fillRect(0, 0, canvas.width, canvas.height);
+  ctx.fillStyle = "#223";
+  ctx.textBaseline = "middle";
+  ctx.fillText(text, 12, canvas.height / 2);
+  const texture = new THREE.CanvasTexture(canvas);
+  texture.colorSpace = THREE.SRGBColorSpace;
+  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false }));
+  sprite.userData.aspect = canvas.width / canvas.height;
+  sprite.renderOrder = 10;
+  return sprite;
+}
+
 async function loadHorses(manifest, manifestUrl, scene) {
   const loader = new GLTFLoader();
   const entries = manifest.horses;
@@ -114,53 +186,121 @@ async function loadHorses(manifest, manifestUrl, scene) {
       return { entry, gltf, i };
     }),
   );
-  let width = 0;
   const boxes = loaded.map(({ gltf }) => new THREE.Box3().setFromObject(gltf.scene));
-  for (const b of boxes) width = Math.max(width, b.max.x - b.min.x);
-  const spacing = Math.max(1.0, 2.2 * width);
+  let length = 0, width = 0, height = 0;
+  for (const b of boxes) {
+    length = Math.max(length, b.max.z - b.min.z);
+    width = Math.max(width, b.max.x - b.min.x);
+    height = Math.max(height, b.max.y);
+  }
+  const places = herdLayout(loaded.length, length, width);
   for (const { entry, gltf, i } of loaded) {
     const root = gltf.scene;
-    const centreZ = boxes[i].getCenter(new THREE.Vector3()).z;
-    // Side by side along +X (the horses' left); the herd centred on the origin.
-    root.position.x = (i - (loaded.length - 1) / 2) * spacing;
+    const centre = boxes[i].getCenter(new THREE.Vector3());
+    // Each horse's own middle on its place (the in-place clip is centred, but its head is not).
+    root.position.set(places[i][0] - centre.x, 0, places[i][2] - centre.z);
     scene.add(root);
+    let skinned = 0;
+    root.traverse((o) => {
+      if (o.isSkinnedMesh) {
+        skinned += 1;
+        o.frustumCulled = false; // its bounds are the bind pose's; the walk moves the legs outside them
+      }
+    });
+    if (skinned > 0) api.skinnedCount += 1;
     const clip = gltf.animations.find((a) => a.name === CLIP) || gltf.animations[0];
     if (!clip) throw new Error(`${entry.files.glb} has no animation`);
     const mixer = new THREE.AnimationMixer(root);
     mixer.clipAction(clip).play();
+    const r = 0.6 * Math.max(length, width) * 0.5;
     const marker = new THREE.Mesh(
-      new THREE.RingGeometry(0.45 * spacing * 0.5, 0.5 * spacing * 0.5, 40).rotateX(-Math.PI / 2),
+      new THREE.RingGeometry(0.9 * r, r, 48).rotateX(-Math.PI / 2),
       new THREE.MeshBasicMaterial({ color: 0xd22222, side: THREE.DoubleSide }),
     );
-    marker.position.set(root.position.x, 0.003, centreZ);
+    marker.position.set(places[i][0], 0.003, places[i][2]);
     marker.visible = false;
     scene.add(marker);
+    const label = makeLabel(String(entry.id ?? `horse ${i + 1}`));
+    const labelHeight = 0.12 * height;
+    label.scale.set(labelHeight * label.userData.aspect, labelHeight, 1);
+    label.position.set(places[i][0], boxes[i].max.y + 0.8 * labelHeight, places[i][2]);
+    scene.add(label);
     const startPhase = Number.isFinite(entry.start_phase) ? entry.start_phase : defaultPhase(i);
-    state.horses.push({ entry, root, mixer, period: clip.duration, startPhase, marker });
+    state.horses.push({ entry, root, mixer, period: clip.duration, startPhase, marker, label });
   }
   state.maxPeriod = Math.max(...state.horses.map((h) => h.period));
 }
 
-// Camera presets (?view=...): the herd seen from three-quarters front-left, the side or the front.
+// Camera presets (?view=...): directions from the herd's centre. quarter (default): raised, from the
+// horses' left and a little ahead, so every row is seen beside the next; side: the left side;
+// front: ahead of the herd.
 const VIEWS = {
-  quarter: [-0.9, 0.45, 1.3],
-  side: [-1.8, 0.3, 0.0],
-  front: [0.0, 0.3, 1.8],
+  quarter: [1.0, 0.45, 0.35],
+  side: [1.0, 0.12, 0.0],
+  front: [0.0, 0.3, 1.0],
 };
 
 function frameCamera(camera, controls, view) {
   const box = new THREE.Box3();
   for (const h of state.horses) box.expandByObject(h.root);
-  const size = box.getSize(new THREE.Vector3());
-  const centre = box.getCenter(new THREE.Vector3());
-  const radius = Math.max(size.x, size.y, size.z, 1);
-  const [dx, dy, dz] = VIEWS[view] || VIEWS.quarter;
-  camera.position.set(centre.x + dx * radius, centre.y + dy * radius, centre.z + dz * radius);
-  camera.near = radius / 100;
-  camera.far = radius * 100;
+  for (const h of state.horses) box.expandByObject(h.label);
+  const sphere = box.getBoundingSphere(new THREE.Sphere());
+  const dir = new THREE.Vector3(...(VIEWS[view] || VIEWS.quarter)).normalize();
+  // The distance at which the bounding sphere fits the narrower of the two fields of view.
+  const vFov = THREE.MathUtils.degToRad(camera.fov);
+  const hFov = 2 * Math.atan(Math.tan(vFov / 2) * camera.aspect);
+  const distance = (1.05 * sphere.radius) / Math.sin(Math.min(vFov, hFov) / 2);
+  camera.position.copy(sphere.center).addScaledVector(dir, distance);
+  camera.near = distance / 100;
+  camera.far = distance * 100;
   camera.updateProjectionMatrix();
-  controls.target.copy(centre);
+  controls.target.copy(sphere.center);
   controls.update();
+}
+
+// Per horse, the number of pixels of the current view in which it is the nearest thing: each
+// horse drawn in a flat colour of its own into an off-screen target (labels, markers and ground
+// hidden), then the colours counted. A horse hidden behind another counts (next to) nothing.
+function visiblePixels(renderer, scene, camera) {
+  const size = renderer.getSize(new THREE.Vector2());
+  const w = Math.max(1, Math.floor(size.x)), h = Math.max(1, Math.floor(size.y));
+  const target = new THREE.WebGLRenderTarget(w, h);
+  const saved = [];
+  const roots = new Set(state.horses.map((hh) => hh.root));
+  const hidden = scene.children.filter((o) => o.visible && !roots.has(o) && !o.isLight);
+  for (const o of hidden) o.visible = false;
+  state.horses.forEach((hh, i) => {
+    hh.root.visible = true;
+    const colour = new THREE.Color((i + 1) * 40, 0, 255 - (i + 1) * 40).multiplyScalar(1 / 255);
+    hh.root.traverse((o) => {
+      if (o.isMesh) {
+        saved.push([o, o.material]);
+        o.material = new THREE.MeshBasicMaterial({ color: colour });
+      }
+    });
+  });
+  const background = scene.background;
+  scene.background = new THREE.Color(0xffffff);
+  renderer.setRenderTarget(target);
+  renderer.render(scene, camera);
+  const pixels = new Uint8Array(w * h * 4);
+  renderer.readRenderTargetPixels(target, 0, 0, w, h, pixels);
+  renderer.setRenderTarget(null);
+  scene.background = background;
+  for (const [o, m] of saved) {
+    o.material.dispose();
+    o.material = m;
+  }
+  for (const o of hidden) o.visible = true;
+  target.dispose();
+  const counts = state.horses.map(() => 0);
+  for (let p = 0; p < pixels.length; p += 4) {
+    if (pixels[p + 1] > 8) continue; // white background (green is 255 there, 0 on every horse)
+    const i = Math.round(pixels[p] / 40) - 1;
+    if (i >= 0 && i < counts.length && Math.abs(pixels[p + 2] - (255 - (i + 1) * 40)) < 12) counts[i] += 1;
+  }
+  state.dirty = true;
+  return counts;
 }
 
 function countDrawn(camera) {
@@ -193,12 +333,25 @@ function setupControls() {
     api.setTime(Number(e.target.value) * state.maxPeriod);
   });
   const list = $("horse-list");
+  const footfalls = $("footfalls");
   state.horses.forEach((h, i) => {
+    const name = String(h.entry.id ?? `horse ${i + 1}`);
     const b = document.createElement("button");
     b.type = "button";
-    b.textContent = String(h.entry.id ?? `horse ${i + 1}`);
+    b.textContent = name;
     b.addEventListener("click", () => select(i));
     list.appendChild(b);
+    const fig = document.createElement("figure");
+    const caption = document.createElement("figcaption");
+    caption.textContent = name;
+    const canvas = document.createElement("canvas");
+    canvas.width = 300;
+    canvas.height = 84;
+    canvas.className = "footfall";
+    fig.append(caption, canvas);
+    fig.addEventListener("click", () => select(i));
+    footfalls.appendChild(fig);
+    h.footfall = canvas;
   });
 }
 
@@ -215,6 +368,7 @@ api.setTime = (t) => {
   state.dirty = true;
 };
 api.select = (i) => select(i);
+api.visiblePixels = () => (api._visible ? api._visible() : []);
 
 async function main() {
   const params = new URLSearchParams(window.location.search);
@@ -234,6 +388,7 @@ async function main() {
   controls.enableDamping = true;
 
   await loadHorses(manifest, manifestUrl, scene);
+  api._visible = () => visiblePixels(renderer, scene, camera);
   api.horseCount = state.horses.length;
   document.body.dataset.horses = String(state.horses.length);
   frameCamera(camera, controls, params.get("view"));
@@ -258,10 +413,9 @@ async function main() {
     state.dirty = false;
     if (state.playing) state.time += Math.min(timer.getDelta(), 0.1);
     for (const h of state.horses) h.mixer.setTime(horsePhase(h, state.time) * h.period);
-    const sel = state.horses[state.selected];
     $("scrub").value = String((state.time % state.maxPeriod) / state.maxPeriod);
     $("clock").textContent = `${(state.time % state.maxPeriod).toFixed(2)} s`;
-    drawFootfall($("footfall"), sel.entry, horsePhase(sel, state.time));
+    for (const h of state.horses) drawFootfall(h.footfall, h.entry, horsePhase(h, state.time));
     renderer.render(scene, camera);
     if (!api.ready) {
       api.drawnCount = countDrawn(camera);

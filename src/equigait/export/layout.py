@@ -1,0 +1,37 @@
+"""Where the horses of a herd stand in a shared scene: side by side in rows, seen from the side.
+
+Rows run along the walking direction (Y-up +Z, MuJoCo +X), so a camera on the horses' left sees
+every horse of a row beside the next instead of behind it; further rows stand behind the first,
+each shifted half a place so a raised camera sees between them. The viewer (`viewer/static/
+viewer.js`, `herdLayout`) uses the same rule, so USD herd stages and the browser agree.
+"""
+
+from __future__ import annotations
+
+import math
+
+ROW_GAP = 0.35  # fraction of the longest horse left free between neighbours in a row
+ROW_SPACING = 2.2  # rows apart, in widths of the widest horse (room to look between them)
+
+
+def per_row(count: int) -> int:
+    """Horses per row: at most 6, as few rows as that allows, rows of near-equal length."""
+    rows = max(1, math.ceil(count / 6))
+    return max(1, math.ceil(count / rows))
+
+
+def herd_layout(count: int, length_m: float, width_m: float) -> list[tuple[float, float, float]]:
+    """Y-up (x lateral, y up, z forward) positions of `count` horses, centred on the origin."""
+    n = per_row(count)
+    rows = math.ceil(count / n)
+    step = length_m * (1.0 + ROW_GAP)
+    spacing = max(width_m * ROW_SPACING, 1.0)
+    out = []
+    for i in range(count):
+        row, place = divmod(i, n)
+        in_row = min(n, count - row * n)
+        shift = 0.5 * step if row % 2 else 0.0
+        z = (place - (in_row - 1) / 2) * step + shift
+        x = (row - (rows - 1) / 2) * spacing
+        out.append((round(x, 6), 0.0, round(-z, 6)))
+    return out
