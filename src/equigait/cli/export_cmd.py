@@ -9,11 +9,14 @@ from __future__ import annotations
 import json
 import threading
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from equigait.errors import InputError
+
+if TYPE_CHECKING:
+    import mujoco
 
 
 def export(
@@ -21,32 +24,51 @@ def export(
         Path, typer.Argument(help="A run folder (model.xml + motion.npz) or a folder of them.")
     ],
     formats: Annotated[
-        str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
+        str, typer.Option("--formats", help="Comma list of glb, usd, bvh, csv, mp4.")
     ] = "glb,bvh,csv",
     out: Annotated[
         Path | None, typer.Option("--out", help="Write files here (default: each run's own folder).")
     ] = None,
+    fps: Annotated[
+        int,
+        typer.Option("--fps", help="Frame rate of every file: 24, 25, 30, 50 or 60 (keys on whole frames)."),
+    ] = 30,
+    mesh: Annotated[
+        str,
+        typer.Option("--mesh", help="Skinned mesh: horse (smooth surface) or capsules (the physics preview)."),
+    ] = "horse",
 ) -> None:
-    """Export every run's walk cycle (glTF .glb, BVH, CSV, MP4) and write herd.json for `equigait view`."""
+    """Export every run's walk cycle (glTF .glb, USD, BVH, CSV, MP4) and write herd.json for `equigait view`.
+
+    With usd, herd.usda (next to herd.json) references every horse's .usd, side by side in rows.
+    """
     from equigait.export import export_all, parse_formats
     from equigait.export.manifest_entry import manifest_entry
+    from equigait.export.motion import check_fps
     from equigait.export.motion_io import find_runs, load_run
     from equigait.viewer.manifest import MANIFEST_NAME
 
     wanted = parse_formats(formats)
+    rate = check_fps(fps)
     runs = find_runs(run_or_herd_dir)
     if not runs:
         raise InputError("no run folders (model.xml + motion.npz) found", source=str(run_or_herd_dir))
     manifest_dir = out if out is not None else run_or_herd_dir
     entries = []
+    usd_horses: list[tuple[str, Path, tuple[float, float]]] = []
     for run in runs:
         model, motion = load_run(run)
         target = run if out is None else out / run.relative_to(run_or_herd_dir)
-        files = export_all(model, motion, target, wanted)
+        files = export_all(model, motion, target, wanted, fps=rate, mesh=mesh)
         for fmt, path in files.items():
             typer.echo(f"{fmt}\t{path}")
         if "glb" in files:
             entries.append(manifest_entry(motion, files, manifest_dir))
+        if "usd" in files:
+            usd_horses.append((motion.horse_id, files["usd"], _footprint(model)))
+    if usd_horses:
+        stage = _write_usd_herd(usd_horses, manifest_dir, rate)
+        typer.echo(f"usd herd\t{stage}")
     existing = manifest_dir / MANIFEST_NAME
     if entries and _is_herd_manifest(existing):
         # `equigait herd` wrote a richer manifest that already points at these files: keep it.
@@ -55,6 +77,33 @@ def export(
         manifest_dir.mkdir(parents=True, exist_ok=True)
         existing.write_text(json.dumps({"horses": entries}, indent=1) + "\n")
         typer.echo(f"manifest\t{existing}")
+
+
+def _footprint(model: mujoco.MjModel) -> tuple[float, float]:
+    """(length, width) in metres of the horse standing, from its geoms' bounding spheres."""
+    import mujoco
+    import numpy as np
+
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    horse = np.flatnonzero(model.geom_bodyid > 0)
+    r = model.geom_rbound[horse][:, None]
+    lo, hi = (data.geom_xpos[horse] - r).min(axis=0), (data.geom_xpos[horse] + r).max(axis=0)
+    return float(hi[0] - lo[0]), float(hi[1] - lo[1])
+
+
+def _write_usd_herd(horses: list[tuple[str, Path, tuple[float, float]]], folder: Path, fps: int) -> Path:
+    from equigait.export.layout import herd_layout
+    from equigait.export.usd import write_herd_stage
+
+    length = max(h[2][0] for h in horses)
+    width = max(h[2][1] for h in horses)
+    places = herd_layout(len(horses), length, width)
+    return write_herd_stage(
+        [(hid, path, place) for (hid, path, _), place in zip(horses, places, strict=True)],
+        folder / "herd.usda",
+        fps,
+    )
 
 
 def _is_herd_manifest(path: Path) -> bool:
@@ -93,12 +142,24 @@ def render(
         float | None, typer.Option("--seconds", help="Length in seconds (default: two gait cycles).")
     ] = None,
     fps: Annotated[float, typer.Option("--fps", help="Frames per second.")] = 30.0,
+    show: Annotated[
+        str,
+        typer.Option(
+            "--show",
+            help="What to draw: physics (the simulated capsules), skin (the exported skinned horse) or both.",
+        ),
+    ] = "physics",
 ) -> None:
     """Render the run's horse walking (camera tracking the trunk) to an MP4 video."""
-    from equigait.export.motion_io import load_run
+    import mujoco
+
+    from equigait.export.motion_io import MODEL_FILE, load_run
+    from equigait.export.skin_model import model_with_skin
     from equigait.export.video import render_video
 
     model, motion = load_run(run_dir)
+    if show != "physics":
+        model = model_with_skin(mujoco.MjSpec.from_file(str(run_dir / MODEL_FILE)), model, show)
     typer.echo(render_video(model, motion, out, width=width, height=height, seconds=seconds, fps=fps))
 
 

@@ -9,7 +9,8 @@
   parent, R = Rz(z) Ry(y) Rx(x). The lateral (flexion) axis of the legs is X, so it is the outer
   angle of the decomposition, free of the +-90 degree limit of the middle angle.
 - Leaf bones end in an `End Site` at the far end of their geometry.
-- Frames at the motion's rate (`Frame Time` = 1/fps); the in-place cycle by default, first and
+- Frames at the motion's exact rate (`Frame Time` = 1/fps, written to full double precision, so a
+  reader set to 24/25/30/50/60 fps plays it at speed); the in-place cycle by default, first and
   last frame identical, or the root-motion cycle.
 """
 
@@ -116,7 +117,8 @@ def bvh_text(model: mujoco.MjModel, motion: Motion, *, root_motion: bool = False
         table[-1] = table[0]  # the in-place cycle closes exactly; keep the text identical too
 
     lines = _hierarchy(skeleton, moving)
-    lines += ["MOTION", f"Frames: {frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
+    # repr: the shortest text that reads back as exactly the float 1/fps (0.041666666666666664 at 24).
+    lines += ["MOTION", f"Frames: {frames}", f"Frame Time: {1.0 / motion.fps!r}"]
     lines += [_fmt(row) for row in table]
     return "\n".join(lines) + "\n"
 

@@ -16,7 +16,9 @@
    where they are put;
 5. close the loop: whatever still differs between frame N and frame 0 (the cycle-to-cycle change of
    a real simulation: turning, bobbing, joint angles) is reported as `loop_closure_error` and spread
-   linearly over the cycle, and frame N is set to frame 0 exactly;
+   over the cycle, and frame N is set to frame 0 exactly; a limb's joints are corrected only while
+   its hoof is in the air (`swing_schedule`), so the correction does not slide a hoof on the ground;
+   the root, neck and head are corrected linearly;
 6. put the hooves on the ground: at every frame where a hoof touches (its lowest point within
    `CONTACT_HEIGHT_M` of the floor) the root is moved vertically so the lowest hoof sits exactly on
    the plane z = 0 (simulated contacts sink by a few millimetres); frames with no hoof in contact
@@ -25,7 +27,8 @@
 
 The root-motion variant (`root_motion_qpos`) adds v * t back to the root's x. Every step is a rigid
 rotation, a pure translation, a re-timing, or the spread of a residual that `loop_closure_error`
-reports, so the export adds no foot skate beyond that residual.
+reports (over swing for the legs), so the root-motion clip's hooves slide on the ground as much as the
+simulated ones and no more, up to the small root residual spread linearly.
 """
 
 from __future__ import annotations
@@ -146,18 +149,68 @@ def closure_error(model: mujoco.MjModel, first: np.ndarray, last: np.ndarray) ->
     return pos, angle
 
 
-def _close_loop(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
-    """Spread the frame-N minus frame-0 difference linearly over the cycle; frame N := frame 0."""
+def _close_loop(model: mujoco.MjModel, qpos: np.ndarray, schedule: np.ndarray | None = None) -> np.ndarray:
+    """Spread the frame-N minus frame-0 difference over the cycle; frame N := frame 0.
+
+    schedule (F, nq), rising from 0 at frame 0 to 1 at frame N, says how much of each column's
+    residual is removed by each frame (default: linearly). Quaternions use their first column's.
+    """
     w = np.linspace(0.0, 1.0, qpos.shape[0])
-    out = qpos - w[:, None] * (qpos[-1] - qpos[0])
+    sched = np.broadcast_to(w[:, None], qpos.shape) if schedule is None else schedule
+    out = qpos - sched * (qpos[-1] - qpos[0])
     cols = _quat_cols(_quat_starts(model))
     if cols.size:
         q = quat.make_continuous(quat.normalize(qpos[:, cols]), axis=0)
         # Right-multiplying by exp(w * log(q_N^-1 q_0)) turns q_N into q_0 and leaves q_0 alone.
         err = quat.log(quat.mul(quat.conj(q[-1]), q[0]))
-        out[:, cols] = quat.normalize(quat.mul(q, quat.exp(w[:, None, None] * err)))
+        wq = sched[:, cols[:, 0]]
+        out[:, cols] = quat.normalize(quat.mul(q, quat.exp(wq[:, :, None] * err)))
     out[-1] = out[0]
     return out
+
+
+def _limb_columns(model: mujoco.MjModel, hooves: np.ndarray) -> list[np.ndarray]:
+    """Per hoof, the qpos addresses of the hinge/slide joints between the root body and that hoof."""
+    free = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+    root = int(model.jnt_bodyid[free[0]]) if free.size else 0
+    out = []
+    for hoof in hooves:
+        chain, b = [], int(hoof)
+        while b not in (0, root):
+            chain.append(b)
+            b = int(model.body_parentid[b])
+        cols = [
+            int(model.jnt_qposadr[j])
+            for j in range(model.njnt)
+            if int(model.jnt_bodyid[j]) in chain
+            and model.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        ]
+        out.append(np.array(cols, dtype=int))
+    return out
+
+
+def swing_schedule(model: mujoco.MjModel, cycle: np.ndarray) -> np.ndarray:
+    """The closing schedule (F, nq) that adds no foot skate from a limb's own joints.
+
+    A limb's joint residuals are removed only while its hoof is in the air (above its lowest point
+    in the cycle by more than CONTACT_HEIGHT_M), in equal steps over its swing frames: a hoof on the
+    ground keeps its joint angles' correction constant, so the closure does not slide it. Every
+    other column (root, neck, head, a limb that never lifts) is closed linearly.
+    """
+    f = cycle.shape[0]
+    sched = np.tile(np.linspace(0.0, 1.0, f)[:, None], (1, model.nq))
+    hooves = hoof_bodies(model)
+    if not hooves.size:
+        return sched
+    heights = hoof_heights(model, cycle)
+    swing = heights > heights.min(axis=0) + CONTACT_HEIGHT_M
+    for h, cols in enumerate(_limb_columns(model, hooves)):
+        steps = swing[1:, h].astype(float)
+        if cols.size == 0 or steps.sum() == 0:
+            continue
+        w = np.concatenate(([0.0], np.cumsum(steps) / steps.sum()))
+        sched[:, cols] = w[:, None]
+    return sched
 
 
 def _yaw_quat(angle: float) -> np.ndarray:
@@ -309,7 +362,7 @@ def _finish(
         cycle[:, free] -= speed * t
         cycle[:, free : free + 2] -= cycle[:, free : free + 2].mean(axis=0)
     pos_err, ang_err = closure_error(model, cycle[0], cycle[-1])
-    cycle = _close_loop(model, cycle)
+    cycle = _close_loop(model, cycle, swing_schedule(model, cycle))
     offset = np.zeros(n + 1)
     if ground and free is not None and hoof_bodies(model).size:
         offset = ground_offsets(hoof_heights(model, cycle))
