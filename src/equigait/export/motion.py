@@ -154,18 +154,20 @@ def _close_loop(model: mujoco.MjModel, qpos: np.ndarray, schedule: np.ndarray | 
 
     schedule (F, nq), rising from 0 at frame 0 to 1 at frame N, says how much of each column's
     residual is removed by each frame (default: linearly). Quaternions use their first column's.
+    The correction is centred (half added at frame 0, half removed at frame N), so the cycle's mean
+    pose, and so the trunk's mean heading, is not shifted by half the residual.
     """
     w = np.linspace(0.0, 1.0, qpos.shape[0])
-    sched = np.broadcast_to(w[:, None], qpos.shape) if schedule is None else schedule
+    sched = (np.broadcast_to(w[:, None], qpos.shape) if schedule is None else schedule) - 0.5
     out = qpos - sched * (qpos[-1] - qpos[0])
     cols = _quat_cols(_quat_starts(model))
     if cols.size:
         q = quat.make_continuous(quat.normalize(qpos[:, cols]), axis=0)
-        # Right-multiplying by exp(w * log(q_N^-1 q_0)) turns q_N into q_0 and leaves q_0 alone.
+        # Right-multiplying by exp((w - 1/2) log(q_N^-1 q_0)) gives q_N and q_0 the same value.
         err = quat.log(quat.mul(quat.conj(q[-1]), q[0]))
         wq = sched[:, cols[:, 0]]
         out[:, cols] = quat.normalize(quat.mul(q, quat.exp(wq[:, :, None] * err)))
-    out[-1] = out[0]
+    out[-1] = out[0]  # equal up to rounding already; make it exact
     return out
 
 
@@ -183,7 +185,7 @@ def _limb_columns(model: mujoco.MjModel, hooves: np.ndarray) -> list[np.ndarray]
             int(model.jnt_qposadr[j])
             for j in range(model.njnt)
             if int(model.jnt_bodyid[j]) in chain
-            and model.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+            and int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         ]
         out.append(np.array(cols, dtype=int))
     return out
