@@ -8,6 +8,7 @@ import pytest
 from equigait.anatomy import names
 from equigait.export import export_bvh
 from equigait.export.axes import Z_UP_TO_Y_UP
+from equigait.export.motion import retime
 
 from .horse_fixture import scripted_motion
 
@@ -85,3 +86,14 @@ def test_in_place_bvh_loops_and_root_motion_bvh_advances(tmp_path, adult_model, 
     rm = export_bvh(adult_model, adult_motion, tmp_path / "b.bvh", root_motion=True).read_text().splitlines()
     first, last = (np.array(rm[i].split()[:3], dtype=float) for i in (start, len(rm) - 1))
     assert last[2] - first[2] == pytest.approx(adult_motion.root_speed_mps * adult_motion.period_s, abs=2e-6)
+
+
+@pytest.mark.parametrize("fps", [24, 25, 30, 50, 60])
+def test_frame_time_is_exactly_one_over_fps(tmp_path, adult_model, adult_motion, fps):
+    motion = retime(adult_model, adult_motion, fps)
+    text = export_bvh(adult_model, motion, tmp_path / "w.bvh").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("Frame Time:"))
+    assert float(line.split(":")[1]) == 1.0 / fps  # the very float, not 1/29.7 or a rounded 0.0416667
+    frames = int(next(x for x in text.splitlines() if x.startswith("Frames:")).split(":")[1])
+    assert frames == motion.n_frames == round(motion.period_s * fps) + 1
+    assert bvhio.readAsBvh(str(tmp_path / "w.bvh")).FrameTime == pytest.approx(1.0 / fps, rel=1e-12)

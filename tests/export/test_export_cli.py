@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import imageio_ffmpeg
+import numpy as np
 
 from equigait.anatomy.build import build_spec
 from equigait.cli.main import main
@@ -52,3 +53,49 @@ def test_export_errors_are_one_line(tmp_path, capsys):
     assert "no run folders" in capsys.readouterr().err
     assert main(["export", str(tmp_path), "--formats", "glb,fbx"]) == 2
     assert "fbx" in capsys.readouterr().err
+    spec = build_spec(365)
+    save_run(tmp_path / "h", build_mjcf(spec), scripted_motion(build_model(spec), "h"))
+    assert main(["export", str(tmp_path), "--fps", "29"]) == 2
+    err = capsys.readouterr().err
+    assert "--fps" in err and "24, 25, 30, 50, 60" in err and len(err.strip().splitlines()) == 1
+    assert main(["export", str(tmp_path), "--mesh", "blob"]) == 2
+    assert "--mesh" in capsys.readouterr().err
+    assert main(["render", str(tmp_path / "h"), "--show", "ghost"]) == 2
+    assert "--show" in capsys.readouterr().err
+
+
+def test_export_at_24_fps_with_usd_and_render_the_skin(tmp_path, capsys):
+    from pxr import Usd, UsdSkel
+
+    herd = tmp_path / "herd"
+    for age in (200, 2000):
+        spec = build_spec(age)
+        save_run(herd / f"h{age}", build_mjcf(spec), scripted_motion(build_model(spec), f"h{age}"))
+    assert main(["export", str(herd), "--formats", "glb,usd,bvh", "--fps", "24"]) == 0
+    manifest = json.loads((herd / "herd.json").read_text())
+    for horse in manifest["horses"]:
+        assert set(horse["files"]) == {"glb", "usd", "bvh"}
+        bvh = (herd / horse["files"]["bvh"]).read_text()
+        assert "Frame Time: 0.041666666666666664" in bvh  # 1/24 to the last bit
+    stage = Usd.Stage.Open(str(herd / "herd.usda"))
+    placed = stage.GetDefaultPrim().GetAllChildren()
+    assert sorted(p.GetName() for p in placed) == ["h200", "h2000"]
+    assert all(p.IsA(UsdSkel.Root) for p in placed)
+    assert stage.GetTimeCodesPerSecond() == 24
+    for report in validate(*(herd / h["files"]["glb"] for h in manifest["horses"])):
+        assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0
+
+    assert main(["export", str(herd / "h200"), "--formats", "glb", "--mesh", "capsules", "--out", str(tmp_path / "c")]) == 0
+    assert (tmp_path / "c" / "h200.glb").is_file()
+
+    frames = {}
+    for show in ("physics", "skin"):
+        out = tmp_path / f"{show}.mp4"
+        args = ["render", str(herd / "h200"), "--out", str(out), "--width", "96", "--height", "64"]
+        assert main([*args, "--seconds", "0.1", "--show", show]) == 0
+        reader = imageio_ffmpeg.read_frames(str(out))
+        meta = next(reader)
+        frames[show] = np.frombuffer(next(reader), np.uint8).reshape(meta["size"][1], meta["size"][0], 3)
+        reader.close()
+    # The skin hides the capsules and draws a different, bay-coloured horse.
+    assert np.abs(frames["skin"].astype(float) - frames["physics"]).mean() > 1.0

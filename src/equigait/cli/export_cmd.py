@@ -44,7 +44,7 @@ def export(
     """
     from equigait.export import export_all, parse_formats
     from equigait.export.manifest_entry import manifest_entry
-    from equigait.export.motion import check_fps
+    from equigait.export.motion import check_fps, retime
     from equigait.export.motion_io import find_runs, load_run
     from equigait.viewer.manifest import MANIFEST_NAME
 
@@ -58,6 +58,7 @@ def export(
     usd_horses: list[tuple[str, Path, tuple[float, float]]] = []
     for run in runs:
         model, motion = load_run(run)
+        motion = retime(model, motion, rate)  # the manifest then reports the exported clip's period
         target = run if out is None else out / run.relative_to(run_or_herd_dir)
         files = export_all(model, motion, target, wanted, fps=rate, mesh=mesh)
         for fmt, path in files.items():

@@ -260,6 +260,56 @@ def _weights(shapes: list[Shape], n_bones: int, positions: np.ndarray) -> tuple[
     return joints, top
 
 
+def _quality(verts: np.ndarray, tri: tuple[int, int, int]) -> float:
+    """Twice the area over the longest edge squared: 0 for a sliver, ~0.87 for an equilateral triangle."""
+    a, b, c = verts[list(tri)]
+    longest = max(np.sum((b - a) ** 2), np.sum((c - b) ** 2), np.sum((a - c) ** 2))
+    return float(np.linalg.norm(np.cross(b - a, c - a)) / max(longest, 1e-30))
+
+
+def flip_slivers(verts: np.ndarray, faces: np.ndarray, threshold: float = 1e-3) -> np.ndarray:
+    """Flip the longest edge of each near-zero-area triangle (edge collapse leaves a few, whose
+    normals are undefined), where the flip makes both triangles better and keeps the mesh manifold."""
+    faces = faces.copy()
+    for _ in range(3):
+        tri = verts[faces]
+        longest = np.max(np.sum((tri - np.roll(tri, 1, axis=1)) ** 2, axis=2), axis=1)
+        quality = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) / np.maximum(
+            longest, 1e-30
+        )
+        bad = np.flatnonzero(quality < threshold)
+        if bad.size == 0:
+            break
+        edge_face: dict[tuple[int, int], int] = {}
+        for i, (a, b, c) in enumerate(faces.tolist()):
+            for u, v in ((a, b), (b, c), (c, a)):
+                edge_face[(u, v)] = i
+        for i in bad.tolist():
+            tri = faces[i].tolist()
+            lengths = [np.sum((verts[tri[(k + 1) % 3]] - verts[tri[k]]) ** 2) for k in range(3)]
+            k = int(np.argmax(lengths))
+            a, b, c = tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]
+            j = edge_face.get((b, a))
+            if j is None or j == i:
+                continue
+            other = faces[j].tolist()
+            d = next(v for v in other if v not in (a, b))
+            if (c, d) in edge_face or (d, c) in edge_face:
+                continue  # the new edge exists already: flipping would make the mesh non-manifold
+            new_i, new_j = (a, d, c), (d, b, c)
+            if min(_quality(verts, new_i), _quality(verts, new_j)) <= min(quality[i], quality[j]):
+                continue
+            for u, v in ((a, b), (b, c), (c, a)):
+                edge_face.pop((u, v), None)
+            for u, v in zip(other, other[1:] + other[:1], strict=True):
+                edge_face.pop((u, v), None)
+            faces[i], faces[j] = new_i, new_j
+            for t, tri_new in ((i, new_i), (j, new_j)):
+                for u, v in zip(tri_new, tri_new[1:] + tri_new[:1], strict=True):
+                    edge_face[(u, v)] = t
+    return faces
+
+
 def _signed_volume(verts: np.ndarray, faces: np.ndarray) -> float:
     tri = verts[faces]
     return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
@@ -308,6 +358,7 @@ def horse_skin_mesh(model: mujoco.MjModel, skeleton: Skeleton) -> SkinMesh:
     faces = np.asarray(out.tri_verts, dtype=np.int64)
     if _signed_volume(verts, faces) < 0:
         faces = faces[:, ::-1]
+    faces = flip_slivers(verts, faces)
     used = np.unique(faces)
     remap = np.full(verts.shape[0], -1)
     remap[used] = np.arange(used.size)

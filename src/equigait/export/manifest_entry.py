@@ -22,6 +22,9 @@ ENTRY_KEYS = (
     "froude",
     "fallen",
     "loop_closure_error",
+    "fps",
+    "travel_heading_deg",
+    "trunk_heading_error_deg",
 )
 
 
