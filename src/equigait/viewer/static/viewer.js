@@ -221,7 +221,7 @@ async function loadHorses(manifest, manifestUrl, scene) {
     marker.visible = false;
     scene.add(marker);
     const label = makeLabel(String(entry.id ?? `horse ${i + 1}`));
-    const labelHeight = 0.12 * height;
+    const labelHeight = 0.16 * height;
     label.scale.set(labelHeight * label.userData.aspect, labelHeight, 1);
     label.position.set(places[i][0], boxes[i].max.y + 0.8 * labelHeight, places[i][2]);
     scene.add(label);
@@ -244,17 +244,29 @@ function frameCamera(camera, controls, view) {
   const box = new THREE.Box3();
   for (const h of state.horses) box.expandByObject(h.root);
   for (const h of state.horses) box.expandByObject(h.label);
-  const sphere = box.getBoundingSphere(new THREE.Sphere());
+  const centre = box.getCenter(new THREE.Vector3());
   const dir = new THREE.Vector3(...(VIEWS[view] || VIEWS.quarter)).normalize();
-  // The distance at which the bounding sphere fits the narrower of the two fields of view.
-  const vFov = THREE.MathUtils.degToRad(camera.fov);
-  const hFov = 2 * Math.atan(Math.tan(vFov / 2) * camera.aspect);
-  const distance = (1.05 * sphere.radius) / Math.sin(Math.min(vFov, hFov) / 2);
-  camera.position.copy(sphere.center).addScaledVector(dir, distance);
+  // Camera axes for this direction (looking at the centre, Y up), then the least distance at which
+  // every corner of the herd's box is inside both the vertical and the horizontal field of view.
+  const back = dir.clone();
+  const right = new THREE.Vector3(0, 1, 0).cross(back).normalize();
+  const up = back.clone().cross(right);
+  const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2);
+  const tanH = tanV * camera.aspect;
+  let distance = 0;
+  for (const x of [box.min.x, box.max.x])
+    for (const y of [box.min.y, box.max.y])
+      for (const z of [box.min.z, box.max.z]) {
+        const p = new THREE.Vector3(x, y, z).sub(centre);
+        const depth = p.dot(back); // towards the camera
+        distance = Math.max(distance, depth + Math.abs(p.dot(right)) / tanH, depth + Math.abs(p.dot(up)) / tanV);
+      }
+  distance *= 1.08;
+  camera.position.copy(centre).addScaledVector(dir, distance);
   camera.near = distance / 100;
   camera.far = distance * 100;
   camera.updateProjectionMatrix();
-  controls.target.copy(sphere.center);
+  controls.target.copy(centre);
   controls.update();
 }
 
