@@ -87,7 +87,9 @@ def test_horse_proportions(skins, key):
             skin, skeleton, model, lower, 0.5
         )
     # The neck tapers from the withers to the throat.
-    assert _radius_near(skin, skeleton, model, "neck", 0.25) > 1.3 * _radius_near(skin, skeleton, model, "neck", 0.85)
+    assert _radius_near(skin, skeleton, model, "neck", 0.25) > 1.3 * _radius_near(
+        skin, skeleton, model, "neck", 0.85
+    )
     # A barrel: the trunk is wider and deeper than the neck and the legs.
     names = list(skeleton.names)
     trunk = skin.joints[:, 0] == names.index("trunk")

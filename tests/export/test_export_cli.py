@@ -85,7 +85,21 @@ def test_export_at_24_fps_with_usd_and_render_the_skin(tmp_path, capsys):
     for report in validate(*(herd / h["files"]["glb"] for h in manifest["horses"])):
         assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0
 
-    assert main(["export", str(herd / "h200"), "--formats", "glb", "--mesh", "capsules", "--out", str(tmp_path / "c")]) == 0
+    assert (
+        main(
+            [
+                "export",
+                str(herd / "h200"),
+                "--formats",
+                "glb",
+                "--mesh",
+                "capsules",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "c" / "h200.glb").is_file()
 
     frames = {}

@@ -40,9 +40,7 @@ def exported(tmp_path_factory, adult_model, foal_model, odd_model, adult_motion)
         "capsules": (adult_model, retime(adult_model, adult_motion, 25), "capsules"),
         "crab": (adult_model, _crabbing_walk(adult_model), "horse"),
     }
-    return {
-        k: (m, mo, export_glb(m, mo, d / f"{k}.glb", mesh=mesh)) for k, (m, mo, mesh) in cases.items()
-    }
+    return {k: (m, mo, export_glb(m, mo, d / f"{k}.glb", mesh=mesh)) for k, (m, mo, mesh) in cases.items()}
 
 
 def test_validator_reports_no_errors_or_warnings(exported):
@@ -52,7 +50,9 @@ def test_validator_reports_no_errors_or_warnings(exported):
         print(
             path.name,
             json.dumps({k: issues[k] for k in ("numErrors", "numWarnings", "numInfos", "numHints")}),
-            json.dumps({k: report["info"][k] for k in ("totalTriangleCount", "maxInfluences", "drawCallCount")}),
+            json.dumps(
+                {k: report["info"][k] for k in ("totalTriangleCount", "maxInfluences", "drawCallCount")}
+            ),
         )
         assert issues["numErrors"] == 0, issues["messages"]
         assert issues["numWarnings"] == 0, issues["messages"]
@@ -92,9 +92,12 @@ def test_one_skin_with_the_bone_joints_and_one_skinned_mesh(exported, key):
     if key == "capsules":
         assert np.all(weights[:, 0] == 255)  # the preview moves rigidly with its bones
     else:
-        assert 2000 <= doc.accessors[doc.meshes[0].primitives[0].indices].count // 3 + sum(
-            doc.accessors[p.indices].count // 3 for p in doc.meshes[0].primitives[1:]
-        ) <= 10000  # a few thousand triangles
+        assert (
+            2000
+            <= doc.accessors[doc.meshes[0].primitives[0].indices].count // 3
+            + sum(doc.accessors[p.indices].count // 3 for p in doc.meshes[0].primitives[1:])
+            <= 10000
+        )  # a few thousand triangles
         assert np.mean(weights[:, 1] > 0) > 0.2  # the surface bends smoothly at the joints
     # The inverse bind matrices undo each bone's rest pose: IBM @ rest world = identity.
     world = _world_matrices(doc)
@@ -161,9 +164,11 @@ def _accessor(doc: pygltflib.GLTF2, i: int) -> np.ndarray:
     acc = doc.accessors[i]
     view = doc.bufferViews[acc.bufferView]
     width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4, "MAT4": 16}[acc.type]
-    dtype = {pygltflib.FLOAT: np.float32, pygltflib.UNSIGNED_BYTE: np.uint8, pygltflib.UNSIGNED_SHORT: np.uint16}[
-        acc.componentType
-    ]
+    dtype = {
+        pygltflib.FLOAT: np.float32,
+        pygltflib.UNSIGNED_BYTE: np.uint8,
+        pygltflib.UNSIGNED_SHORT: np.uint16,
+    }[acc.componentType]
     blob = doc.binary_blob()
     data = np.frombuffer(blob, dtype, acc.count * width, view.byteOffset + (acc.byteOffset or 0))
     return data.reshape(acc.count, width) if width > 1 else data

@@ -22,8 +22,8 @@ from equigait.export.motion import (
     retime,
     root_motion_qpos,
 )
-from equigait.export.skeleton import world_poses
 from equigait.export.motion_io import load_motion, save_motion
+from equigait.export.skeleton import world_poses
 
 from .horse_fixture import PERIOD_S, SPEED, kinematic_walk
 

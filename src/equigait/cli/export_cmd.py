@@ -35,7 +35,9 @@ def export(
     ] = 30,
     mesh: Annotated[
         str,
-        typer.Option("--mesh", help="Skinned mesh: horse (smooth surface) or capsules (the physics preview)."),
+        typer.Option(
+            "--mesh", help="Skinned mesh: horse (smooth surface) or capsules (the physics preview)."
+        ),
     ] = "horse",
 ) -> None:
     """Export every run's walk cycle (glTF .glb, USD, BVH, CSV, MP4) and write herd.json for `equigait view`.

@@ -1,7 +1,8 @@
-"""Exports of a horse and its recorded walk cycle: glTF (.glb), BVH, CSV and MP4 video.
+"""Exports of a horse and its recorded walk cycle: glTF (.glb), USD, BVH, CSV and MP4 video.
 
-Bones are MuJoCo bodies with their stable names (`anatomy.names`); files are Y-up metres
-(MuJoCo is Z-up: see `axes`). Start from a `Motion` (`motion_from_qpos`).
+Bones are MuJoCo bodies with their stable names (`anatomy.names`); glTF and USD carry one skeleton
+and one skinned horse-shaped mesh (`body_mesh`); files are Y-up metres (MuJoCo is Z-up: see
+`axes`). Start from a `Motion` (`motion_from_qpos`: exact frame rate, heading-aligned, grounded).
 """
 
 from equigait.export.bundle import DEFAULT_FORMATS, EXPORTERS, export_all, parse_formats

@@ -78,4 +78,3 @@ def export_all(
         else:
             out[f] = EXPORTERS[f](model, motion, path)
     return out
-

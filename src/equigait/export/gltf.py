@@ -40,7 +40,7 @@ MESH_KINDS = ("horse", "capsules")
 COORDINATES = "Y-up, metres, right-handed; +Z forward (MuJoCo +X), +X left (MuJoCo +Y)"
 
 # (name, base colour RGBA): a bay coat, darker lower legs, near-black hooves.
-_MATERIALS: dict[str, tuple[float, float, float, float]] = {
+MATERIALS: dict[str, tuple[float, float, float, float]] = {
     "coat": (0.45, 0.27, 0.14, 1.0),
     "points": (0.16, 0.10, 0.07, 1.0),
     "hoof": (0.07, 0.06, 0.05, 1.0),
@@ -106,7 +106,7 @@ def _material(doc: g.GLTF2, kind: str) -> int:
         g.Material(
             name=kind,
             pbrMetallicRoughness=g.PbrMetallicRoughness(
-                baseColorFactor=list(_MATERIALS[kind]), metallicFactor=0.0, roughnessFactor=0.8
+                baseColorFactor=list(MATERIALS[kind]), metallicFactor=0.0, roughnessFactor=0.8
             ),
         )
     )
@@ -115,7 +115,7 @@ def _material(doc: g.GLTF2, kind: str) -> int:
 
 def face_materials(skeleton: Skeleton, skin: body_mesh.SkinMesh) -> list[tuple[str, np.ndarray]]:
     """(material, triangle indices) per material: a triangle takes its vertices' majority material."""
-    kinds = tuple(_MATERIALS)
+    kinds = tuple(MATERIALS)
     bone_kind = np.array([kinds.index(_material_of(n)) for n in skeleton.names])
     vertex_kind = bone_kind[skin.joints[:, 0]]
     face_kind = np.median(vertex_kind[skin.indices], axis=1).astype(int)  # majority of three
@@ -133,7 +133,9 @@ def weights_u8(weights: np.ndarray) -> np.ndarray:
     return out.astype(np.uint8)
 
 
-def _add_skinned_mesh(doc: g.GLTF2, packer: _Packer, skeleton: Skeleton, skin: body_mesh.SkinMesh, name: str) -> int:
+def _add_skinned_mesh(
+    doc: g.GLTF2, packer: _Packer, skeleton: Skeleton, skin: body_mesh.SkinMesh, name: str
+) -> int:
     """One mesh (a primitive per material, sharing the vertex attributes) bound to the skin; its index."""
     positions = axes.vec_to_y_up(skin.positions).astype(np.float32)
     normals = axes.vec_to_y_up(skin.normals)
@@ -260,7 +262,9 @@ def gltf_document(model: mujoco.MjModel, motion: Motion, *, mesh: str = "horse")
             inverseBindMatrices=ibm_accessor,
         )
     )
-    doc.nodes.append(g.Node(name=motion.horse_id, mesh=mesh_index, skin=0, children=[1 + root_bone], extras=info))
+    doc.nodes.append(
+        g.Node(name=motion.horse_id, mesh=mesh_index, skin=0, children=[1 + root_bone], extras=info)
+    )
     rest_t = axes.vec_to_y_up(skeleton.rest_pos)
     rest_r = _quat_xyzw(skeleton.rest_quat)
     for bone, name in enumerate(skeleton.names):

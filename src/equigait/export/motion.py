@@ -334,7 +334,9 @@ def motion_from_qpos(
         )
     n = max(2, round(period_s * fps_i))
     cycle = resample_qpos(model, times, qpos, t0 + np.linspace(0.0, period_s, n + 1))
-    return _finish(model, cycle, fps_i, float(period_s), dict(metadata or {}), {"cycle_start_s": float(t0)}, ground)
+    return _finish(
+        model, cycle, fps_i, float(period_s), dict(metadata or {}), {"cycle_start_s": float(t0)}, ground
+    )
 
 
 def _finish(

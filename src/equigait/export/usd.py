@@ -30,12 +30,13 @@ from pxr import Gf, Kind, Sdf, Tf, Usd, UsdGeom, UsdSkel, Vt
 
 from equigait.export import axes, body_mesh, quat
 from equigait.export.gltf import (
-    _MATERIALS,
+    MATERIALS,
     IN_PLACE_CLIP,
     ROOT_MOTION_CLIP,
     face_materials,
     rest_world_y_up,
     skin_mesh_of,
+    weights_u8,
 )
 from equigait.export.jsonsafe import jsonable
 from equigait.export.motion import Motion, root_motion_qpos
@@ -83,7 +84,9 @@ def _animation(
     return anim
 
 
-def _body(stage: Usd.Stage, path: str, skel: UsdSkel.Skeleton, skeleton: Skeleton, skin: body_mesh.SkinMesh) -> None:
+def _body(
+    stage: Usd.Stage, path: str, skel: UsdSkel.Skeleton, skeleton: Skeleton, skin: body_mesh.SkinMesh
+) -> None:
     mesh = UsdGeom.Mesh.Define(stage, path)
     points = axes.vec_to_y_up(skin.positions)
     normals = axes.vec_to_y_up(skin.normals)
@@ -98,15 +101,13 @@ def _body(stage: Usd.Stage, path: str, skel: UsdSkel.Skeleton, skeleton: Skeleto
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
     lo, hi = points.min(axis=0), points.max(axis=0)
     mesh.CreateExtentAttr(Vt.Vec3fArray([Gf.Vec3f(*map(float, lo)), Gf.Vec3f(*map(float, hi))]))
-    colours = [Gf.Vec3f(*_MATERIALS[kind][:3]) for kind, f in groups for _ in range(f.shape[0])]
+    colours = [Gf.Vec3f(*MATERIALS[kind][:3]) for kind, f in groups for _ in range(f.shape[0])]
     display = mesh.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
     display.Set(Vt.Vec3fArray(colours))
 
     binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skel.GetPath()])
     # The same weights as the glTF stores (bytes summing to 255), so both files skin identically.
-    from equigait.export.gltf import weights_u8
-
     w = weights_u8(skin.weights).astype(np.float64) / 255.0
     j = np.where(w > 0, skin.joints, 0)
     binding.CreateJointIndicesPrimvar(False, body_mesh.MAX_INFLUENCES).Set(Vt.IntArray(j.ravel().tolist()))
