@@ -85,6 +85,17 @@ def test_every_frame_rate_is_exact_with_keys_on_whole_frames(adult_model, fps):
     np.testing.assert_array_equal(m.qpos[0], m.qpos[-1])
     again = retime(adult_model, m, 60 if fps != 60 else 24)
     assert again.fps in (60, 24) and again.n_frames == round(m.period_s * again.fps) + 1
+    assert again.metadata["loop_closure_error"] == m.metadata["loop_closure_error"]  # the simulation's
+
+
+def test_retiming_keeps_the_simulated_closure_error(adult_model, adult_motion):
+    at24 = retime(adult_model, adult_motion, 24)
+    assert at24.metadata["loop_closure_error"] == adult_motion.metadata["loop_closure_error"] > 0.01
+    assert at24.metadata["travel_heading_deg"] == pytest.approx(adult_motion.metadata["travel_heading_deg"])
+    assert at24.root_speed_mps * at24.period_s == pytest.approx(
+        adult_motion.root_speed_mps * adult_motion.period_s, rel=1e-9
+    )
+    np.testing.assert_allclose(hoof_heights(adult_model, at24.qpos).min(axis=1), 0.0, atol=1e-9)
 
 
 def test_bad_frame_rates_are_input_errors(adult_model):

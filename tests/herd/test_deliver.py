@@ -27,7 +27,11 @@ def test_optimise_run_dirs_export_and_render_directly(
     result = json.loads((run / "result.json").read_text())
     assert motion.horse_id == "horse_300d" and motion.metadata["age_days"] == 300
     assert motion.metadata["mean_speed_mps"] == result["validation"]["speed_mps"]
-    assert motion.period_s == load_gait(run / "best_gait.toml").period_s
+    # The clip keeps the gait's period as simulated; its own period is a whole number of frames.
+    period = load_gait(run / "best_gait.toml").period_s
+    assert motion.metadata["simulated_period_s"] == period
+    assert abs(motion.period_s - period) <= 0.5 / motion.fps + 1e-12
+    assert motion.period_s * motion.fps == pytest.approx(round(period * motion.fps), abs=1e-9)
     # steady state: the cycle starts after the warm-up cycle, not in the start-up ramp
     assert motion.metadata["cycle_start_s"] >= motion.period_s
     capsys.readouterr()
@@ -51,7 +55,7 @@ def test_prepare_run_is_idempotent_and_follows_the_run(
     assert not is_prepared(run, hid)
     prepare_run(run, horse_id=hid)
     _, motion = load_run(run)
-    assert motion.period_s == pytest.approx(gait.period_s * 1.1)
+    assert motion.metadata["simulated_period_s"] == pytest.approx(gait.period_s * 1.1)
     assert is_prepared(run, hid)
 
 

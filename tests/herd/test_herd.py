@@ -114,7 +114,8 @@ def test_bvh_reads_back_to_the_simulated_joint_angles(herd_dir: Path, manifest: 
         horse.spec(), [gait], kp[None], kv[None], SimConfig(cycles=cycles, nthread=1), record_qpos=True
     )
     n = int(res.frames_valid[0])
-    t = motion.metadata["cycle_start_s"] + motion.times
+    # Frame k of the clip is the simulation at k / N of the gait period (keys on whole frames).
+    t = motion.metadata["cycle_start_s"] + motion.times / motion.metadata["time_scale"]
     closure = motion.metadata["loop_closure_error_angle_rad"]
     for joint in names.joint_names():
         adr = model.jnt_qposadr[model.joint(joint).id]

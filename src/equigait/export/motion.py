@@ -50,6 +50,11 @@ DEFAULT_FPS: Final = 30
 # few millimetres, and a swinging hoof clears the ground by several centimetres at a walk.
 CONTACT_HEIGHT_M: Final = 0.01
 _MIN_TRAVEL_M = 1e-4  # below this the horse stands still and has no heading to align with
+_MEASURED_ON_THE_SIMULATION: Final = (
+    "loop_closure_error",
+    "loop_closure_error_position_m",
+    "loop_closure_error_angle_rad",
+)
 
 
 @dataclass(frozen=True)
@@ -154,18 +159,22 @@ def _close_loop(model: mujoco.MjModel, qpos: np.ndarray, schedule: np.ndarray | 
 
     schedule (F, nq), rising from 0 at frame 0 to 1 at frame N, says how much of each column's
     residual is removed by each frame (default: linearly). Quaternions use their first column's.
-    The correction is centred (half added at frame 0, half removed at frame N), so the cycle's mean
-    pose, and so the trunk's mean heading, is not shifted by half the residual.
+    Frame 0 stays the simulation's, except the root's orientation (see below).
     """
     w = np.linspace(0.0, 1.0, qpos.shape[0])
-    sched = (np.broadcast_to(w[:, None], qpos.shape) if schedule is None else schedule) - 0.5
+    sched = np.array(np.broadcast_to(w[:, None], qpos.shape) if schedule is None else schedule)
     out = qpos - sched * (qpos[-1] - qpos[0])
     cols = _quat_cols(_quat_starts(model))
     if cols.size:
         q = quat.make_continuous(quat.normalize(qpos[:, cols]), axis=0)
-        # Right-multiplying by exp((w - 1/2) log(q_N^-1 q_0)) gives q_N and q_0 the same value.
+        # Right-multiplying by exp(w log(q_N^-1 q_0)) turns q_N into q_0 and leaves q_0 alone.
         err = quat.log(quat.mul(quat.conj(q[-1]), q[0]))
         wq = sched[:, cols[:, 0]]
+        free = free_joint_qposadr(model)
+        if free is not None:
+            # The root's turn is centred instead (half added at frame 0, half taken off at frame N),
+            # so the trunk's mean heading over the cycle stays the simulated one.
+            wq[:, np.flatnonzero(cols[:, 0] == free + 3)] -= 0.5
         out[:, cols] = quat.normalize(quat.mul(q, quat.exp(wq[:, :, None] * err)))
     out[-1] = out[0]  # equal up to rounding already; make it exact
     return out
@@ -404,15 +413,21 @@ def retime(model: mujoco.MjModel, motion: Motion, fps: float) -> Motion:
     cycle = resample_qpos(model, motion.times, rm, np.linspace(0.0, motion.period_s, n + 1))
     sim_period = float(motion.metadata.get("simulated_period_s", motion.period_s))
     meta = dict(motion.metadata)
-    heading = float(meta.get("travel_heading_deg", 0.0))
-    out = _finish(model, cycle, fps_i, sim_period, meta, {}, True)
-    # The heading was removed when the cycle was first made: keep reporting the simulated one.
+    out = _finish(model, cycle, fps_i, sim_period, dict(meta), {}, True)
+    # The closure error, heading and ground offset were measured on the simulation when the cycle
+    # was first made (the stored cycle closes already): keep reporting those, adding what re-timing
+    # changed.
+    kept = {k: meta[k] for k in _MEASURED_ON_THE_SIMULATION if k in meta}
+    kept["travel_heading_deg"] = _wrap_deg(
+        float(meta.get("travel_heading_deg", 0.0)) + out.metadata["travel_heading_deg"]
+    )
+    kept["ground_offset_m"] = float(meta.get("ground_offset_m", 0.0)) + out.metadata["ground_offset_m"]
     return Motion(
         fps=out.fps,
         qpos=out.qpos,
         root_speed_mps=out.root_speed_mps,
         period_s=out.period_s,
-        metadata={**out.metadata, "travel_heading_deg": heading + out.metadata["travel_heading_deg"]},
+        metadata={**out.metadata, **kept},
     )
 
 

@@ -30,8 +30,8 @@ from pxr import Gf, Kind, Sdf, Tf, Usd, UsdGeom, UsdSkel, Vt
 
 from equigait.export import axes, body_mesh, quat
 from equigait.export.gltf import (
-    MATERIALS,
     IN_PLACE_CLIP,
+    MATERIALS,
     ROOT_MOTION_CLIP,
     face_materials,
     rest_world_y_up,
