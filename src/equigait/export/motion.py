@@ -50,7 +50,7 @@ DEFAULT_FPS: Final = 30
 # few millimetres, and a swinging hoof clears the ground by several centimetres at a walk.
 CONTACT_HEIGHT_M: Final = 0.01
 _MIN_TRAVEL_M = 1e-4  # below this the horse stands still and has no heading to align with
-_MEASURED_ON_THE_SIMULATION: Final = (
+_MEASURED_ON_THE_SIMULATION: Final[tuple[str, ...]] = (
     "loop_closure_error",
     "loop_closure_error_position_m",
     "loop_closure_error_angle_rad",
@@ -417,7 +417,7 @@ def retime(model: mujoco.MjModel, motion: Motion, fps: float) -> Motion:
     # The closure error, heading and ground offset were measured on the simulation when the cycle
     # was first made (the stored cycle closes already): keep reporting those, adding what re-timing
     # changed.
-    kept = {k: meta[k] for k in _MEASURED_ON_THE_SIMULATION if k in meta}
+    kept: dict[str, Any] = {k: meta[k] for k in _MEASURED_ON_THE_SIMULATION if k in meta}
     kept["travel_heading_deg"] = _wrap_deg(
         float(meta.get("travel_heading_deg", 0.0)) + out.metadata["travel_heading_deg"]
     )
