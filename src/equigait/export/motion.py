@@ -29,9 +29,10 @@
 The root-motion variant (`root_motion_qpos`) adds v * t back to the root's x. Every step is a rigid
 rotation, a pure translation, a re-timing, or the spread of a residual that `loop_closure_error`
 reports (over swing for the legs), so the root-motion clip's hooves slide on the ground as much as the
-simulated ones and no more, up to the root's residual (turn, vertical drift) spread linearly: on the
-quick 4-horse herd (`equigait herd --count 4 --ages 150:3000 --budget 1x6`) the stance slide per hoof and cycle changed by at most 6 mm where the
-cycle closes to 0.02 rad, 16 mm for a foal whose cycle closed only to 0.25 rad.
+simulated ones and no more, up to the root's residual (turn, vertical drift) spread linearly: on a
+quick 4-horse herd (`equigait herd --count 4 --ages 150:3000 --budget 1x6`) the stance slide per
+hoof and cycle changed by at most 6 mm where the cycle closes to 0.02 rad, and by 16 mm for a foal
+whose cycle closed only to 0.25 rad.
 """
 
 from __future__ import annotations
