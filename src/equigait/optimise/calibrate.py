@@ -173,9 +173,10 @@ def base_range_toml(c: Calibration, *, command: str) -> str:
     lo_b, hi_b = c.base_range.b_multiplier
     return "\n".join(
         [
-            "# s-d base range of the adult base model (paper Fig. 2): uniform multipliers of the adult's",
-            "# mass-based default gains (equigait.physics.model.default_gains) within which the adult moves",
-            "# (neither falls nor diverges) playing the seed walk. [DERIVED] by simulation, not measured.",
+            "# s-d base range of the adult base model (paper Fig. 2): uniform multipliers of a horse's own",
+            "# mass-scaled default gains (equigait.physics.model.default_gains, k = c m g h) within which the",
+            "# adult moves (neither falls nor diverges) playing the seed walk: the largest rectangle of grid",
+            "# doubles that all move. [DERIVED] by simulation, not measured.",
             f"# Regenerate with: {command}",
             "[base_range]",
             f"k_multiplier = [{lo_k!r}, {hi_k!r}]",
