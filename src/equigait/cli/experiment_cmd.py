@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
-from equigait.cli.options import OldSweepSteps, Sweep, alias, parse_steps
+from equigait.cli.options import FitnessFile, OldSweepSteps, Sweep, alias, parse_steps
 from equigait.errors import InputError
 
 experiment_app = typer.Typer(
@@ -36,9 +36,11 @@ def _design(
     seed: int,
     sweep: str = "8x4",
     sweep_source: str = "--sweep",
+    fitness: Path | None = None,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
+    from equigait.fitness.config_file import load_fitness
 
     if scale not in SCALES:
         raise InputError(f"expected one of {', '.join(SCALES)}, got {scale!r}", source="--scale")
@@ -72,6 +74,7 @@ def _design(
         cycles=s.cycles if cycles is None else cycles,
         base_seed=seed,
         sweep_steps=steps,
+        fitness=load_fitness(fitness) if fitness is not None else None,
     )
 
 
@@ -131,6 +134,7 @@ def paper_cmd(
             help="Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares.",
         ),
     ] = None,
+    fitness: FitnessFile = None,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.

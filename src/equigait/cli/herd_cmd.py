@@ -11,6 +11,7 @@ from equigait.cli.options import (
     Address,
     Cycles,
     Executor,
+    FitnessFile,
     Growth,
     OldBreed,
     OldBudget,
@@ -54,10 +55,12 @@ def herd_config(
     sweep: str,
     formats: str,
     calibration: Path | None = None,
+    fitness: Path | None = None,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
     from equigait.export.bundle import parse_formats
+    from equigait.fitness.config_file import load_fitness
     from equigait.herd import HerdConfig, load_variation, parse_ages
     from equigait.optimise.calibration_data import calibration_files
 
@@ -76,6 +79,7 @@ def herd_config(
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
         calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
+        fitness=load_fitness(fitness) if fitness is not None else None,
     )
 
 
@@ -134,6 +138,7 @@ def herd_command(
             "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
         ),
     ] = None,
+    fitness: FitnessFile = None,
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
@@ -154,6 +159,7 @@ def herd_command(
             sweep=sweep,
             formats=formats,
             calibration=calibration,
+            fitness=fitness,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR

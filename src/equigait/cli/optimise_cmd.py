@@ -24,6 +24,7 @@ from equigait.cli.options import (
     Age,
     Cycles,
     Executor,
+    FitnessFile,
     Generations,
     Growth,
     Params,
@@ -125,18 +126,23 @@ def optimise_command(
             "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
         ),
     ] = None,
+    fitness: FitnessFile = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
 
+    from equigait.fitness.config_file import load_fitness
     from equigait.herd.deliver import prepare_run
     from equigait.optimise.config import OptimiseConfig
     from equigait.optimise.pipeline import Pipeline
     from equigait.optimise.search import open_executor
 
     check_cycles(cycles)
+    weights = load_fitness(fitness)
     cfg = OptimiseConfig(
         age_days=check_age(parse_age(age)),
+        gait_fitness=weights.gait,
+        sd_fitness=weights.sd,
         params=load_run_params(params, generations, population),
         approach=approach,
         optimiser=optimiser,

@@ -90,3 +90,13 @@ def parse_steps(text: str, source: str = "--sweep") -> tuple[int, int]:
     if k < 2 or b < 2:
         raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source)
     return k, b
+
+
+FitnessFile = Annotated[
+    Path | None,
+    typer.Option(
+        "--fitness",
+        help="TOML of gait and s-d fitness weights ([gait], [sd]; every key optional, see "
+        "equigait.fitness.config_file); recorded in the run's config.",
+    ),
+]

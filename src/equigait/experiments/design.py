@@ -21,6 +21,7 @@ from typing import Any
 
 from equigait.errors import InputError
 from equigait.experiments.models import MODELS
+from equigait.fitness.config_file import FitnessConfigs
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.config import OptimiseConfig
@@ -69,6 +70,7 @@ class ExperimentConfig:
     cycles: float = SCALES["quick"].cycles
     base_seed: int = 1
     sweep_steps: tuple[int, int] = (8, 4)  # the pipeline's s-d range sweep: k steps x b steps
+    fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
 
     def __post_init__(self) -> None:
         for name in self.models:
@@ -109,6 +111,10 @@ class ExperimentConfig:
         d["approaches"] = list(self.approaches)
         d["sweep_steps"] = list(self.sweep_steps)
         d["ge_params"] = asdict(self.ge_params())
+        # only when set: experiments made before the option resume with the same manifest
+        d.pop("fitness")
+        if self.fitness is not None:
+            d["fitness"] = self.fitness.to_json()
         return d
 
 
@@ -144,6 +150,7 @@ class RunSpec:
     population: int
     cycles: float
     sweep_steps: tuple[int, int] = (8, 4)
+    fitness: FitnessConfigs | None = None
 
     @property
     def run_id(self) -> str:
@@ -163,10 +170,15 @@ class RunSpec:
             cycles=self.cycles,
             sweep_k_steps=self.sweep_steps[0],
             sweep_b_steps=self.sweep_steps[1],
+            gait_fitness=(self.fitness or FitnessConfigs()).gait,
+            sd_fitness=(self.fitness or FitnessConfigs()).sd,
         )
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
+        d.pop("fitness")
+        if self.fitness is not None:
+            d["fitness"] = self.fitness.to_json()
         d["sweep_steps"] = list(self.sweep_steps)
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
@@ -185,6 +197,9 @@ class RunSpec:
             population=int(d["population"]),
             cycles=float(d["cycles"]),
             sweep_steps=(int(d["sweep_steps"][0]), int(d["sweep_steps"][1])),
+            fitness=FitnessConfigs.from_json(d["fitness"], source="manifest.json")
+            if d.get("fitness")
+            else None,
         )
 
 
@@ -201,6 +216,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             population=config.population,
             cycles=float(config.cycles),
             sweep_steps=(int(config.sweep_steps[0]), int(config.sweep_steps[1])),
+            fitness=config.fitness,
         )
         for k in range(1, config.runs + 1)
         for m in config.models

@@ -20,6 +20,7 @@ from equigait.anatomy import load_growth
 from equigait.errors import InputError
 from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
 from equigait.files import read_json_object
+from equigait.fitness.config_file import FitnessConfigs
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
@@ -45,6 +46,7 @@ class HerdConfig:
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
     # (s-d base range file, base gait file) of a user calibration (absolute paths), None: the shipped one
     calibration: tuple[str, str] | None = None
+    fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -66,6 +68,8 @@ class HerdConfig:
             sweep_b_steps=self.sweep[1],
             base_range_file=self.calibration[0] if self.calibration else None,
             base_gait_file=self.calibration[1] if self.calibration else None,
+            gait_fitness=(self.fitness or FitnessConfigs()).gait,
+            sd_fitness=(self.fitness or FitnessConfigs()).sd,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -86,6 +90,7 @@ class HerdConfig:
             "breed_file_sha256": breed_digest,
             # only when set: herds made before the option resume with the same herd_config.json
             **({"calibration": list(self.calibration)} if self.calibration else {}),
+            **({"fitness": self.fitness.to_json()} if self.fitness is not None else {}),
         }
 
 
