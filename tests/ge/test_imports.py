@@ -48,7 +48,13 @@ def test_no_import_cycles_inside_ge():
     assert len(graph) > 10
 
 
-BELOW_GE = {"equigait.errors", "equigait.io", "equigait.jobs"}  # generic utilities under every layer
+BELOW_GE = {
+    "equigait.errors",
+    "equigait.io",
+    "equigait.jobs",
+    "equigait.limits",
+    "equigait.files",
+}  # generic utilities under every layer
 
 
 def test_ge_imports_only_itself_and_errors():

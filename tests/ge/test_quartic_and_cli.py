@@ -94,4 +94,4 @@ def test_cli_run_and_resume(tmp_path, capsys):
     assert "different seed or parameters" in capsys.readouterr().err
     empty = [str(tmp_path / "empty") if a == str(out) else a for a in args]
     assert main([*empty, "--resume"]) == 2
-    assert "holds no GE run to resume" in capsys.readouterr().err
+    assert "to resume from" in capsys.readouterr().err

@@ -10,37 +10,32 @@ _ENV_AT_IMPORT = {
     k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 }
 
-from dataclasses import dataclass  # noqa: E402
 from typing import Any  # noqa: E402
 
 import pytest  # noqa: E402
 
 from equigait.ge.executors import WORKER_THREAD_ENV  # noqa: E402
-from equigait.herd import run as herd_run  # noqa: E402
+from equigait.jobs import run_jobs  # noqa: E402
 
 
-@dataclass(frozen=True)
-class _Horse:
-    index: int
-    id: str
-
-
-@dataclass(frozen=True)
-class _Job:
-    horse: _Horse
-
-
-def _report_env(job: _Job) -> dict[str, Any]:
-    return {"index": job.horse.index, "pid": os.getpid(), "env": dict(_ENV_AT_IMPORT)}
+def _report_env(index: int) -> dict[str, Any]:
+    return {"index": index, "pid": os.getpid(), "env": dict(_ENV_AT_IMPORT)}
 
 
 def test_local_workers_are_spawned_with_the_thread_env(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(herd_run, "run_horse", _report_env)  # pickled by name: the child runs it
+    # herds and experiments run their local workers through equigait.jobs.run_jobs
     for key in WORKER_THREAD_ENV:
         monkeypatch.delenv(key, raising=False)
     before = dict(os.environ)
-    jobs = [_Job(_Horse(i, f"h{i}")) for i in range(3)]
-    entries = list(herd_run._run_local(jobs, workers=2))  # type: ignore[arg-type]
+    entries: list[dict[str, Any]] = []
+    failures = run_jobs(
+        _report_env,
+        [(f"h{i}", i) for i in range(3)],
+        executor="local",
+        workers=2,
+        on_done=lambda _name, e: entries.append(e),
+    )
+    assert failures == []
     assert sorted(e["index"] for e in entries) == [0, 1, 2]
     assert all(e["pid"] != os.getpid() for e in entries)
     for e in entries:

@@ -88,7 +88,12 @@ def test_sd_multipliers_are_required_not_defaulted(tmp_path: Path) -> None:
     p.write_bytes(b"[calibration]\nsd_multipliers = [8.0, \xff]\n")
     with pytest.raises(InputError, match="r.toml: not valid TOML"):
         load_sd_multipliers(p)
-    assert load_sd_multipliers() == (8.0, 0.5)  # the shipped calibration has it
+    import tomllib
+
+    from equigait.optimise.calibration_data import data_path
+
+    shipped = tomllib.loads(data_path("sd_base_range.toml").read_text(encoding="utf-8"))
+    assert load_sd_multipliers() == tuple(shipped["calibration"]["sd_multipliers"])  # it has one
 
 
 def test_a_herd_carries_the_user_calibration_into_each_horse(tmp_path: Path) -> None:

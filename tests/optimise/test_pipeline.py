@@ -67,7 +67,20 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     fits = [c["fitness"] for c in sel["candidates"]]
     assert fits == sorted(fits) and saved["best_fitness"] == fits[sel["chosen_rank"]]
     walks = [c["walks_validation"] for c in sel["candidates"]]
-    assert sel["chosen_rank"] == (walks.index(True) if any(walks) else 0)
+    robust = [c["robust"] for c in sel["candidates"]]
+    # of the candidates that also walk the harder conditions (else: that walk), the best over the
+    # validation run is chosen
+    assert sel["conditions"] == [{"friction": 0.6}, {"kick_mps": 0.1}, {"kick_mps": -0.1}]
+    assert all(w for w, r in zip(walks, robust, strict=True) if r)
+    pool = robust if any(robust) else walks
+    if any(pool):
+        vf = [
+            c["validation_fitness"] if ok else float("inf")
+            for c, ok in zip(sel["candidates"], pool, strict=True)
+        ]
+        assert sel["chosen_rank"] == vf.index(min(vf))
+    else:
+        assert sel["chosen_rank"] == 0
     assert saved["validation"]["fallen"] == (not any(walks))
     rows = (out / "stats.csv").read_text().strip().splitlines()
     assert rows[0].startswith("phase,mode,step,generation,best,mean")

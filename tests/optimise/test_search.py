@@ -33,7 +33,9 @@ def _check_accounting(result: dict, out: Path) -> None:
     assert by_kind["sweep"] == 4 and by_kind["report"] == 4
     assert by_kind["search"] == sum(p["evaluations"] for p in result["phases"]) > 0
     sel = result["selection"]
-    assert sel is not None and by_kind["selection"] == sel["evaluations"] == len(sel["candidates"]) > 0
+    assert sel is not None and len(sel["candidates"]) > 0
+    # each candidate is simulated nominally and under each harder condition
+    assert by_kind["selection"] == sel["evaluations"] == len(sel["candidates"]) * (1 + len(sel["conditions"]))
     last = out / "phases" / f"{len(result['phases']) - 1}_{result['phases'][-1]['name']}"
     archive = ArchiveRecorder(last / ARCHIVE_NAME, None).archive()
     # the candidates are the archive's best, and the chosen one is the run's answer

@@ -38,17 +38,37 @@ def test_sensors_in_contract_order() -> None:
         + [names.force_sensor(j) for j in joints]
         + [names.touch_sensor(h) for h in names.HOOVES]
         + [names.TRUNK_POS_SENSOR, names.TRUNK_QUAT_SENSOR, names.TRUNK_VEL_SENSOR]
+        + [names.hoof_contact_sensor(h) for h in names.HOOVES]
+        + [
+            f(h)
+            for h in names.HOOVES
+            for f in (names.hoof_pos_sensor, names.hoof_linvel_sensor, names.hoof_angvel_sensor)
+        ]
     )
     m = MODEL
     assert [_name(m, mujoco.mjtObj.mjOBJ_SENSOR, i) for i in range(m.nsensor)] == expected
     types = mujoco.mjtSensor
-    assert m.sensor_type[-3:].tolist() == [
+    trunk = slice(3 * len(joints) + 4, 3 * len(joints) + 7)
+    assert m.sensor_type[trunk].tolist() == [
         types.mjSENS_FRAMEPOS,
         types.mjSENS_FRAMEQUAT,
         types.mjSENS_FRAMELINVEL,
     ]
-    assert np.all(m.sensor_reftype[-3:] == mujoco.mjtObj.mjOBJ_UNKNOWN)  # world frame
-    assert m.nsensordata == 3 * len(joints) + 4 + 3 + 4 + 3
+    assert np.all(m.sensor_reftype[trunk] == mujoco.mjtObj.mjOBJ_UNKNOWN)  # world frame
+    hooves = len(names.HOOVES)
+    assert m.sensor_type[trunk.stop : trunk.stop + hooves].tolist() == [types.mjSENS_CONTACT] * hooves
+    assert (
+        m.sensor_type[trunk.stop + hooves :].tolist()
+        == [
+            types.mjSENS_FRAMEPOS,
+            types.mjSENS_FRAMELINVEL,
+            types.mjSENS_FRAMEANGVEL,
+        ]
+        * hooves
+    )
+    # joints (pos, vel, force), touch, trunk pos/quat/linvel; per hoof contact force + point, and
+    # the hoof frame's position, linear and angular velocity
+    assert m.nsensordata == 3 * len(joints) + 4 + 3 + 4 + 3 + hooves * 6 + hooves * 9
 
 
 def test_options_and_keyframe() -> None:

@@ -89,6 +89,14 @@ def parse_steps(text: str, source: str = "--sweep") -> tuple[int, int]:
         raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source) from None
     if k < 2 or b < 2:
         raise InputError(f"expected KxB with both >= 2 (e.g. 8x4), got {text!r}", source=source)
+    from equigait import limits
+
+    if max(k, b) > limits.MAX_SWEEP_STEPS:
+        raise InputError(
+            f"expected KxB with both <= {limits.MAX_SWEEP_STEPS} (the sweep simulates K x B horses at once), "
+            f"got {text!r}",
+            source=source,
+        )
     return k, b
 
 

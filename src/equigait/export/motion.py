@@ -1,5 +1,9 @@
 """A recorded gait cycle, ready to export: one looping cycle of joint positions at an exact frame rate.
 
+Long (over 400 lines) because the steps below share the cycle's arrays and each one's correctness
+depends on the one before (resampling, heading, per-limb closure, ground contact): split across
+modules they would pass half-built cycles around.
+
 `motion_from_qpos` turns a steady-state stretch of a simulation into such a cycle:
 
 1. take one period T of the recording (by default the last one: the most settled);

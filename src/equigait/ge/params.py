@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from equigait import limits
+import equigait.limits as limits
 from equigait.errors import InputError
 
 INITIALISERS = {
