@@ -23,7 +23,7 @@ from equigait.anatomy.names import gait_channels
 from equigait.fitness import gait_fitness, predict, sd_fitness
 from equigait.gait import Gait
 from equigait.gait.io import save_gait
-from equigait.io import atomic_write_text, read_json, write_json
+from equigait.io import atomic_write_text, jsonable, read_json, write_json
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
 from equigait.optimise.phenotype import format_gait, format_sd
@@ -130,4 +130,6 @@ def write_result(
     from equigait.optimise.plots import fitness_plot  # matplotlib only when a run finishes
 
     fitness_plot(rows, run.file("fitness.png"), title=f"{cfg.approach} ({cfg.optimiser}), {cfg.age_days:g} d")
-    return result
+    # what result.json holds (non-finite numbers as None: a stance-less hoof's slip is NaN), so a
+    # caller sees the same document a later reader does
+    return jsonable(result)
