@@ -26,7 +26,9 @@ import fcntl
 import logging
 import os
 import shutil
+import signal
 import socket
+import sys
 import tempfile
 import threading
 import time
@@ -91,8 +93,28 @@ def _watch_parent(parent: int) -> None:
         time.sleep(WATCH_INTERVAL_S)
 
 
+def _die_with_parent() -> None:
+    """Linux: ask the kernel to SIGKILL this process the moment its parent dies (prctl
+    PR_SET_PDEATHSIG), so a worker cannot finish and write a run after its command was killed; the
+    polling watchdog stays as the portable fallback (a thread needs the GIL and a time slice, which
+    a loaded machine may give it late)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # no libc prctl: the watchdog alone
+        return
+
+
 def init_worker(parent: int) -> None:
-    """Initializer of every local worker process: the parent watchdog (a daemon thread)."""
+    """Initializer of every local worker process: die with the parent (kernel signal where the
+    platform has one, and a polling watchdog thread)."""
+    _die_with_parent()
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(70)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="parent-watchdog").start()
 
 
