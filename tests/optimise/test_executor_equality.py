@@ -9,7 +9,6 @@ from pathlib import Path
 from equigait.cli.main import main
 
 
-
 def _stats(path: Path) -> list[dict[str, str]]:
     with open(path, newline="") as f:
         return [
