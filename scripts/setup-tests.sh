@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything the test suite needs on a fresh machine that has only Python, pip, Node and npm:
-# Debian's Chromium (viewer tests) and OSMesa/EGL (offscreen video), the package with its test and Ray
-# extras, and the Node tools (the Khronos glTF validator, three.js for the viewer).
+# Debian's Chromium (viewer tests) and OSMesa/EGL (offscreen video), the package with its test, Ray and
+# MJX extras, and the Node tools (the Khronos glTF validator, three.js for the viewer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if command -v apt-get >/dev/null 2>&1; then
@@ -18,5 +18,5 @@ if command -v apt-get >/dev/null 2>&1; then
   fi
 fi
 python -m pip install -q --upgrade pip
-python -m pip install -q -e '.[test,ray]'
+python -m pip install -q -e '.[test,ray,mjx]'
 npm install --no-audit --no-fund --silent

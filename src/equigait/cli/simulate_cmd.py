@@ -93,6 +93,13 @@ def simulate_cmd(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the metrics as JSON instead of a table.")
     ] = False,
+    backend: Annotated[
+        str,
+        typer.Option(
+            "--backend",
+            help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX; pip install '.[mjx]').",
+        ),
+    ] = "mujoco",
 ) -> None:
     """Simulate a gait on a horse of the given age and print its gait metrics."""
     import numpy as np
@@ -124,6 +131,7 @@ def simulate_cmd(
             kick_cycle=kick_c,
             push_n=push_v,
             push_cycle=push_c,
+            backend=backend,
         )
     except ValueError as exc:
         raise InputError(
@@ -133,6 +141,7 @@ def simulate_cmd(
             .replace("SimConfig.friction", "--friction")
             .replace("SimConfig.kick_cycle", "--kick cycle")
             .replace("SimConfig.push_cycle", "--push cycle")
+            .replace("SimConfig.backend", "--backend")
         ) from None
 
     spec = build_spec(age)
@@ -144,7 +153,15 @@ def simulate_cmd(
     else:
         k = np.full_like(k0, kp) if kp is not None else k0
         b = np.full_like(b0, kv) if kv is not None else b0
-    result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+    if backend == "mjx":
+        from equigait.physics.mjx_backend import run_mjx
+
+        try:
+            result = run_mjx(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+        except (ImportError, ValueError) as exc:
+            raise InputError(f"--backend mjx: {exc}") from None
+    else:
+        result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
     if record is not None:
         from equigait.physics.record import write_recording
 

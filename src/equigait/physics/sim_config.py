@@ -64,6 +64,7 @@ class SimConfig:
     push_n: float = 0.0
     push_cycle: float = 2.0
     push_duration_s: float = 0.2
+    backend: str = "mujoco"  # "mujoco" (C MuJoCo, rollout.py) or "mjx" (MuJoCo MJX, mjx_backend.py)
 
     def __post_init__(self) -> None:
         if not 1e-5 <= self.timestep <= 0.02:
@@ -94,6 +95,8 @@ class SimConfig:
             raise ValueError(
                 f"SimConfig.integrator must be implicitfast/implicit/euler/rk4, got {self.integrator!r}"
             )
+        if self.backend not in ("mujoco", "mjx"):
+            raise ValueError(f"SimConfig.backend must be mujoco or mjx, got {self.backend!r}")
         if self.nthread < 0:
             raise ValueError(f"SimConfig.nthread must be >= 0, got {self.nthread}")
         if not self.frame_rate > 0:

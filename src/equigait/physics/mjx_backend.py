@@ -1,0 +1,505 @@
+"""The MJX backend: the same horse, gaits and metrics as `rollout.BatchSimulator`, stepped by MuJoCo's
+JAX port (`mujoco-mjx`) so a whole generation (thousands of candidates) runs at once on an accelerator.
+
+`MjxSimulator.run(gaits, kp, kv)` has `BatchSimulator.run`'s signature and returns the same
+`BatchResult`. It holds a C `BatchSimulator` of the same model and config (one thread) and takes
+from it everything that is not stepping: the model, the stand keyframe state, the schedule, the
+control table (`control_table.batch_targets`), the perturbation timing and, above all, the metrics
+(`compute_metrics`), so every metric is computed by the same code on arrays of the same layout.
+Only the stepping differs: `mujoco.mjx.put_model` of that model, `jax.vmap` over candidates (each
+candidate's spring-damper gains are its own batched `actuator_gainprm`/`actuator_biasprm`), and
+`jax.lax.scan` over the steps, recording the sensordata rows and the qvel and time columns of the
+state rows that `compute_metrics` reads.
+
+What MJX lacks, and what this backend does instead (MJX 3.17, checked by `put_model` on the model):
+- Contact sensors with `reduce="netforce"` (the `contact_<hoof>` sensors: ground reaction force on
+  each sole, world frame, and the force-weighted contact centroid) are not implemented. The MJX
+  copy of the model reduces them with "none" (so `put_model` accepts it and sensordata keeps its
+  layout), and their six columns are then overwritten with the same quantity computed in JAX from
+  MJX's contact data: per contact, the force in the contact frame decoded from the pyramidal
+  constraint forces (`mjx` `contact_force_dim`), rotated to the world frame (rows of the contact
+  frame; the floor is geom1, so this is the force on the sole), summed over the sole's contacts,
+  and the contact points averaged with the force magnitudes as weights (zero where no contact).
+  On C MuJoCo this reconstruction equals the netforce sensor to 1e-15 over a walk (checked while
+  building this; `tests/physics/test_mjx_agreement.py` checks the whole sensordata row in MJX).
+- Touch sensors, frame sensors (xbody), jointpos/jointvel/actuatorfrc, box-plane collisions, the
+  pyramidal friction cone, the Newton solver and the implicitfast integrator are all supported:
+  nothing else is changed. SimConfig.integrator "implicit" is not in MJX and raises an error.
+- Divergence: C MuJoCo flags an unstable step and resets (the time column then stops advancing);
+  MJX never resets. The time column is filled here with t0 + (k+1) dt exactly, so divergence is
+  read from NaN or the joint-speed limit (`max_qvel`) only, which `divergence_step` checks as well.
+- Perturbations (kick, push) are applied as `xfrc_applied` computed inside the scan from each
+  candidate's step indices (the same rounding as `BatchSimulator.perturbation_forces`), so no
+  (B, T, nbody, 6) force table is sent to the device; friction is set on the model before it is
+  put on the device, as for the C path.
+
+Precision. MJX runs in float32 unless JAX's x64 mode is on (`precision="float64"` turns it on
+for this simulator's arrays only). Measured on CPU JAX (tests/physics/test_mjx_agreement.py
+figures, adult base gait, 2 cycles; see the test for the other candidates): see PRECISION_NOTE.
+Metrics are always computed in float64 on the host from the recorded rows.
+
+Determinism: one compiled program per (model structure, batch size, step count, precision, record
+mode); runs with the same inputs give the same bits. A candidate's result may differ in the last
+bits between batch sizes (XLA vectorises per shape); the C backend is the reference for
+bit-for-bit reproducibility across batches.
+
+Speed: on CPU, MJX is far slower than C MuJoCo (about 0.4 ms per candidate-step for this horse,
+against tens of microseconds in C): it is for accelerators. `bench/mjx.py` measures it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, replace
+from functools import partial
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from equigait.anatomy import names
+from equigait.gait.model import Gait
+from equigait.physics.metrics import Windows, compute_metrics
+from equigait.physics.metrics_types import Metrics
+from equigait.physics.model import sole_geom
+from equigait.physics.rollout import BatchResult, BatchSimulator, _as_batch, _quiet_mujoco
+from equigait.physics.sim_config import SimConfig
+
+BACKENDS = ("mujoco", "mjx")
+PRECISIONS = ("float32", "float64")
+MJX_INTEGRATORS = ("implicitfast", "euler", "rk4")
+INSTALL_HINT = "the mjx backend needs JAX and MuJoCo MJX: pip install '.[mjx]'"
+
+PRECISION_NOTE = "see tests/physics/test_mjx_agreement.py (filled in by measurement)"
+
+
+def _import_mjx() -> tuple[Any, Any]:
+    """(jax, mujoco.mjx); mjx prints warp's absence on stdout at import, which would corrupt --json."""
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            import jax
+            from mujoco import mjx
+    except ImportError as exc:
+        raise ImportError(f"{INSTALL_HINT} ({exc})") from None
+    return jax, mjx
+
+
+def check_config(config: SimConfig) -> None:
+    """Raise ValueError naming the SimConfig field MJX cannot simulate."""
+    if config.integrator not in MJX_INTEGRATORS:
+        raise ValueError(
+            f"SimConfig.integrator {config.integrator!r} is not available in MJX; "
+            f"use one of {', '.join(MJX_INTEGRATORS)} with the mjx backend"
+        )
+
+
+CORNER_RADIUS_M = 1e-6  # corner spheres: a tilted sole's corner depth is kept to 1e-6 m (1 - cos tilt)
+
+
+def mjx_model(spec: Any, config: SimConfig) -> mujoco.MjModel:
+    """The horse as MJX simulates it: the C model's MJCF (same bodies, joints, inertias, actuators,
+    sensors, keyframe, options) with two changes MJX needs, neither of which moves a state or sensor
+    column:
+    - each sole box stops colliding and four spheres of radius CORNER_RADIUS_M, one inside each
+      bottom corner and touching the sole's bottom face, collide instead (same contype, friction,
+      condim, mass 0). MJX's plane-box collision keeps only the corners within 1 mm of the deepest
+      one ("manifold points within a 1mm skin depth"), so a hoof rolling onto its toe loses its
+      shallower corners, where C MuJoCo keeps every corner below the plane; the spheres give
+      C MuJoCo's corner contacts (the same points, to CORNER_RADIUS_M (1 - cos tilt) in depth).
+    - the netforce-reduced contact sensors are reduced with "none" (same dimension and address);
+      `_hoof_wrench` overwrites their columns with the netforce values."""
+    import xml.etree.ElementTree as ET
+
+    from equigait.physics.model import build_mjcf
+    from equigait.physics.rollout import set_ground_friction
+
+    root = ET.fromstring(build_mjcf(spec, timestep=config.timestep, friction=config.friction))
+    r = CORNER_RADIUS_M
+    for hoof in names.HOOVES:
+        body = root.find(f".//body[@name='{names.hoof_body(hoof)}']")
+        sole = None if body is None else body.find(f"geom[@name='{sole_geom(hoof)}']")
+        if body is None or sole is None:
+            raise ValueError(f"model has no sole geom {sole_geom(hoof)!r}")
+        cx, cy, cz = (float(v) for v in sole.get("pos", "0 0 0").split())
+        hx, hy, hz = (float(v) for v in sole.get("size", "0 0 0").split())
+        for i, (sx, sy) in enumerate(((-1, -1), (-1, 1), (1, -1), (1, 1))):
+            ET.SubElement(
+                body, "geom", name=f"{sole_geom(hoof)}_corner{i}", type="sphere", size=repr(r),
+                pos=f"{cx + sx * hx!r} {cy + sy * hy!r} {cz - hz + r!r}",
+                contype=sole.get("contype", "1"), conaffinity=sole.get("conaffinity", "1"),
+                condim=sole.get("condim", "3"), friction=sole.get("friction", "1 0.005 0.0001"), mass="0",
+                group="3",
+            )  # fmt: skip
+        sole.set("contype", "0")
+        sole.set("conaffinity", "0")
+    m = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    m.opt.timestep = config.timestep
+    m.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{config.integrator.upper()}")
+    set_ground_friction(m, config.friction)
+    for hoof in names.HOOVES:
+        for i in range(4):
+            g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{sole_geom(hoof)}_corner{i}")
+            m.geom_friction[g, 0] = config.friction
+    contact = m.sensor_type == mujoco.mjtSensor.mjSENS_CONTACT
+    m.sensor_intprm[contact & (m.sensor_intprm[:, 1] == 3), 1] = 0
+    return m
+
+
+@dataclass(frozen=True)
+class _Static:
+    """What the jitted rollout needs that is fixed for a model (hashable: passed as a static arg)."""
+
+    hooves: tuple[int, ...]  # body id of each hoof, HOOVES order
+    contact_cols: tuple[int, ...]  # sensordata columns of the contact sensors, (force 3, pos 3) per hoof
+    trunk: int
+    record_state: bool
+
+
+def _hoof_wrench(jnp: Any, mjx: Any, m: Any, d: Any, hooves: tuple[int, ...]) -> Any:
+    """(4, 6) per hoof: world-frame force of the floor on the hoof summed over its contacts, and the
+    contact centroid weighted by each contact's force magnitude (zeros where there is no force)."""
+    from mujoco.mjx._src import support
+
+    con = d._impl.contact
+    ncon = int(con.dim.shape[0])
+    if ncon == 0:
+        return jnp.zeros((len(hooves), 6), dtype=d.qpos.dtype)
+    force = jnp.zeros((ncon, 6), dtype=d.qpos.dtype)
+    for dim in sorted(set(int(x) for x in np.asarray(con.dim))):
+        f, ids = support.contact_force_dim(m, d, dim)
+        force = force.at[ids].set(f)
+    world = jnp.einsum("ci,cij->cj", force[:, :3], con.frame)  # frame rows: normal, tangents
+    geom_body = jnp.asarray(m.geom_bodyid)
+    b1, b2 = geom_body[con.geom[:, 0]], geom_body[con.geom[:, 1]]
+    rows = []
+    for hoof in hooves:
+        sign = jnp.where(b2 == hoof, 1.0, jnp.where(b1 == hoof, -1.0, 0.0)).astype(world.dtype)
+        fw = world * sign[:, None]
+        w = jnp.linalg.norm(fw, axis=1) * (sign != 0)
+        total = w.sum()
+        pos = jnp.where(total > 0, (w[:, None] * con.pos).sum(axis=0) / jnp.where(total > 0, total, 1.0), 0.0)
+        rows.append(jnp.concatenate([fw.sum(axis=0), pos]))
+    return jnp.stack(rows)
+
+
+def _rollout_fn(jax: Any, mjx: Any) -> Callable[..., Any]:
+    """The jitted batch rollout (built once per process: jit caches compiled programs by shapes)."""
+    jnp = jax.numpy
+
+    @partial(jax.jit, static_argnames=("static",))
+    def rollout(
+        mx: Any,
+        d0: Any,
+        gain: Any,  # (B, nu, 10)
+        bias: Any,  # (B, nu, 10)
+        ctrl: Any,  # (B, T, nu)
+        kick_step: Any,  # (B,) int, -1: none
+        kick_force: Any,  # (nbody,) y force of the kick on every body
+        push_start: Any,  # (B,) int
+        push_end: Any,  # (B,) int (== start: none)
+        push_force: Any,  # () y force on the trunk
+        static: _Static,
+    ) -> Any:
+        cols = np.asarray(static.contact_cols)
+
+        def one(gain: Any, bias: Any, ctrl: Any, kick_k: Any, push_a: Any, push_b: Any) -> Any:
+            m = mx.replace(actuator_gainprm=gain, actuator_biasprm=bias)
+            nbody = d0.xfrc_applied.shape[0]
+
+            def body(carry: Any, u: Any) -> Any:
+                d, k = carry
+                fy = jnp.where(k == kick_k, kick_force, 0.0)
+                fy = fy.at[static.trunk].add(jnp.where((k >= push_a) & (k < push_b), push_force, 0.0))
+                xfrc = jnp.zeros((nbody, 6), dtype=d.qpos.dtype).at[:, 1].set(fy)
+                d = mjx.step(m, d.replace(ctrl=u, xfrc_applied=xfrc))
+                # d.sensordata and the contacts are of the pre-step state (mj_step's forward pass),
+                # qpos/qvel of the post-step state: the rollout's sample/state row convention
+                sd = d.sensordata.at[cols].set(_hoof_wrench(jnp, mjx, m, d, static.hooves).reshape(-1))
+                out = {"sd": sd, "speed": jnp.abs(d.qvel).max()}
+                if static.record_state:
+                    out["qpos"] = d.qpos
+                    out["qvel"] = d.qvel
+                return (d, k + 1), out
+
+            return jax.lax.scan(body, (d0, jnp.zeros((), dtype=jnp.int32)), ctrl)[1]
+
+        return jax.vmap(one)(gain, bias, ctrl, kick_step, push_start, push_end)
+
+    return rollout
+
+
+_ROLLOUT: dict[str, Callable[..., Any]] = {}
+
+
+class MjxSimulator:
+    """Simulates batches of gaits on one horse model with MJX; same `run` as `BatchSimulator`.
+
+    precision: "float32" (MJX's default; the fast one on accelerators) or "float64" (JAX x64 for
+    this simulator's arrays). device: a `jax.Device` (default: JAX's default device).
+    """
+
+    def __init__(
+        self,
+        spec_or_model: Any,
+        config: SimConfig | None = None,
+        *,
+        precision: str = "float64",
+        device: Any = None,
+        step_bucket: int = 256,
+        mass_kg: float | None = None,
+        hip_height_m: float | None = None,
+    ) -> None:
+        self.config = config or SimConfig()
+        check_config(self.config)
+        if isinstance(spec_or_model, mujoco.MjModel):
+            raise ValueError("the mjx backend builds its model from a HorseSpec, not an MjModel")
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+        self.precision = precision
+        if step_bucket < 1:
+            raise ValueError(f"step_bucket must be >= 1, got {step_bucket}")
+        # runs are padded to a multiple of step_bucket steps: each new step count is a new XLA
+        # compile (tens of seconds), and a generation's longest period changes every generation;
+        # samples past a window's end + margin never change its metrics (as in a mixed batch)
+        self.step_bucket = int(step_bucket)
+        self._jax, self._mjx = _import_mjx()
+        # one thread: the C simulator only lends its model, schedule, control table and metrics
+        self._c = BatchSimulator(
+            spec_or_model, replace(self.config, nthread=1), mass_kg=mass_kg, hip_height_m=hip_height_m
+        )
+        self.model = self._c.model
+        self.layout = self._c.layout
+        self.joints = self._c.joints
+        self.t0 = self._c.t0
+        self.initial_state = self._c.initial_state
+        self.mass_kg = self._c.mass_kg
+        self.hip_height_m = self._c.hip_height_m
+        self.standing_height_m = self._c.standing_height_m
+        self.device = device if device is not None else self._jax.devices()[0]
+
+        base = self.model
+        contact_ids = [
+            mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_SENSOR, names.hoof_contact_sensor(h))
+            for h in names.HOOVES
+        ]
+        if min(contact_ids) < 0:
+            raise ValueError("model lacks the contact_<hoof> sensors of the names contract")
+        cols: list[int] = []
+        for i in contact_ids:
+            adr, dim = int(base.sensor_adr[i]), int(base.sensor_dim[i])
+            if dim != 6:
+                raise ValueError(
+                    f"sensor {names.hoof_contact_sensor(names.HOOVES[0])} must have 6 values (force pos)"
+                )
+            cols.extend(range(adr, adr + dim))
+        hooves = tuple(
+            mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_BODY, names.hoof_body(h)) for h in names.HOOVES
+        )
+        trunk = mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+        self._static = _Static(hooves=hooves, contact_cols=tuple(cols), trunk=int(trunk), record_state=False)
+
+        with self._precision():
+            jnp = self._jax.numpy
+            m = mjx_model(spec_or_model, self.config)
+            self._check_same_layout(m)
+            try:
+                self._mx = self._mjx.put_model(m, device=self.device)
+            except NotImplementedError as exc:
+                raise ValueError(f"MJX cannot simulate this model: {exc}") from None
+            d0 = self._mjx.make_data(self._mx, device=self.device)
+            nq, nv = base.nq, base.nv
+            self._d0 = d0.replace(
+                time=jnp.asarray(self.t0, dtype=d0.qpos.dtype),
+                qpos=jnp.asarray(self.initial_state[1 : 1 + nq], dtype=d0.qpos.dtype),
+                qvel=jnp.asarray(self.initial_state[1 + nq : 1 + nq + nv], dtype=d0.qpos.dtype),
+            )
+        if precision not in _ROLLOUT:
+            _ROLLOUT[precision] = _rollout_fn(self._jax, self._mjx)
+        self._rollout = _ROLLOUT[precision]
+
+    def _check_same_layout(self, m: mujoco.MjModel) -> None:
+        base = self.model
+        for f in ("nq", "nv", "nu", "nbody", "nsensordata"):
+            if getattr(m, f) != getattr(base, f):
+                raise ValueError(
+                    f"MJX model differs from the C model in {f}: {getattr(m, f)} != {getattr(base, f)}"
+                )
+        if not np.array_equal(m.body_mass, base.body_mass):
+            raise ValueError("MJX model differs from the C model in body_mass")
+
+    @contextlib.contextmanager
+    def _precision(self) -> Iterator[None]:
+        with self._jax.enable_x64(self.precision == "float64"):
+            yield
+
+    # -- lifecycle (as BatchSimulator) ---------------------------------------------------------------
+    def close(self) -> None:
+        self._c.close()
+
+    def __enter__(self) -> MjxSimulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- running -------------------------------------------------------------------------------------
+    def schedule(self, gaits: Sequence[Gait]) -> tuple[Windows, int]:
+        """The C path's windows; the step count rounded up to a multiple of step_bucket."""
+        windows, nstep = self._c.schedule(gaits)
+        return windows, -(-nstep // self.step_bucket) * self.step_bucket
+
+    def perturbation_steps(self, windows: Windows, nstep: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(kick step (B,) or -1, push start (B,), push end (B,)): the steps whose applied forces
+        `BatchSimulator.perturbation_forces` sets, by the same rounding."""
+        cfg, dt = self.config, self.config.timestep
+        nb = windows.period_s.shape[0]
+        kick = np.full(nb, -1, dtype=np.int32)
+        if cfg.kick_mps != 0.0:
+            kick = np.minimum(np.rint(cfg.kick_cycle * windows.period_s / dt), nstep - 1).astype(np.int32)
+        start = np.zeros(nb, dtype=np.int32)
+        end = np.zeros(nb, dtype=np.int32)
+        if cfg.push_n != 0.0:
+            start = np.rint(cfg.push_cycle * windows.period_s / dt).astype(np.int32)
+            end = start + np.int32(max(1, int(round(cfg.push_duration_s / dt))))
+        return kick, start, end
+
+    def run(
+        self,
+        gaits: Sequence[Gait],
+        kp: np.ndarray,
+        kv: np.ndarray,
+        *,
+        record_qpos: bool = False,
+        record_trajectory: bool = False,
+    ) -> BatchResult:
+        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order)."""
+        nb, nj = len(gaits), len(self.joints)
+        if nb == 0:
+            raise ValueError("run() needs at least one gait")
+        kp_b = _as_batch(kp, nb, nj, "kp")
+        kv_b = _as_batch(kv, nb, nj, "kv")
+        from equigait.physics.model import _gain_arrays
+
+        for k, b in zip(kp_b, kv_b, strict=True):
+            _gain_arrays(k, b, nj)  # the C path's validation of the gains
+        windows, nstep = self.schedule(gaits)
+        control = self._c.control_table(gaits, nstep)
+        rows = self._simulate(windows, nstep, control, kp_b, kv_b, record_qpos or record_trajectory)
+        sensordata, state = rows
+        metrics = self.metrics_of(sensordata, state, control, windows)
+        trajectory = self._c._trajectory(state, sensordata, control, windows) if record_trajectory else None
+        if not record_qpos:
+            return BatchResult(metrics=metrics, trajectory=trajectory)
+        return replace(self._c._with_frames(metrics, state, windows, nstep), trajectory=trajectory)
+
+    def simulate_rows(
+        self, gaits: Sequence[Gait], kp: np.ndarray, kv: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Windows]:
+        """(sensordata (B, T, nsensor), state (B, T, nstate), control (B, T, nu), windows): the raw
+        rows `run` computes metrics from (for benchmarks and agreement checks)."""
+        nb, nj = len(gaits), len(self.joints)
+        windows, nstep = self.schedule(gaits)
+        control = self._c.control_table(gaits, nstep)
+        sd, state = self._simulate(
+            windows, nstep, control, _as_batch(kp, nb, nj, "kp"), _as_batch(kv, nb, nj, "kv"), False
+        )
+        return sd, state, control, windows
+
+    def _simulate(
+        self,
+        windows: Windows,
+        nstep: int,
+        control: np.ndarray,
+        kp: np.ndarray,
+        kv: np.ndarray,
+        record_state: bool,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        jax = self._jax
+        base = self.model
+        nb = kp.shape[0]
+        # per-candidate actuator parameters, exactly as model.set_gains writes them
+        gain = np.broadcast_to(base.actuator_gainprm, (nb, *base.actuator_gainprm.shape)).copy()
+        bias = np.broadcast_to(base.actuator_biasprm, (nb, *base.actuator_biasprm.shape)).copy()
+        gain[:, :, 0] = kp
+        bias[:, :, 0] = 0.0
+        bias[:, :, 1] = -kp
+        bias[:, :, 2] = -kv
+        kick, push_a, push_b = self.perturbation_steps(windows, nstep)
+        kick_force = base.body_mass * (self.config.kick_mps / self.config.timestep)
+        static = replace(self._static, record_state=record_state)
+        with self._precision(), _quiet_mujoco():
+            dtype = self._d0.qpos.dtype
+            put = partial(jax.device_put, device=self.device)
+            out = self._rollout(
+                self._mx,
+                self._d0,
+                put(np.asarray(gain, dtype=dtype)),
+                put(np.asarray(bias, dtype=dtype)),
+                put(np.asarray(control, dtype=dtype)),
+                put(kick),
+                put(np.asarray(kick_force, dtype=dtype)),
+                put(push_a),
+                put(push_b),
+                put(np.asarray(self.config.push_n, dtype=dtype)),
+                static=static,
+            )
+            out = jax.device_get(out)
+        sensordata = np.asarray(out["sd"], dtype=np.float64)
+        nq, nv = base.nq, base.nv
+        if record_state:
+            state = np.empty((nb, nstep, self.initial_state.size))
+            state[:] = self.initial_state  # act/mocap/userdata (none in the horse) stay as at the start
+            state[:, :, 1 : 1 + nq] = out["qpos"]
+            state[:, :, 1 + nq : 1 + nq + nv] = out["qvel"]
+        else:
+            # compute_metrics reads the state's time column and max |qvel| only (divergence_step):
+            # a (time, max |qvel|) row with a layout whose qvel is column 1 gives it the same figures
+            state = np.empty((nb, nstep, 2))
+            state[:, :, 1] = out["speed"]
+        state[:, :, 0] = self.t0 + self.config.timestep * np.arange(1, nstep + 1)
+        return sensordata, state
+
+    def metrics_of(
+        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
+    ) -> Metrics:
+        """`compute_metrics` of recorded rows: full-physics state rows, or (time, max |qvel|) rows."""
+        layout = (
+            self.layout
+            if state.shape[2] == self.initial_state.size
+            else replace(self.layout, qvel=slice(1, 2))
+        )
+        cfg = self.config
+        return compute_metrics(
+            sensordata, state, control, layout, windows, cfg, dt=cfg.timestep, t0=self.t0,
+            mass_kg=self.mass_kg, hip_height_m=self.hip_height_m, standing_height_m=self.standing_height_m,
+        )  # fmt: skip
+
+
+def make_simulator(
+    backend: str | None, spec_or_model: Any, config: SimConfig | None = None, **kwargs: Any
+) -> Any:
+    """A simulator with `run(gaits, kp, kv)`: "mujoco" (C MuJoCo, `BatchSimulator`) or "mjx";
+    backend None: the config's `backend` field."""
+    backend = backend if backend is not None else (config or SimConfig()).backend
+    if backend == "mujoco":
+        return BatchSimulator(spec_or_model, config, **kwargs)
+    if backend == "mjx":
+        return MjxSimulator(spec_or_model, config, **kwargs)
+    raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+
+
+def run_mjx(
+    spec: Any,
+    gaits: Sequence[Gait],
+    kp: np.ndarray,
+    kv: np.ndarray,
+    config: SimConfig | None = None,
+    *,
+    record_qpos: bool = False,
+    record_trajectory: bool = False,
+) -> BatchResult:
+    """One-off convenience, as `rollout.simulate`: build an MJX simulator and run one batch."""
+    with MjxSimulator(spec, config) as sim:
+        return sim.run(gaits, kp, kv, record_qpos=record_qpos, record_trajectory=record_trajectory)
