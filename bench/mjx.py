@@ -13,7 +13,7 @@ Paper-scale estimate: 30 runs x 5 series x 2 models, ~5,500 evaluations per run 
 lockstep runs x 75) the estimate is evaluations / (candidates per second), scaled from the measured
 steps per candidate to 2,400.
 
---quick: batch 75 only, 1 cycle (0.5 warm-up), 1 repeat: a CPU smoke run (~1 min on 2 cores).
+--quick: batch 75 only, 1 cycle (0.5 warm-up), 1 repeat: a CPU smoke run (~2 min on 2 busy cores).
 Last line: ``device=<name> cand_per_s_2250=<n> paper_scale_h=<x>`` (the largest batch measured when
 2,250 was not).
 """

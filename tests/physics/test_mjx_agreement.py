@@ -204,3 +204,18 @@ def test_cli_rejects_an_unknown_backend(capsys) -> None:  # type: ignore[no-unty
     assert main(["simulate", "--age", "365", "--backend", "cuda", "--cycles", "2"]) == 2
     err = capsys.readouterr().err
     assert "--backend" in err and "cuda" in err
+
+
+def test_fixed_chunks_give_each_candidate_the_same_bits_in_any_batch(runs) -> None:  # type: ignore[no-untyped-def]
+    """Chunks of PER_AGE: the fixture's compiled program serves a lone candidate (padded) and the
+    reversed batch; the candidate with the longest period keeps the batch's step count."""
+    spec, gaits, kp, kv, *_rest, res = runs[AGES[1]]
+    i = int(np.argmax([g.period_s for g in gaits]))
+    with MjxSimulator(spec, CONFIG, step_bucket=BUCKET, batch_chunk=PER_AGE) as sim:
+        alone = sim.run(gaits[i : i + 1], kp[i : i + 1], kv[i : i + 1], record_trajectory=True)
+        rev = sim.run(gaits[::-1], kp[::-1], kv[::-1], record_trajectory=True)
+    assert alone.trajectory is not None and rev.trajectory is not None and res.trajectory is not None
+    j = PER_AGE - 1 - i  # its position in the reversed batch
+    assert np.array_equal(alone.trajectory.qpos[0], rev.trajectory.qpos[j])
+    assert np.array_equal(alone.trajectory.qpos[0], res.trajectory.qpos[i])
+    assert repr(alone.metrics.candidate(0)) == repr(rev.metrics.candidate(j))  # NaN-safe

@@ -11,40 +11,57 @@ candidate's spring-damper gains are its own batched `actuator_gainprm`/`actuator
 `jax.lax.scan` over the steps, recording the sensordata rows and the qvel and time columns of the
 state rows that `compute_metrics` reads.
 
-What MJX lacks, and what this backend does instead (MJX 3.17, checked by `put_model` on the model):
+What MJX lacks, and what this backend does instead (MJX 3.17 with MuJoCo 4.0.1; `mjx_model`):
 - Contact sensors with `reduce="netforce"` (the `contact_<hoof>` sensors: ground reaction force on
-  each sole, world frame, and the force-weighted contact centroid) are not implemented. The MJX
-  copy of the model reduces them with "none" (so `put_model` accepts it and sensordata keeps its
-  layout), and their six columns are then overwritten with the same quantity computed in JAX from
-  MJX's contact data: per contact, the force in the contact frame decoded from the pyramidal
-  constraint forces (`mjx` `contact_force_dim`), rotated to the world frame (rows of the contact
-  frame; the floor is geom1, so this is the force on the sole), summed over the sole's contacts,
-  and the contact points averaged with the force magnitudes as weights (zero where no contact).
-  On C MuJoCo this reconstruction equals the netforce sensor to 1e-15 over a walk (checked while
-  building this; `tests/physics/test_mjx_agreement.py` checks the whole sensordata row in MJX).
-- Touch sensors, frame sensors (xbody), jointpos/jointvel/actuatorfrc, box-plane collisions, the
-  pyramidal friction cone, the Newton solver and the implicitfast integrator are all supported:
-  nothing else is changed. SimConfig.integrator "implicit" is not in MJX and raises an error.
+  each sole, world frame, and the force-weighted contact centroid): `put_model` refuses them. The
+  MJX model reduces them with "none" (same dimension and address, so sensordata keeps its layout)
+  and their six columns are overwritten with the same quantity computed in JAX from MJX's contact
+  data (`_hoof_wrench`): per contact, the contact-frame force decoded from the pyramidal constraint
+  forces (`contact_force_dim`), rotated to the world frame (the floor is geom1, so it is the force
+  on the hoof), summed over the hoof's contacts, and the contact points averaged with each
+  contact's force magnitude as weight (zeros without contact). On C MuJoCo this reconstruction
+  equals the netforce sensor to 1e-15 over a walk (checked while building this).
+- Box-plane collision exists in MJX but keeps only the box corners within 1 mm of the deepest one
+  ("manifold points within a 1mm skin depth"), where C MuJoCo keeps every corner below the plane:
+  a sole rolling onto its toe lost its shallower corners, and a walk's speed and duty factor moved
+  by up to 10 % / 0.09 against C in float64. The MJX model gives each sole's collisions to four
+  spheres of radius CORNER_RADIUS_M at its bottom corners (same contact points to 1e-6 m, same
+  friction, condim, solref/solimp, mass 0; the box stays, not colliding). One step from the same
+  state then matches C to ~1e-6 relative in the contact forces (tests/physics/test_mjx_agreement.py).
+- Touch sensors, frame sensors (xbody), jointpos/jointvel/actuatorfrc, the pyramidal friction cone,
+  the Newton solver and the implicitfast integrator are supported as they are: a step without
+  contact matches C to 1e-14. SimConfig.integrator "implicit" is not in MJX and raises an error.
 - Divergence: C MuJoCo flags an unstable step and resets (the time column then stops advancing);
-  MJX never resets. The time column is filled here with t0 + (k+1) dt exactly, so divergence is
-  read from NaN or the joint-speed limit (`max_qvel`) only, which `divergence_step` checks as well.
-- Perturbations (kick, push) are applied as `xfrc_applied` computed inside the scan from each
-  candidate's step indices (the same rounding as `BatchSimulator.perturbation_forces`), so no
-  (B, T, nbody, 6) force table is sent to the device; friction is set on the model before it is
-  put on the device, as for the C path.
+  MJX never resets. The time column is filled with t0 + (k+1) dt, so divergence is read from NaN
+  or the joint-speed limit (`max_qvel`), which `divergence_step` checks as well.
+- Perturbations (kick, push) are `xfrc_applied` computed inside the scan from each candidate's step
+  indices (the rounding of `BatchSimulator.perturbation_forces`), so no (B, T, nbody, 6) table goes
+  to the device; friction is set on the model before it goes to the device, as for the C path.
 
-Precision. MJX runs in float32 unless JAX's x64 mode is on (`precision="float64"` turns it on
-for this simulator's arrays only). Measured on CPU JAX (tests/physics/test_mjx_agreement.py
-figures, adult base gait, 2 cycles; see the test for the other candidates): see PRECISION_NOTE.
-Metrics are always computed in float64 on the host from the recorded rows.
+Precision: float64 by default (JAX x64, for this simulator's arrays only); float32 on request.
+Measured on CPU JAX, base gait at 180, 365 and 1825 days and 5 perturbed candidates each (period x
+U(0.9, 1.1), gains x U(0.8, 1.25)), 2 cycles, MJX against C MuJoCo:
+- float64: fall flags 18/18 agree; speed error max 2.1 % (median 0.1 %); duty factor error max
+  0.036 (1 of 18 above 0.03), median 0.004.
+- float32: fall flags 18/18 agree; speed error max 251 % (median 6 %); duty factor error max 0.19
+  (median 0.04). A float32 step differs from C by ~1e-7 in qpos and ~1e-5 in qvel even without
+  contact, and these gaits are chaotic (C itself moves speed by up to 33 % and duty factor by 0.07
+  when kp changes by 1e-4): float32 is not good enough for the walk checks.
+On an accelerator, float64 costs about 2x float32 on an H100/H200 (FP64 at half the FP32 rate);
+consumer GPUs have far slower FP64. Metrics are always computed in float64 on the host.
 
-Determinism: one compiled program per (model structure, batch size, step count, precision, record
-mode); runs with the same inputs give the same bits. A candidate's result may differ in the last
-bits between batch sizes (XLA vectorises per shape); the C backend is the reference for
-bit-for-bit reproducibility across batches.
+Compiles: one XLA program per (model statics, batch size, step count, precision, record mode).
+Model statics differ by age (touch-site sizes, keyframe, names): one compile per horse. Step
+counts are rounded up to a multiple of `step_bucket` so generations whose longest period differs
+share a program; the extra samples past every window's end + margin change no metric.
 
-Speed: on CPU, MJX is far slower than C MuJoCo (about 0.4 ms per candidate-step for this horse,
-against tens of microseconds in C): it is for accelerators. `bench/mjx.py` measures it.
+Determinism: the same inputs give the same bits run after run. XLA compiles one program per batch
+shape, and a candidate alone and inside a batch of 3 differ by ~1e-8 (float64, measured): with
+`batch_chunk=K` every batch runs as padded chunks of K through one program, and a candidate's rows
+are then the same bits whatever the batch and its position in it (tested).
+
+Speed: on CPU, MJX is far slower than C MuJoCo (measured here: 0.43 ms per candidate-step in
+float64 against 17 us in C with 2 threads, 25x): it is for accelerators. `bench/mjx.py` measures it.
 """
 
 from __future__ import annotations
@@ -71,8 +88,6 @@ BACKENDS = ("mujoco", "mjx")
 PRECISIONS = ("float32", "float64")
 MJX_INTEGRATORS = ("implicitfast", "euler", "rk4")
 INSTALL_HINT = "the mjx backend needs JAX and MuJoCo MJX: pip install '.[mjx]'"
-
-PRECISION_NOTE = "see tests/physics/test_mjx_agreement.py (filled in by measurement)"
 
 
 def _import_mjx() -> tuple[Any, Any]:
@@ -236,8 +251,11 @@ _ROLLOUT: dict[str, Callable[..., Any]] = {}
 class MjxSimulator:
     """Simulates batches of gaits on one horse model with MJX; same `run` as `BatchSimulator`.
 
-    precision: "float32" (MJX's default; the fast one on accelerators) or "float64" (JAX x64 for
-    this simulator's arrays). device: a `jax.Device` (default: JAX's default device).
+    precision: "float64" (JAX x64 for this simulator's arrays; the default: see the module docstring)
+    or "float32". device: a `jax.Device` (default: JAX's default device). step_bucket: step counts
+    are rounded up to a multiple of it (one compile serves many generations). batch_chunk: None runs
+    the whole batch as one program (fastest; a candidate's last bits may depend on the batch size);
+    an int runs fixed-size chunks, so each candidate's result is the same bits in any batch.
     """
 
     def __init__(
@@ -248,6 +266,7 @@ class MjxSimulator:
         precision: str = "float64",
         device: Any = None,
         step_bucket: int = 256,
+        batch_chunk: int | None = None,
         mass_kg: float | None = None,
         hip_height_m: float | None = None,
     ) -> None:
@@ -264,6 +283,9 @@ class MjxSimulator:
         # compile (tens of seconds), and a generation's longest period changes every generation;
         # samples past a window's end + margin never change its metrics (as in a mixed batch)
         self.step_bucket = int(step_bucket)
+        if batch_chunk is not None and batch_chunk < 1:
+            raise ValueError(f"batch_chunk must be >= 1 or None, got {batch_chunk}")
+        self.batch_chunk = batch_chunk
         self._jax, self._mjx = _import_mjx()
         # one thread: the C simulator only lends its model, schedule, control table and metrics
         self._c = BatchSimulator(
@@ -429,23 +451,32 @@ class MjxSimulator:
         kick, push_a, push_b = self.perturbation_steps(windows, nstep)
         kick_force = base.body_mass * (self.config.kick_mps / self.config.timestep)
         static = replace(self._static, record_state=record_state)
+        # fixed-size chunks (batch_chunk): every chunk runs the same compiled program, and a lane's
+        # result depends on the program only, not on its position or its neighbours, so a
+        # candidate gets the same bits in any batch; the last chunk is padded with its last candidate
+        chunk = nb if self.batch_chunk is None else self.batch_chunk
+        order = np.minimum(np.arange(-(-nb // chunk) * chunk), nb - 1)
+        parts = []
         with self._precision(), _quiet_mujoco():
             dtype = self._d0.qpos.dtype
             put = partial(jax.device_put, device=self.device)
-            out = self._rollout(
-                self._mx,
-                self._d0,
-                put(np.asarray(gain, dtype=dtype)),
-                put(np.asarray(bias, dtype=dtype)),
-                put(np.asarray(control, dtype=dtype)),
-                put(kick),
-                put(np.asarray(kick_force, dtype=dtype)),
-                put(push_a),
-                put(push_b),
-                put(np.asarray(self.config.push_n, dtype=dtype)),
-                static=static,
-            )
-            out = jax.device_get(out)
+            for lo in range(0, order.size, chunk):
+                idx = order[lo : lo + chunk]
+                out = self._rollout(
+                    self._mx,
+                    self._d0,
+                    put(np.asarray(gain[idx], dtype=dtype)),
+                    put(np.asarray(bias[idx], dtype=dtype)),
+                    put(np.asarray(control[idx], dtype=dtype)),
+                    put(kick[idx]),
+                    put(np.asarray(kick_force, dtype=dtype)),
+                    put(push_a[idx]),
+                    put(push_b[idx]),
+                    put(np.asarray(self.config.push_n, dtype=dtype)),
+                    static=static,
+                )
+                parts.append(jax.device_get(out))
+        out = {k: np.concatenate([p[k] for p in parts])[:nb] for k in parts[0]}
         sensordata = np.asarray(out["sd"], dtype=np.float64)
         nq, nv = base.nq, base.nv
         if record_state:
