@@ -27,6 +27,7 @@ import pytest
 from equigait.anatomy import build_spec, names
 from equigait.cli.main import main
 from equigait.optimise.default_walk import default_walk
+from equigait.physics import mjx_backend
 from equigait.physics.mjx_backend import MjxSimulator, _hoof_wrench, _import_mjx, make_simulator, mjx_model
 from equigait.physics.model import set_gains
 from equigait.physics.rollout import BatchSimulator
@@ -206,9 +207,11 @@ def test_cli_rejects_an_unknown_backend(capsys) -> None:  # type: ignore[no-unty
     assert "--backend" in err and "cuda" in err
 
 
-def test_fixed_chunks_give_each_candidate_the_same_bits_in_any_batch(runs) -> None:  # type: ignore[no-untyped-def]
+def test_fixed_chunks_give_each_candidate_the_same_bits_in_any_batch(runs, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """Chunks of PER_AGE: the fixture's compiled program serves a lone candidate (padded) and the
-    reversed batch; the candidate with the longest period keeps the batch's step count."""
+    reversed batch; the candidate with the longest period keeps the batch's step count. Metrics
+    computed 4 candidates at a time equal the fixture's, computed all at once."""
+    monkeypatch.setattr(mjx_backend, "METRICS_CHUNK", 4)
     spec, gaits, kp, kv, *_rest, res = runs[AGES[1]]
     i = int(np.argmax([g.period_s for g in gaits]))
     with MjxSimulator(spec, CONFIG, step_bucket=BUCKET, batch_chunk=PER_AGE) as sim:
@@ -219,3 +222,5 @@ def test_fixed_chunks_give_each_candidate_the_same_bits_in_any_batch(runs) -> No
     assert np.array_equal(alone.trajectory.qpos[0], rev.trajectory.qpos[j])
     assert np.array_equal(alone.trajectory.qpos[0], res.trajectory.qpos[i])
     assert repr(alone.metrics.candidate(0)) == repr(rev.metrics.candidate(j))  # NaN-safe
+    for k in range(PER_AGE):
+        assert repr(rev.metrics.candidate(k)) == repr(res.metrics.candidate(PER_AGE - 1 - k))

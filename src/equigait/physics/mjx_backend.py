@@ -69,7 +69,7 @@ from __future__ import annotations
 import contextlib
 import io
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from functools import partial
 from typing import Any
 
@@ -87,6 +87,7 @@ from equigait.physics.sim_config import SimConfig
 BACKENDS = ("mujoco", "mjx")
 PRECISIONS = ("float32", "float64")
 MJX_INTEGRATORS = ("implicitfast", "euler", "rk4")
+METRICS_CHUNK = 512
 INSTALL_HINT = "the mjx backend needs JAX and MuJoCo MJX: pip install '.[mjx]'"
 
 
@@ -410,7 +411,7 @@ class MjxSimulator:
         control = self._c.control_table(gaits, nstep)
         rows = self._simulate(windows, nstep, control, kp_b, kv_b, record_qpos or record_trajectory)
         sensordata, state = rows
-        metrics = self.metrics_of(sensordata, state, control, windows)
+        metrics = self.metrics_in_chunks(sensordata, state, control, windows)
         trajectory = self._c._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
             return BatchResult(metrics=metrics, trajectory=trajectory)
@@ -491,6 +492,30 @@ class MjxSimulator:
             state[:, :, 1] = out["speed"]
         state[:, :, 0] = self.t0 + self.config.timestep * np.arange(1, nstep + 1)
         return sensordata, state
+
+    def metrics_in_chunks(
+        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
+    ) -> Metrics:
+        """`metrics_of` over METRICS_CHUNK candidates at a time: a candidate's metrics depend on its
+        own rows only (metrics.margin_samples), and numpy's temporaries stay bounded at batch 8,192."""
+        nb = sensordata.shape[0]
+        parts = []
+        for lo in range(0, nb, METRICS_CHUNK):
+            s = slice(lo, min(nb, lo + METRICS_CHUNK))
+            w = Windows(start=windows.start[s], end=windows.end[s], period_s=windows.period_s[s])
+            parts.append(self.metrics_of(sensordata[s], state[s], control[s], w))
+        if len(parts) == 1:
+            return parts[0]
+        joined: dict[str, Any] = {}
+        for f in fields(Metrics):
+            values = [getattr(p, f.name) for p in parts]
+            if isinstance(values[0], np.ndarray):
+                joined[f.name] = np.concatenate(values)
+            elif isinstance(values[0], tuple):
+                joined[f.name] = tuple(x for v in values for x in v)
+            else:
+                joined[f.name] = values[0]
+        return Metrics(**joined)
 
     def metrics_of(
         self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
