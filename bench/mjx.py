@@ -62,6 +62,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="batch 75, 1 cycle, 1 repeat (CPU smoke run)")
     ap.add_argument("--precision", choices=("float32", "float64"), default="float32")
     ap.add_argument("--batches", type=int, nargs="*", default=None)
+    ap.add_argument("--chunk", type=int, default=None, help="MjxSimulator batch_chunk (default: whole batch)")
     args = ap.parse_args()
     jax, _ = _import_mjx()
     device = jax.devices()[0]
@@ -73,7 +74,8 @@ def main() -> None:
         config = SimConfig(cycles=4.0)
         batches, repeats = args.batches or [75, 2_250, 8_192], REPEATS
     spec = build_spec(YEARLING_DAYS)
-    sim = MjxSimulator(spec, config, precision=args.precision)
+    sim = MjxSimulator(spec, config, precision=args.precision, batch_chunk=args.chunk)
+    print(f"precision {args.precision}, batch_chunk {args.chunk or 'whole batch'}")
     rate: dict[int, float] = {}
     steps_per_candidate = 0
     for nb in batches:
