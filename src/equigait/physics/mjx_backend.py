@@ -60,8 +60,13 @@ shape, and a candidate alone and inside a batch of 3 differ by ~1e-8 (float64, m
 `batch_chunk=K` every batch runs as padded chunks of K through one program, and a candidate's rows
 are then the same bits whatever the batch and its position in it (tested).
 
-Speed: on CPU, MJX is far slower than C MuJoCo (measured here: 0.43 ms per candidate-step in
-float64 against 17 us in C with 2 threads, 25x): it is for accelerators. `bench/mjx.py` measures it.
+Speed: on CPU, MJX is far slower than C MuJoCo (bench/mjx.py --quick here, batch 75, 1 cycle,
+float64: 3.0 candidates/s against 76.5 for C MuJoCo on 2 threads, 25x fewer; 0.43 ms per
+candidate-step): it is for accelerators. GPU figures: not yet measured.
+
+MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
+implementation's contact arrays), as MJX's own sensor code uses them; checked against MJX 3.17 (the
+[mjx] extra pins mujoco-mjx < 4.1, the last release that accepts mujoco 4.0).
 """
 
 from __future__ import annotations
