@@ -247,3 +247,27 @@ def test_fixed_chunks_give_each_candidate_the_same_bits_in_any_batch(runs, monke
     assert repr(alone.metrics.candidate(0)) == repr(rev.metrics.candidate(j))  # NaN-safe
     for k in range(PER_AGE):
         assert repr(rev.metrics.candidate(k)) == repr(res.metrics.candidate(PER_AGE - 1 - k))
+
+
+def test_push_acts_as_in_c(runs) -> None:  # type: ignore[no-untyped-def]
+    """A sideways push on the trunk early in the walk (before any flight phase) changes the state as it
+    does in C MuJoCo: pushed minus plain, 10 steps into the push, in both engines."""
+    spec, gaits, kp, kv, *_rest, plain = runs[AGES[-1]]
+    cfg = replace(CONFIG, push_n=0.2 * build_spec(AGES[-1]).mass_kg * 9.81, push_cycle=0.3)
+    with MjxSimulator(spec, cfg, step_bucket=BUCKET) as sim:
+        pushed = sim.run(gaits, kp, kv, record_trajectory=True)
+        _, start, end = sim.perturbation_steps(*sim.schedule(gaits))
+    with BatchSimulator(spec, cfg) as c:
+        c_pushed = c.run(gaits[:1], kp[:1], kv[:1], record_trajectory=True).trajectory
+        forces = c.perturbation_forces(*c.schedule(gaits[:1]))
+    with BatchSimulator(spec, CONFIG) as c:
+        c_plain = c.run(gaits[:1], kp[:1], kv[:1], record_trajectory=True).trajectory
+    trunk = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+    assert np.array_equal(np.flatnonzero(forces[0, :, trunk, 1]), np.arange(start[0], end[0]))
+    assert pushed.trajectory is not None and plain.trajectory is not None
+    assert c_pushed is not None and c_plain is not None
+    k = int(start[0]) + 10
+    d_mjx = pushed.trajectory.qvel[0, k] - plain.trajectory.qvel[0, k]
+    d_c = c_pushed.qvel[0, k] - c_plain.qvel[0, k]
+    assert np.abs(d_c[1]) > 0.01  # the trunk's lateral velocity moved
+    assert np.abs(d_mjx - d_c).max() < 1e-3 * np.abs(d_c).max()
