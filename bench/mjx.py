@@ -14,6 +14,9 @@ lockstep runs x 75) the estimate is evaluations / (candidates per second), scale
 steps per candidate to 2,400.
 
 --quick: batch 75 only, 1 cycle (0.5 warm-up), 1 repeat: a CPU smoke run (~2 min on 2 busy cores).
+On an accelerator (one prepared call, ~10 min at most): `python bench/mjx.py --repeats 1`, then
+`--precision float32 --batches 2250 --repeats 1` for the float32 figure. The C baseline is measured
+on that machine's CPU with 2 threads (the project's 2-core path), so its ratio holds on one host.
 Last line: ``device=<name> cand_per_s_2250=<n> paper_scale_h=<x>`` (the largest batch measured when
 2,250 was not).
 """
@@ -62,6 +65,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="batch 75, 1 cycle, 1 repeat (CPU smoke run)")
     ap.add_argument("--precision", choices=("float32", "float64"), default="float32")
     ap.add_argument("--batches", type=int, nargs="*", default=None)
+    ap.add_argument("--repeats", type=int, default=None, help=f"timed calls per figure (default {REPEATS})")
     ap.add_argument("--chunk", type=int, default=None, help="MjxSimulator batch_chunk (default: whole batch)")
     args = ap.parse_args()
     jax, _ = _import_mjx()
@@ -73,6 +77,7 @@ def main() -> None:
     else:
         config = SimConfig(cycles=4.0)
         batches, repeats = args.batches or [75, 2_250, 8_192], REPEATS
+    repeats = args.repeats or repeats
     spec = build_spec(YEARLING_DAYS)
     sim = MjxSimulator(spec, config, precision=args.precision, batch_chunk=args.chunk)
     print(f"precision {args.precision}, batch_chunk {args.chunk or 'whole batch'}")
