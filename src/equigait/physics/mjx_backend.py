@@ -123,8 +123,8 @@ def mjx_model(spec: Any, config: SimConfig) -> mujoco.MjModel:
     """The horse as MJX simulates it: the C model's MJCF (same bodies, joints, inertias, actuators,
     sensors, keyframe, options) with two changes MJX needs, neither of which moves a state or sensor
     column:
-    - each sole box stops colliding and four spheres of radius CORNER_RADIUS_M, one inside each
-      bottom corner and touching the sole's bottom face, collide instead (same contype, friction,
+    - each sole box stops colliding and four spheres of radius CORNER_RADIUS_M, centred over its
+      bottom corners and touching its bottom face, collide instead (same contype, friction,
       condim, mass 0). MJX's plane-box collision keeps only the corners within 1 mm of the deepest
       one ("manifold points within a 1mm skin depth"), so a hoof rolling onto its toe loses its
       shallower corners, where C MuJoCo keeps every corner below the plane; the spheres give
