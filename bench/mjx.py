@@ -31,7 +31,8 @@ import numpy as np
 
 from equigait.anatomy import build_spec
 from equigait.optimise.default_walk import default_walk
-from equigait.physics.mjx_backend import MjxSimulator, _import_mjx
+from equigait.physics.mjx_backend import MjxSimulator
+from equigait.physics.mjx_model import import_mjx
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
 
@@ -68,7 +69,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=None, help=f"timed calls per figure (default {REPEATS})")
     ap.add_argument("--chunk", type=int, default=None, help="MjxSimulator batch_chunk (default: whole batch)")
     args = ap.parse_args()
-    jax, _ = _import_mjx()
+    jax, _ = import_mjx()
     device = jax.devices()[0]
     print(f"device: {device.platform} {device.device_kind} ({device})")
     if args.quick:

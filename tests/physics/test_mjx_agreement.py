@@ -28,7 +28,8 @@ from equigait.anatomy import build_spec, names
 from equigait.cli.main import main
 from equigait.optimise.default_walk import default_walk
 from equigait.physics import mjx_backend
-from equigait.physics.mjx_backend import MjxSimulator, _hoof_wrench, _import_mjx, make_simulator, mjx_model
+from equigait.physics.mjx_backend import MjxSimulator, make_simulator
+from equigait.physics.mjx_model import hoof_wrench, import_mjx, mjx_model
 from equigait.physics.model import set_gains
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
@@ -132,7 +133,7 @@ def test_trajectories_match_before_the_first_flight(runs) -> None:  # type: igno
 
 
 def test_one_step_and_sensors_match_c() -> None:
-    jax, mjx = _import_mjx()
+    jax, mjx = import_mjx()
     spec = build_spec(AGES[-1])
     w = default_walk(spec)
     with BatchSimulator(spec, CONFIG) as c:
@@ -173,7 +174,7 @@ def test_one_step_and_sensors_match_c() -> None:
                 assert np.abs(sd[layout.force] - dc.sensordata[layout.force]).max() < 1e-6
                 weight = c.mass_kg * 9.81
                 assert np.abs(sd[layout.touch] - dc.sensordata[layout.touch]).max() < 1e-3 * weight
-                wrench = np.asarray(_hoof_wrench(jax.numpy, mjx, mx, dn, hooves)).reshape(-1)
+                wrench = np.asarray(hoof_wrench(jax.numpy, mjx, mx, dn, hooves)).reshape(-1)
                 ref = dc.sensordata[layout.hoof_contact]
                 force = np.r_[[np.arange(k * 6, k * 6 + 3) for k in range(4)]].ravel()
                 assert np.abs(wrench[force] - ref[force]).max() < 1e-3 * weight
