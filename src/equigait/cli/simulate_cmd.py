@@ -83,6 +83,13 @@ def simulate_cmd(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the metrics as JSON instead of a table.")
     ] = False,
+    backend: Annotated[
+        str,
+        typer.Option(
+            "--backend",
+            help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX; pip install '.[mjx]').",
+        ),
+    ] = "mujoco",
 ) -> None:
     """Simulate a gait on a horse of the given age and print its gait metrics."""
     import numpy as np
@@ -114,6 +121,7 @@ def simulate_cmd(
         "SimConfig.friction": "--friction",
         "SimConfig.kick_cycle": "--kick",
         "SimConfig.push_cycle": "--push",
+        "SimConfig.backend": "--backend",
     }
     with flag_errors(flags):
         config = SimConfig(
@@ -124,6 +132,7 @@ def simulate_cmd(
             kick_cycle=kick_c,
             push_n=push_v,
             push_cycle=push_c,
+            backend=backend,
         )
 
     with flag_errors(AGE_FLAGS):
@@ -138,7 +147,15 @@ def simulate_cmd(
         b = np.full_like(b0, kv) if kv is not None else b0
     d0, e0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
     check_gains(k, b, d0, e0, source=str(sd) if sd is not None else None)
-    result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+    if backend == "mjx":
+        from equigait.physics.mjx_backend import run_mjx
+
+        try:
+            result = run_mjx(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+        except (ImportError, ValueError) as exc:
+            raise InputError(f"--backend mjx: {exc}") from None
+    else:
+        result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
     if record is not None:
         from equigait.physics.record import write_recording
 
