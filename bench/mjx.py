@@ -64,7 +64,7 @@ def best_of(fn, repeats: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="batch 75, 1 cycle, 1 repeat (CPU smoke run)")
-    ap.add_argument("--precision", choices=("float32", "float64"), default="float32")
+    ap.add_argument("--precision", choices=("float32", "float64"), default="float64")
     ap.add_argument("--batches", type=int, nargs="*", default=None)
     ap.add_argument("--repeats", type=int, default=None, help=f"timed calls per figure (default {REPEATS})")
     ap.add_argument("--chunk", type=int, default=None, help="MjxSimulator batch_chunk (default: whole batch)")

@@ -60,9 +60,12 @@ shape, and a candidate alone and inside a batch of 3 differ by ~1e-8 (float64, m
 `batch_chunk=K` every batch runs as padded chunks of K through one program, and a candidate's rows
 are then the same bits whatever the batch and its position in it (tested).
 
-Speed: on CPU, MJX is far slower than C MuJoCo (bench/mjx.py --quick here, batch 75, 1 cycle,
-float64: 3.0 candidates/s against 76.5 for C MuJoCo on 2 threads, 25x fewer; 0.43 ms per
-candidate-step): it is for accelerators. GPU figures: not yet measured.
+Speed: on CPU, MJX is far slower than C MuJoCo (bench/mjx.py --quick --precision float32 here,
+batch 75, 1 cycle: 3.0-3.2 candidates/s against 76-80 for C MuJoCo on 2 threads, 25x fewer;
+float64 at batch 8: 4.4 k candidate-steps/s). Open: the float64 --quick bench (batch 75) did not
+finish in 10 min on this 2-core machine; a likely cause is one lane whose Newton solve runs to
+opt.iterations, which a vmapped while_loop imposes on the whole batch (not yet investigated).
+GPU figures: not yet measured.
 
 MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
 implementation's contact arrays), as MJX's own sensor code uses them; checked against MJX 3.17 (the
