@@ -62,9 +62,10 @@ are then the same bits whatever the batch and its position in it (tested).
 
 Speed: on CPU, MJX is far slower than C MuJoCo (bench/mjx.py --quick --precision float32 here,
 batch 75, 1 cycle: 3.0-3.2 candidates/s against 76-80 for C MuJoCo on 2 threads, 25x fewer;
-float64 at batch 8: 4.4 k candidate-steps/s). Open: the float64 --quick bench (batch 75) did not
-finish in 10 min on this 2-core machine; a likely cause is one lane whose Newton solve runs to
-opt.iterations, which a vmapped while_loop imposes on the whole batch (not yet investigated).
+float64: 4.4 k candidate-steps/s at batch 8, 2.5 k at batch 16). Open: at batch 75 in float64 the
+first call did not return within 200 s (twice, also 600 s in the bench) while the CPU load stayed
+low; float32 at batch 75 and float64 at batches 6-16 run. Not yet investigated (one suspect: a
+lane whose Newton solve runs to opt.iterations, which a vmapped while_loop imposes on the batch).
 GPU figures: not yet measured.
 
 MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
