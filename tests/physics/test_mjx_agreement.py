@@ -196,6 +196,9 @@ def test_kick_moves_the_horse_as_in_c(runs) -> None:  # type: ignore[no-untyped-
         kick, _, _ = sim.perturbation_steps(*sim.schedule(gaits))
     with BatchSimulator(spec, cfg) as c:
         forces = c.perturbation_forces(*c.schedule(gaits))
+        c_kicked = c.run(gaits, kp, kv, record_trajectory=True).trajectory
+    with BatchSimulator(spec, CONFIG) as c:
+        c_plain = c.run(gaits, kp, kv, record_trajectory=True).trajectory
     assert np.array_equal(np.flatnonzero(forces[0, :, 1, 1]), [kick[0]])
     # exporters' frames: qpos every 1/frame_rate s from t = 0, the trajectory's own samples
     assert kicked.qpos is not None and kicked.trajectory is not None and kicked.frame_times is not None
@@ -212,7 +215,12 @@ def test_kick_moves_the_horse_as_in_c(runs) -> None:  # type: ignore[no-untyped-
 
     k = int(kick[0])
     assert com_vy(kicked.trajectory, k) - com_vy(plain.trajectory, k) == pytest.approx(0.0, abs=1e-9)
-    assert com_vy(kicked.trajectory, k + 1) - com_vy(plain.trajectory, k + 1) == pytest.approx(dv, rel=0.02)
+    jump = com_vy(kicked.trajectory, k + 1) - com_vy(plain.trajectory, k + 1)
+    # the ground's friction on loaded hooves takes a little of the kick in the same step, so the jump
+    # is dv less what friction absorbs, in both engines alike
+    c_jump = com_vy(c_kicked, k + 1) - com_vy(c_plain, k + 1)
+    assert 0.8 * dv < c_jump <= dv * 1.001
+    assert jump == pytest.approx(c_jump, rel=0.02)
 
 
 def test_unsupported_settings_raise_naming_the_field() -> None:

@@ -1,6 +1,10 @@
 """The MJX backend: the same horse, gaits and metrics as `rollout.BatchSimulator`, stepped by MuJoCo's
 JAX port (`mujoco-mjx`) so a whole generation (thousands of candidates) runs at once on an accelerator.
 
+Long (over 400 lines) because the device program is one unit: the scan step, the perturbation
+forces computed inside it, the chunking that keeps a candidate's bits batch-invariant and the
+host-side metrics share their shapes and compile cache.
+
 `MjxSimulator.run(gaits, kp, kv)` has `BatchSimulator.run`'s signature and returns the same
 `BatchResult`. It holds a C `BatchSimulator` of the same model and config (one thread) and takes
 from it everything that is not stepping: the model, the stand keyframe state, the schedule, the
