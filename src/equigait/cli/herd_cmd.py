@@ -9,6 +9,7 @@ import typer
 
 from equigait.cli.options import (
     Address,
+    CalibrationDir,
     Cycles,
     Executor,
     FitnessFile,
@@ -130,14 +131,7 @@ def herd_command(
     formats: Annotated[
         str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
     ] = "glb,bvh,csv",
-    calibration: Annotated[
-        Path | None,
-        typer.Option(
-            "--calibration",
-            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
-            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
-        ),
-    ] = None,
+    calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
     breed: OldBreed = None,
     budget: OldBudget = None,

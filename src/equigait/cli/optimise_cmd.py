@@ -22,6 +22,7 @@ from equigait.cli.model_cmd import parse_conformation
 from equigait.cli.options import (
     Address,
     Age,
+    CalibrationDir,
     Cycles,
     Executor,
     FitnessFile,
@@ -118,14 +119,7 @@ def optimise_command(
         str | None, typer.Option("--conformation", help="Scale factors, e.g. 'height=1.05,mass=0.95'.")
     ] = None,
     growth: Growth = None,
-    calibration: Annotated[
-        Path | None,
-        typer.Option(
-            "--calibration",
-            help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
-            "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
-        ),
-    ] = None,
+    calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""

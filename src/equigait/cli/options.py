@@ -108,3 +108,12 @@ FitnessFile = Annotated[
         "equigait.fitness.config_file); recorded in the run's config.",
     ),
 ]
+
+CalibrationDir = Annotated[
+    Path | None,
+    typer.Option(
+        "--calibration",
+        help="Folder with sd_base_range.toml and base_gait.toml (`equigait calibrate --write-data`); "
+        "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
+    ),
+]
