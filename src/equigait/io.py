@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from importlib import resources
 from pathlib import Path, PurePath
 from typing import Any
@@ -31,23 +31,26 @@ def atomic_write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def jsonable(value: Any) -> Any:
+def jsonable(value: Any, *, other: Callable[[Any], Any] | None = None) -> Any:
     """Plain JSON values (dict/list/str/int/float/bool/None) from numpy scalars and arrays, tuples
-    and paths; NaN and infinities become None. Anything else is a bug and raises TypeError."""
+    and paths; NaN and infinities become None. Anything else goes through `other` (e.g. `str` for
+    free-form export metadata); without it, it is a bug and raises TypeError."""
     if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v, other=other) for k, v in value.items()}
     if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
+        return jsonable(value.tolist(), other=other)
     if isinstance(value, list | tuple):
-        return [jsonable(v) for v in value]
+        return [jsonable(v, other=other) for v in value]
     if isinstance(value, np.generic):
-        return jsonable(value.item())
+        return jsonable(value.item(), other=other)
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, PurePath):
         return value.as_posix()
     if value is None or isinstance(value, str | int | bool):
         return value
+    if other is not None:
+        return other(value)
     raise TypeError(f"not JSON data: {type(value).__name__}")
 
 
