@@ -98,7 +98,6 @@ def simulate_cmd(
     from equigait.gait import load_gait
     from equigait.optimise.default_walk import default_walk
     from equigait.physics.model import default_gains
-    from equigait.physics.rollout import simulate
     from equigait.physics.sd_io import load_sd
     from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_KICK_MPS, MAX_PUSH_N, SimConfig
 
@@ -147,15 +146,15 @@ def simulate_cmd(
         b = np.full_like(b0, kv) if kv is not None else b0
     d0, e0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
     check_gains(k, b, d0, e0, source=str(sd) if sd is not None else None)
-    if backend == "mjx":
-        from equigait.physics.mjx_backend import run_mjx
+    from equigait.physics.mjx_backend import make_simulator  # jax itself is imported only for mjx
 
-        try:
-            result = run_mjx(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
-        except (ImportError, ValueError) as exc:
-            raise InputError(f"--backend mjx: {exc}") from None
-    else:
-        result = simulate(spec, [g], k[None, :], b[None, :], config, record_trajectory=record is not None)
+    try:
+        with make_simulator(None, spec, config) as sim:  # the backend is config.backend
+            result = sim.run([g], k[None, :], b[None, :], record_trajectory=record is not None)
+    except (ImportError, ValueError) as exc:
+        if backend != "mjx":
+            raise
+        raise InputError(f"--backend mjx: {exc}") from None
     if record is not None:
         from equigait.physics.record import write_recording
 

@@ -455,18 +455,3 @@ def make_simulator(
     if backend == "mjx":
         return MjxSimulator(spec_or_model, config, **kwargs)
     raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
-
-
-def run_mjx(
-    spec: Any,
-    gaits: Sequence[Gait],
-    kp: np.ndarray,
-    kv: np.ndarray,
-    config: SimConfig | None = None,
-    *,
-    record_qpos: bool = False,
-    record_trajectory: bool = False,
-) -> BatchResult:
-    """One-off convenience, as `rollout.simulate`: build an MJX simulator and run one batch."""
-    with MjxSimulator(spec, config) as sim:
-        return sim.run(gaits, kp, kv, record_qpos=record_qpos, record_trajectory=record_trajectory)
