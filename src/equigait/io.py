@@ -64,15 +64,28 @@ def write_json(path: Path, payload: object, *, indent: int | None = 2) -> None:
 
 
 def read_json(path: Path) -> Any:
-    """A JSON file the project wrote (or a user edited); unreadable or damaged is one-line InputError."""
+    """A JSON file the project wrote (or a user edited or damaged); InputError naming the file (and
+    line, or byte) when it cannot be read as JSON."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
-    except UnicodeDecodeError:
-        raise InputError("is not UTF-8 text", source=str(path)) from None
+        raise InputError(f"cannot read ({exc.strerror or exc})", source=str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start}): damaged?", source=str(path)) from None
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise InputError(f"is not valid JSON (line {exc.lineno}: {exc.msg})", source=str(path)) from None
+        raise InputError(
+            f"line {exc.lineno}: not valid JSON ({exc.msg}): damaged?", source=str(path)
+        ) from None
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """`read_json` of a file that must hold a JSON object (a run folder's state, a manifest)."""
+    data = read_json(path)
+    if not isinstance(data, dict):
+        raise InputError(f"expected a JSON object, got a {type(data).__name__}: damaged?", source=str(path))
+    return data
 
 
 def data_path(name: str) -> Path:

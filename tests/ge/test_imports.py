@@ -53,7 +53,6 @@ BELOW_GE = {
     "equigait.io",
     "equigait.jobs",
     "equigait.limits",
-    "equigait.files",
 }  # generic utilities under every layer
 
 

@@ -17,7 +17,7 @@ SRC = Path(equigait.__file__).resolve().parent
 # bottom to top; a name is a subpackage or a top-level module of equigait
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
-    ("io", "jobs", "files", "limits"),
+    ("io", "jobs", "limits"),
     ("anatomy", "ge"),
     ("gait",),
     ("physics",),

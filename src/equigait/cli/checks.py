@@ -14,7 +14,7 @@ from pathlib import Path
 
 from equigait import limits
 from equigait.errors import InputError
-from equigait.files import read_json_object
+from equigait.io import read_json_object
 
 
 @contextmanager

@@ -19,12 +19,11 @@ from equigait import limits
 from equigait.anatomy import load_growth
 from equigait.errors import InputError
 from equigait.export.bundle import DEFAULT_FORMATS, parse_formats
-from equigait.files import read_json_object
 from equigait.fitness.config_file import FitnessConfigs
 from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
-from equigait.io import write_json
+from equigait.io import read_json_object, write_json
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
 
 CONFIG_FILE = "herd_config.json"
