@@ -18,6 +18,7 @@ from pathlib import Path
 from equigait.fitness.walk_checks import check_walk
 from equigait.gait.io import load_gait
 from equigait.optimise.pipeline import OptimiseConfig
+from equigait.optimise.sweep import SweepResult
 from equigait.physics.sd_io import load_sd
 
 
@@ -41,12 +42,12 @@ def main() -> None:
             cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
             gait = load_gait(run / "best_gait.toml")
             kp, kv = load_sd(run / "best_sd.toml")
-            on_edge = None
             sweep = run / "sweep.json"
-            if sweep.is_file():
-                sw = json.loads(sweep.read_text(encoding="utf-8"))
-                km, bm, best = sw["k_multipliers"], sw["b_multipliers"], sw["best"]
-                on_edge = best[0] in (km[0], km[-1]) or best[1] in (bm[0], bm[-1])
+            on_edge = (
+                SweepResult.from_json(json.loads(sweep.read_text(encoding="utf-8"))).on_edge
+                if sweep.is_file()
+                else None
+            )
             report = check_walk(
                 cfg.horse.spec(),
                 gait,

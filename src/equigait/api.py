@@ -29,11 +29,9 @@ from equigait.anatomy import HorseSpec
 from equigait.errors import InputError
 from equigait.gait import Gait
 from equigait.gait.io import load_gait
-from equigait.optimise.calibration_data import load_base_gait
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.horse import HorseRef
 from equigait.optimise.library import Run, SpringDampers, optimise
-from equigait.optimise.transfer import start_point
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sd_io import load_sd
@@ -73,7 +71,7 @@ class Horse:
     @functools.cached_property
     def gait(self) -> Gait:
         """The default walk: the calibrated base gait, transferred to this horse's size."""
-        return start_point(self.spec, load_base_gait()).base_gait
+        return default_walk(self.spec).gait
 
     @functools.cached_property
     def gains(self) -> SpringDampers:

@@ -27,6 +27,7 @@ from equigait.anatomy import HorseSpec
 from equigait.fitness.froude import DEFAULT_FROUDE, predict
 from equigait.gait import Gait
 from equigait.physics.metrics_types import Metrics
+from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 from equigait.physics.stability import omega_dt
@@ -124,8 +125,6 @@ def check_walk(
     add("peak fore load <= 10 N/kg", fore <= L["fore_load_n_per_kg"], f"{fore:.2f} N/kg")
     cot = float(m.cost_of_transport[0])
     add("per-joint CoT <= 0.6", cot <= L["cot"], f"{cot:.3f}")
-    from equigait.physics.model import build_model
-
     wdt = omega_dt(build_model(spec), kp, base.timestep)
     add("omega*dt <= 1 every joint", float(wdt.max()) <= L["omega_dt"], f"max {wdt.max():.2f}")
     if sweep_on_edge is not None:

@@ -12,12 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from equigait.anatomy import HorseSpec, build_spec
+from equigait.anatomy import HorseSpec
 from equigait.gait import Gait
 from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
 from equigait.optimise.config import ADULT_AGE_DAYS
-from equigait.optimise.transfer import scaled_gait
-from equigait.physics.model import default_gains
+from equigait.optimise.transfer import scaled_gait, start_point
 
 __all__ = ["ADULT_AGE_DAYS", "DefaultWalk", "default_walk", "scaled_gait"]
 
@@ -33,8 +32,6 @@ class DefaultWalk:
 def default_walk(
     spec: HorseSpec, *, base_gait_file: Path | None = None, base_range_file: Path | None = None
 ) -> DefaultWalk:
-    base = build_spec(ADULT_AGE_DAYS)
-    gait = scaled_gait(load_base_gait(base_gait_file), spec.hip_height_m, base.hip_height_m)
+    start = start_point(spec, load_base_gait(base_gait_file))  # the search's own start point
     km, bm = load_sd_multipliers(base_range_file)
-    kp, kv = default_gains(spec)
-    return DefaultWalk(gait, kp * km, kv * bm, (km, bm))
+    return DefaultWalk(start.base_gait, start.base_kp * km, start.base_kv * bm, (km, bm))
