@@ -62,8 +62,13 @@ def contact_point_speed(
     hoof_pos: np.ndarray, hoof_linvel: np.ndarray, hoof_angvel: np.ndarray, contact_pos: np.ndarray
 ) -> np.ndarray:
     """Horizontal speed of the hoof's material point at the contact centroid, (..., 4) from (..., 4, 3)."""
-    v = hoof_linvel + np.cross(hoof_angvel, contact_pos - hoof_pos)
-    return np.hypot(v[..., 0], v[..., 1])
+    # only the horizontal components of omega x r are needed: written out, not np.cross (which
+    # computes all three through a generic, several-times slower path on these (B, T, 4) arrays)
+    r = contact_pos - hoof_pos
+    w = hoof_angvel
+    vx = hoof_linvel[..., 0] + (w[..., 1] * r[..., 2] - w[..., 2] * r[..., 1])
+    vy = hoof_linvel[..., 1] + (w[..., 2] * r[..., 0] - w[..., 0] * r[..., 2])
+    return np.hypot(vx, vy)
 
 
 def trunk_yaw(quat: np.ndarray) -> np.ndarray:
