@@ -145,7 +145,14 @@ def test_pause_scrub_and_select(browser, served):
     a = _canvas(page)
     page.wait_for_timeout(500)
     assert np.abs(a - _canvas(page)).mean() < 0.05  # paused: nothing moves
-    page.locator("#scrub").fill("0.5")
+    # Scrub half a cycle away from where the pause landed (a fixed target could be where it paused),
+    # then wait for the render loop to draw it: the clock text changes in the frame that draws it.
+    here = float(page.locator("#scrub").input_value())
+    clock = page.locator("#clock").inner_text()
+    page.locator("#scrub").fill(f"{(here + 0.5) % 1.0:.3f}")
+    page.wait_for_function(
+        f"() => document.getElementById('clock').textContent !== {json.dumps(clock)}", timeout=30_000
+    )
     page.wait_for_timeout(200)
     assert np.abs(a - _canvas(page)).mean() > 0.2  # scrubbing moves the horses
     page.locator("#horse-list button").nth(2).click()
