@@ -63,20 +63,30 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert [p["name"] for p in saved["phases"]] == ["sd", "gait"]
     # the final answer is re-checked over the validation cycles among the search's best phenotypes
     sel = saved["selection"]
-    assert 1 <= len(sel["candidates"]) <= 8 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
+    assert 1 <= len(sel["candidates"]) <= 16 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
     fits = [c["fitness"] for c in sel["candidates"]]
     assert fits == sorted(fits) and saved["best_fitness"] == fits[sel["chosen_rank"]]
     walks = [c["walks_validation"] for c in sel["candidates"]]
     robust = [c["robust"] for c in sel["candidates"]]
-    # of the candidates that also walk the harder conditions (else: that walk), the best over the
+    # of the candidates that walk the validation run, those passing the most conditions are kept
+    # (harder floors, kicks, pushes, the same walk at 1 ms), and of them the best over the
     # validation run is chosen
-    assert sel["conditions"] == [{"friction": 0.6}, {"kick_mps": 0.1}, {"kick_mps": -0.1}]
+    assert sel["conditions"] == [
+        {"friction": 0.6},
+        {"kick_mps": 0.1},
+        {"kick_mps": -0.1},
+        {"push_n": 300.0},
+        {"push_n": -300.0},
+        {"timestep": 0.001, "same_walk": True},
+    ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)
-    pool = robust if any(robust) else walks
-    if any(pool):
+    counts = [sum(c["conditions_passed"]) if c["walks_validation"] else -1 for c in sel["candidates"]]
+    assert all(len(c["conditions_passed"]) == 6 for c in sel["candidates"])
+    assert all(r == (n == 6) for r, n in zip(robust, counts, strict=True))
+    if any(walks):
         vf = [
-            c["validation_fitness"] if ok else float("inf")
-            for c, ok in zip(sel["candidates"], pool, strict=True)
+            c["validation_fitness"] if n == max(counts) else float("inf")
+            for c, n in zip(sel["candidates"], counts, strict=True)
         ]
         assert sel["chosen_rank"] == vf.index(min(vf))
     else:

@@ -78,7 +78,10 @@ def calibrate(
     executor: Executor | None = None,
     nthread: int = 0,
     progress: Callable[[Progress], None] | None = None,
+    seed_walk: Gait | None = None,
 ) -> Calibration:
+    """`seed_walk`: the gait the sweep plays and the first GE round starts from (default: the
+    reconstructed walk seed, `gait.seed.seed_gait()`)."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -91,7 +94,8 @@ def calibrate(
         sweep_b_steps=4,
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
-        return _calibrate(out_dir, cfg, params, rounds, seed, cycles, executor, nthread, progress)
+        walk = seed_gait() if seed_walk is None else seed_walk
+        return _calibrate(out_dir, cfg, params, rounds, seed, cycles, executor, nthread, progress, walk)
 
 
 def _calibrate(
@@ -104,6 +108,7 @@ def _calibrate(
     executor: Executor | None,
     nthread: int,
     progress: Callable[[Progress], None] | None,
+    seed_walk: Gait,
 ) -> Calibration:
     pipe = Pipeline(
         cfg,
@@ -111,7 +116,7 @@ def _calibrate(
         executor=executor,
         nthread=nthread,
         progress=progress,
-        base_gait=seed_gait(),
+        base_gait=seed_walk,
         base_range=WIDE_RANGE,
     )
     sw = pipe.run_sweep(geometric=True, name="range_sweep.json")
@@ -138,7 +143,7 @@ def _calibrate(
             "edge: the box cuts off the optimum",
             source=str(out_dir),
         )
-    gait, k, b = seed_gait(), np.array(sw.k), np.array(sw.b)
+    gait, k, b = seed_walk, np.array(sw.k), np.array(sw.b)
     best, best_gait = np.inf, gait
     for r in range(rounds):
         o = pipe.run_phase(r, f"gait_{r + 1}", "gait", params.generations, best_gait, k, b)

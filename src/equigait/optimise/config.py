@@ -21,7 +21,7 @@ from equigait.optimise.horse import HorseRef
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
-SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
+SELECTION_CANDIDATES = 16  # best distinct phenotypes of the last search re-checked over the validation cycles
 
 
 @dataclass(frozen=True)
@@ -46,12 +46,16 @@ class OptimiseConfig:
     # generation, so a search can only improve on where it starts. GEVA has no seeding (PonyGE2 has
     # seed individuals); switch off for GEVA's pure RampedFullGrow start.
     seed_individual: bool = True
-    # Final selection: a candidate must also walk the validation cycles at this floor friction and
-    # after lateral kicks of +-this velocity at cycle 2 (walking-notes: optimising the worst of a
-    # nominal and two kicked rollouts raised push tolerance from 100 N to 500 N). [ESTIMATE]s; 0 to
-    # switch a condition off.
+    # Final selection: a candidate should also walk the validation cycles at this floor friction,
+    # after lateral kicks of +-this velocity and pushes of +-this force (0.2 s) at cycle 2
+    # (walking-notes: optimising the worst of a nominal and two kicked rollouts raised push
+    # tolerance from 100 N to 500 N), and walk the same walk at this finer timestep (same footfall
+    # order, speed within 5 %, duty factors within 0.03: the walk checks' timestep test). These are
+    # the walk checks' own conditions, [ESTIMATE]s; 0 switches a condition off.
     selection_friction: float = 0.6
     selection_kick_mps: float = 0.1
+    selection_push_n: float = 300.0
+    selection_timestep: float = 0.001
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -70,6 +74,11 @@ class OptimiseConfig:
             conds += [
                 {"kick_mps": v, "kick_cycle": 2.0}
                 for v in (float(self.selection_kick_mps), -float(self.selection_kick_mps))
+            ]
+        if self.selection_push_n > 0:
+            conds += [
+                {"push_n": v, "push_cycle": 2.0}
+                for v in (float(self.selection_push_n), -float(self.selection_push_n))
             ]
         return conds
 

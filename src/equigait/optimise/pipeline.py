@@ -218,7 +218,14 @@ class Pipeline:
             self.evaluator(o.mode, gait, k, b, sim=replace(self.sim_validation, **cond))
             for cond in self.config.selection_conditions()
         ]
-        chosen, doc = select_robust(o, archive, val, self.config.validation_cycles, harder=harder)
+        finer = None
+        if self.config.selection_timestep > 0:
+            finer = self.evaluator(
+                o.mode, gait, k, b, sim=replace(self.sim_validation, timestep=self.config.selection_timestep)
+            )
+        chosen, doc = select_robust(
+            o, archive, val, self.config.validation_cycles, harder=harder, finer=finer
+        )
         self.dir.write_selection(index, o.name, doc)
         return chosen
 

@@ -1,12 +1,15 @@
 """The final selection, the same for every optimiser: of the last search's archive, the
 `SELECTION_CANDIDATES` best distinct phenotypes (by fitness, from every generation) are simulated
-over the validation cycles, nominally and under each harder condition (lower floor friction,
-lateral kicks: `OptimiseConfig.selection_conditions`); of those that walk every condition without
-falling or diverging, the one with the best gait fitness over the nominal validation run is the
-run's answer; if none is robust, the best that walks the nominal run; the search's best if none
-does. Open-loop gaits optimised on a few cycles can drift and fall later, or only walk on the exact
-floor they were tuned on; a near-best one that stays up is what a user wants to play. Every
-validation simulation is counted (`evaluations` of the selection document).
+over the validation cycles, nominally, under each harder condition (lower floor friction, lateral
+kicks and pushes: `OptimiseConfig.selection_conditions`) and at a finer timestep. A candidate passes
+a harder condition when it walks it without falling or diverging, and the finer timestep when it
+walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
+its nominal run: `walk_checks.LIMITS`). Of the candidates that walk the nominal run, those passing
+the most conditions are kept, and of them the one with the best gait fitness over the nominal
+validation run is the run's answer; the search's best if none walks. Open-loop gaits optimised on a
+few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
+at the timestep they were tuned at; a near-best one that stays up everywhere is what a user wants
+to play. Every validation simulation is counted (`evaluations` of the selection document).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from equigait.fitness import gait_fitness
+from equigait.fitness.walk_checks import LIMITS
 from equigait.optimise.config import SELECTION_CANDIDATES
 from equigait.optimise.evaluate import PhenotypeFitness
 from equigait.optimise.rundir import PhaseOutcome
@@ -32,11 +36,13 @@ def select_robust(
     validation_cycles: float,
     *,
     harder: Sequence[PhenotypeFitness] = (),
+    finer: PhenotypeFitness | None = None,
 ) -> tuple[PhaseOutcome, dict[str, Any]]:
     """(the chosen outcome, the selection document for selection.json)."""
     t0 = time.perf_counter()
     ranked = archive.best(SELECTION_CANDIDATES)
-    robust = np.zeros(len(ranked), dtype=bool)
+    n_cond = len(harder) + (finer is not None)
+    passed = np.zeros((len(ranked), n_cond), dtype=bool)
     vfit = np.full(len(ranked), np.inf)
     if not ranked:  # nothing valid was evaluated: the search's best (1e8) stands
         walks = np.zeros(0, dtype=bool)
@@ -44,29 +50,56 @@ def select_robust(
     else:
         cands = [validation.candidate(p) for p, _ in ranked]
         metrics = validation.simulate(cands).metrics
-        walks = ~(np.asarray(metrics.fallen) | np.asarray(metrics.diverged))
+        walks = _walks(metrics)
         vfit = gait_fitness(metrics, validation.gait_config, cycles=validation.measured_cycles)
-        robust = walks.copy()
-        for ev in harder:
-            mc = ev.simulate(cands).metrics
-            robust &= ~(np.asarray(mc.fallen) | np.asarray(mc.diverged))
-        pool = robust if robust.any() else walks
+        for c, ev in enumerate(harder):
+            passed[:, c] = _walks(ev.simulate(cands).metrics)
+        if finer is not None:
+            passed[:, -1] = _same_walk(metrics, finer.simulate(cands).metrics)
+        passed &= walks[:, None]
+        count = passed.sum(axis=1)
+        pool = walks & (count == count[walks].max()) if walks.any() else walks
         rank = int(np.argmin(np.where(pool, vfit, np.inf))) if pool.any() else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
+    conditions = [dict(_conditions(ev, validation)) for ev in harder]
+    if finer is not None:
+        conditions.append({**_conditions(finer, validation), "same_walk": True})
     doc = {
         "outcome": asdict(chosen),
         "candidates": [
-            {"fitness": f, "walks_validation": bool(w), "robust": bool(r), "validation_fitness": float(v)}
-            for (_, f), w, r, v in zip(ranked, walks, robust, vfit, strict=True)
+            {
+                "fitness": f,
+                "walks_validation": bool(w),
+                "robust": bool(w and p.all()),
+                "conditions_passed": [bool(x) for x in p],
+                "validation_fitness": float(v),
+            }
+            for (_, f), w, p, v in zip(ranked, walks, passed, vfit, strict=True)
         ],
         "chosen_rank": rank,
         "validation_cycles": validation_cycles,
-        "conditions": [dict(_conditions(ev, validation)) for ev in harder],
+        "conditions": conditions,
         "archive_size": len(archive),
-        "evaluations": len(ranked) * (1 + len(harder)),
+        "evaluations": len(ranked) * (1 + n_cond),
         "wall_s": time.perf_counter() - t0,
     }
     return chosen, doc
+
+
+def _walks(m: Any) -> np.ndarray:
+    return ~(np.asarray(m.fallen) | np.asarray(m.diverged))
+
+
+def _same_walk(nominal: Any, fine: Any) -> np.ndarray:
+    """Per candidate: the finer-timestep run walks the same walk as the nominal one (walk checks)."""
+    v0, v1 = np.asarray(nominal.speed_mps), np.asarray(fine.speed_mps)
+    same_order = np.array([a == b for a, b in zip(nominal.footfall_order, fine.footfall_order, strict=True)])
+    duty = np.all(
+        np.abs(np.asarray(fine.duty_factors) - np.asarray(nominal.duty_factors)) <= LIMITS["dt_duty"], axis=1
+    )
+    with np.errstate(invalid="ignore"):
+        speed = np.abs(v1 - v0) <= LIMITS["dt_speed_rel"] * np.abs(v0)
+    return _walks(fine) & same_order & duty & speed
 
 
 def _conditions(ev: PhenotypeFitness, nominal: PhenotypeFitness) -> dict[str, Any]:

@@ -1,0 +1,43 @@
+"""The final selection's timestep condition: 'the same walk' means what the walk checks mean."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from equigait.anatomy import build_spec
+from equigait.optimise.default_walk import default_walk
+from equigait.optimise.selection import _same_walk
+from equigait.physics.rollout import simulate
+from equigait.physics.sim_config import SimConfig
+
+
+@pytest.fixture(scope="module")
+def metrics():
+    spec = build_spec(700)
+    w = default_walk(spec)
+    return simulate(spec, [w.gait], w.kp, w.kv, SimConfig(cycles=4)).metrics
+
+
+def test_a_walk_is_the_same_walk_as_itself(metrics):
+    assert _same_walk(metrics, metrics).tolist() == [True]
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda m: {"speed_mps": m.speed_mps * 1.06},  # speed 6 % off (limit 5 %)
+        lambda m: {"duty_factors": m.duty_factors + np.array([[0.0, 0.0, 0.04, 0.0]])},  # one hoof 0.04
+        lambda m: {"footfall_order": ("LH,RF,RH,LF",)},  # another sequence
+        lambda m: {"fallen": np.array([True])},
+    ],
+)
+def test_a_different_walk_at_the_finer_timestep_is_not(metrics, change):
+    assert _same_walk(metrics, replace(metrics, **change(metrics))).tolist() == [False]
+
+
+def test_within_the_limits_is_the_same_walk(metrics):
+    close = replace(metrics, speed_mps=metrics.speed_mps * 1.04, duty_factors=metrics.duty_factors + 0.02)
+    assert _same_walk(metrics, close).tolist() == [True]
