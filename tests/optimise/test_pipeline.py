@@ -69,7 +69,7 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     walks = [c["walks_validation"] for c in sel["candidates"]]
     robust = [c["robust"] for c in sel["candidates"]]
     # of the candidates that walk the validation run, those passing the most conditions are kept
-    # (harder floors, kicks, pushes, the same walk at 1 ms), and of them the best over the
+    # (harder floors, kicks, pushes, the same walk at 1 and 0.5 ms), and of them the best over the
     # validation run is chosen
     assert sel["conditions"] == [
         {"friction": 0.6},
@@ -78,11 +78,12 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
         {"push_n": 300.0},
         {"push_n": -300.0},
         {"timestep": 0.001, "same_walk": True},
+        {"timestep": 0.0005, "same_walk": True},
     ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)
     counts = [sum(c["conditions_passed"]) if c["walks_validation"] else -1 for c in sel["candidates"]]
-    assert all(len(c["conditions_passed"]) == 6 for c in sel["candidates"])
-    assert all(r == (n == 6) for r, n in zip(robust, counts, strict=True))
+    assert all(len(c["conditions_passed"]) == 7 for c in sel["candidates"])
+    assert all(r == (n == 7) for r, n in zip(robust, counts, strict=True))
     if any(walks):
         vf = [
             c["validation_fitness"] if n == max(counts) else float("inf")

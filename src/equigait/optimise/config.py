@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from equigait import limits
 from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.ge import GEParams
@@ -49,13 +50,14 @@ class OptimiseConfig:
     # Final selection: a candidate should also walk the validation cycles at this floor friction,
     # after lateral kicks of +-this velocity and pushes of +-this force (0.2 s) at cycle 2
     # (walking-notes: optimising the worst of a nominal and two kicked rollouts raised push
-    # tolerance from 100 N to 500 N), and walk the same walk at this finer timestep (same footfall
-    # order, speed within 5 %, duty factors within 0.03: the walk checks' timestep test). These are
-    # the walk checks' own conditions, [ESTIMATE]s; 0 switches a condition off.
+    # tolerance from 100 N to 500 N), and walk the same walk at each of these finer timesteps (same
+    # footfall order, speed within 5 %, duty factors within 0.03: the walk checks' timestep test).
+    # These are the walk checks' own conditions, [ESTIMATE]s; 0 (or no timesteps) switches a
+    # condition off.
     selection_friction: float = 0.6
     selection_kick_mps: float = 0.1
     selection_push_n: float = 300.0
-    selection_timestep: float = 0.001
+    selection_timesteps: tuple[float, ...] = (0.001, 0.0005)
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -64,6 +66,12 @@ class OptimiseConfig:
             raise InputError(f"--optimiser: expected one of {', '.join(OPTIMISERS)}, got {self.optimiser!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
+        for dt in self.selection_timesteps:
+            if not (isinstance(dt, float) and limits.MIN_TIMESTEP_S <= dt <= limits.MAX_TIMESTEP_S):
+                raise InputError(
+                    f"selection_timesteps: expected seconds in [{limits.MIN_TIMESTEP_S:g}, "
+                    f"{limits.MAX_TIMESTEP_S:g}], got {dt!r}"
+                )
 
     def selection_conditions(self) -> list[dict[str, Any]]:
         """The harder conditions a final candidate must also walk (SimConfig overrides)."""
@@ -110,6 +118,8 @@ class OptimiseConfig:
             }
             kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
             kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
+            if "selection_timesteps" in d:
+                kw["selection_timesteps"] = tuple(float(x) for x in d["selection_timesteps"])
             return cls(**kw)
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise InputError(

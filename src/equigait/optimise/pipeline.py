@@ -218,11 +218,10 @@ class Pipeline:
             self.evaluator(o.mode, gait, k, b, sim=replace(self.sim_validation, **cond))
             for cond in self.config.selection_conditions()
         ]
-        finer = None
-        if self.config.selection_timestep > 0:
-            finer = self.evaluator(
-                o.mode, gait, k, b, sim=replace(self.sim_validation, timestep=self.config.selection_timestep)
-            )
+        finer = [
+            self.evaluator(o.mode, gait, k, b, sim=replace(self.sim_validation, timestep=dt))
+            for dt in self.config.selection_timesteps
+        ]
         chosen, doc = select_robust(
             o, archive, val, self.config.validation_cycles, harder=harder, finer=finer
         )

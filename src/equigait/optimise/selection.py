@@ -1,8 +1,8 @@
 """The final selection, the same for every optimiser: of the last search's archive, the
 `SELECTION_CANDIDATES` best distinct phenotypes (by fitness, from every generation) are simulated
 over the validation cycles, nominally, under each harder condition (lower floor friction, lateral
-kicks and pushes: `OptimiseConfig.selection_conditions`) and at a finer timestep. A candidate passes
-a harder condition when it walks it without falling or diverging, and the finer timestep when it
+kicks and pushes: `OptimiseConfig.selection_conditions`) and at finer timesteps. A candidate passes
+a harder condition when it walks it without falling or diverging, and a finer timestep when it
 walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
 its nominal run: `walk_checks.LIMITS`). Of the candidates that walk the nominal run, those passing
 the most conditions are kept, and of them the one with the best gait fitness over the nominal
@@ -36,12 +36,12 @@ def select_robust(
     validation_cycles: float,
     *,
     harder: Sequence[PhenotypeFitness] = (),
-    finer: PhenotypeFitness | None = None,
+    finer: Sequence[PhenotypeFitness] = (),
 ) -> tuple[PhaseOutcome, dict[str, Any]]:
     """(the chosen outcome, the selection document for selection.json)."""
     t0 = time.perf_counter()
     ranked = archive.best(SELECTION_CANDIDATES)
-    n_cond = len(harder) + (finer is not None)
+    n_cond = len(harder) + len(finer)
     passed = np.zeros((len(ranked), n_cond), dtype=bool)
     vfit = np.full(len(ranked), np.inf)
     if not ranked:  # nothing valid was evaluated: the search's best (1e8) stands
@@ -54,16 +54,15 @@ def select_robust(
         vfit = gait_fitness(metrics, validation.gait_config, cycles=validation.measured_cycles)
         for c, ev in enumerate(harder):
             passed[:, c] = _walks(ev.simulate(cands).metrics)
-        if finer is not None:
-            passed[:, -1] = _same_walk(metrics, finer.simulate(cands).metrics)
+        for c, ev in enumerate(finer, start=len(harder)):
+            passed[:, c] = _same_walk(metrics, ev.simulate(cands).metrics)
         passed &= walks[:, None]
         count = passed.sum(axis=1)
         pool = walks & (count == count[walks].max()) if walks.any() else walks
         rank = int(np.argmin(np.where(pool, vfit, np.inf))) if pool.any() else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
     conditions = [dict(_conditions(ev, validation)) for ev in harder]
-    if finer is not None:
-        conditions.append({**_conditions(finer, validation), "same_walk": True})
+    conditions += [{**_conditions(ev, validation), "same_walk": True} for ev in finer]
     doc = {
         "outcome": asdict(chosen),
         "candidates": [
