@@ -31,7 +31,7 @@ import numpy as np
 
 from equigait.anatomy import build_spec
 from equigait.optimise.default_walk import default_walk
-from equigait.physics.mjx_backend import MjxSimulator
+from equigait.physics.mjx_backend import CPU_MAX_CHUNK, MjxSimulator
 from equigait.physics.mjx_model import import_mjx
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
@@ -81,7 +81,8 @@ def main() -> None:
     repeats = args.repeats or repeats
     spec = build_spec(YEARLING_DAYS)
     sim = MjxSimulator(spec, config, precision=args.precision, batch_chunk=args.chunk)
-    print(f"precision {args.precision}, batch_chunk {args.chunk or 'whole batch'}")
+    cap = f" (at most {CPU_MAX_CHUNK} lanes per program on a CPU)" if sim.device.platform == "cpu" else ""
+    print(f"precision {args.precision}, batch_chunk {args.chunk or 'whole batch'}{cap}")
     rate: dict[int, float] = {}
     steps_per_candidate = 0
     for nb in batches:

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
-from equigait.cli.options import FitnessFile, OldSweepSteps, Sweep, alias, parse_steps
+from equigait.cli.options import Backend, FitnessFile, OldSweepSteps, Sweep, alias, parse_backend, parse_steps
 from equigait.errors import InputError
 
 experiment_app = typer.Typer(
@@ -37,6 +37,7 @@ def _design(
     sweep: str = "8x4",
     sweep_source: str = "--sweep",
     fitness: Path | None = None,
+    backend: str = "mujoco",
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -75,6 +76,7 @@ def _design(
         base_seed=seed,
         sweep_steps=steps,
         fitness=load_fitness(fitness) if fitness is not None else None,
+        backend=parse_backend(backend),
     )
 
 
@@ -135,6 +137,7 @@ def paper_cmd(
         ),
     ] = None,
     fitness: FitnessFile = None,
+    backend: Backend = "mujoco",
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
@@ -149,8 +152,9 @@ def paper_cmd(
     sweep_text, source = (sweep, "--sweep") if old is None else (old, "--sweep-steps")
     with flag_errors(EXPERIMENT_FLAGS):
         cfg = _design(
-            scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source
-        )
+            scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
+            fitness=fitness, backend=backend,
+        )  # fmt: skip
     console = Console(stderr=True)
 
     def done(spec: Any, result: dict[str, Any], k: int, n: int) -> None:

@@ -9,6 +9,7 @@ import typer
 
 from equigait.cli.options import (
     Address,
+    Backend,
     CalibrationDir,
     Cycles,
     Executor,
@@ -20,6 +21,7 @@ from equigait.cli.options import (
     ValidationCycles,
     Workers,
     alias,
+    parse_backend,
     parse_steps,
 )
 from equigait.errors import InputError
@@ -57,6 +59,7 @@ def herd_config(
     formats: str,
     calibration: Path | None = None,
     fitness: Path | None = None,
+    backend: str = "mujoco",
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -81,6 +84,7 @@ def herd_config(
         breed_file=str(breed.resolve()) if breed else None,
         calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
         fitness=load_fitness(fitness) if fitness is not None else None,
+        backend=parse_backend(backend),
     )
 
 
@@ -133,6 +137,7 @@ def herd_command(
     ] = "glb,bvh,csv",
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
+    backend: Backend = "mujoco",
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
@@ -154,6 +159,7 @@ def herd_command(
             formats=formats,
             calibration=calibration,
             fitness=fitness,
+            backend=backend,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR

@@ -22,6 +22,7 @@ from equigait.cli.model_cmd import parse_conformation
 from equigait.cli.options import (
     Address,
     Age,
+    Backend,
     CalibrationDir,
     Cycles,
     Executor,
@@ -32,8 +33,12 @@ from equigait.cli.options import (
     Population,
     Seed,
     SimCycles,
+    Sweep,
+    ValidationCycles,
     Workers,
     parse_age,
+    parse_backend,
+    parse_steps,
 )
 from equigait.errors import InputError
 from equigait.limits import check_count
@@ -112,6 +117,8 @@ def optimise_command(
     generations: Generations = None,
     population: Population = None,
     cycles: Cycles = 4.0,
+    validation_cycles: ValidationCycles = 10.0,
+    sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
     address: Address = None,
@@ -121,6 +128,7 @@ def optimise_command(
     growth: Growth = None,
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
+    backend: Backend = "mujoco",
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -132,6 +140,10 @@ def optimise_command(
     from equigait.optimise.search import open_executor
 
     check_cycles(cycles)
+    # the delivery records the last whole validation cycle after the start-up one (herd/deliver.py)
+    limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
+    backend = parse_backend(backend)
+    k_steps, b_steps = parse_steps(sweep)
     weights = load_fitness(fitness)
     cfg = OptimiseConfig(
         age_days=check_age(parse_age(age)),
@@ -142,8 +154,12 @@ def optimise_command(
         optimiser=optimiser,
         seed=seed,
         cycles=cycles,
+        validation_cycles=validation_cycles,
+        sweep_k_steps=k_steps,
+        sweep_b_steps=b_steps,
         conformation=tuple(sorted(parse_conformation(conformation).items())),
         breed_file=str(growth) if growth else None,
+        backend=backend,
         **calibration_fields(calibration),
     )
     with flag_errors(AGE_FLAGS):
@@ -194,9 +210,10 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         f"results in {out}: best_gait.toml, best_sd.toml, result.json, stats.csv, fitness.png, grammars/, "
         "model.xml + motion.npz"
     )
+    engine = "" if result.get("backend", "mujoco") == "mujoco" else f" --backend {result['backend']}"
     console.print(
         f"play it: equigait simulate --age {result['age_days']:g} --gait {out / 'best_gait.toml'} "
-        f"--sd {out / 'best_sd.toml'}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"
+        f"--sd {out / 'best_sd.toml'}{engine}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"
     )
 
 

@@ -53,6 +53,14 @@ Address = Annotated[
     typer.Option("--address", help="Address of an existing Ray cluster ('host:port' of its head node)."),
 ]
 AsJson = Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")]
+Backend = Annotated[
+    str,
+    typer.Option(
+        "--backend",
+        help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX, for a GPU; pip install '.[mjx]'). "
+        "Part of a run's configuration: a run resumes on the engine that began it.",
+    ),
+]
 
 # hidden aliases (old spellings, one release)
 OldBreed = Annotated[Path | None, typer.Option("--breed", hidden=True)]
@@ -78,6 +86,23 @@ def parse_age(text: str) -> float:
     if not math.isfinite(age):
         raise InputError(f"age must be a finite number of days, got {text!r}", source="--age")
     return age
+
+
+def parse_backend(text: str) -> str:
+    """--backend: "mujoco" or "mjx"; mjx only where JAX and MuJoCo MJX import (the [mjx] extra)."""
+    from equigait.physics.mjx_backend import BACKENDS
+
+    if text not in BACKENDS:
+        raise InputError(f"expected one of {', '.join(BACKENDS)}, got {text!r}", source="--backend")
+    if text == "mjx":
+        from equigait.physics.mjx_model import import_mjx
+
+        try:
+            import_mjx()
+        except ImportError as exc:
+            missing = f" (no module {exc.name!r} here)" if exc.name else ""
+            raise InputError(f"--backend mjx needs `pip install '.[mjx]'`{missing}") from None
+    return text
 
 
 def parse_steps(text: str, source: str = "--sweep") -> tuple[int, int]:

@@ -10,7 +10,7 @@ import typer
 
 from equigait import limits
 from equigait.cli.checks import AGE_FLAGS, check_age, check_cycles, flag_errors
-from equigait.cli.options import Age, SimCycles, parse_age
+from equigait.cli.options import Age, Backend, SimCycles, parse_age, parse_backend
 from equigait.errors import InputError
 from equigait.io import dumps_json
 
@@ -83,13 +83,7 @@ def simulate_cmd(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the metrics as JSON instead of a table.")
     ] = False,
-    backend: Annotated[
-        str,
-        typer.Option(
-            "--backend",
-            help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX; pip install '.[mjx]').",
-        ),
-    ] = "mujoco",
+    backend: Backend = "mujoco",
 ) -> None:
     """Simulate a gait on a horse of the given age and print its gait metrics."""
     import numpy as np
@@ -108,6 +102,7 @@ def simulate_cmd(
             raise InputError(
                 f"{flag}: expected a finite number {'> 0' if flag == '--kp' else '>= 0'}, got {value}"
             )
+    backend = parse_backend(backend)
     age_days = check_age(parse_age(age))
     if age_days <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")

@@ -24,7 +24,8 @@ from equigait.experiments.models import MODELS
 from equigait.fitness.config_file import FitnessConfigs
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
-from equigait.optimise.config import OptimiseConfig
+from equigait.optimise.config import OptimiseConfig, without_defaults
+from equigait.physics.mjx_backend import BACKENDS
 
 
 @dataclass(frozen=True)
@@ -71,8 +72,14 @@ class ExperimentConfig:
     base_seed: int = 1
     sweep_steps: tuple[int, int] = (8, 4)  # the pipeline's s-d range sweep: k steps x b steps
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
+    backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
 
     def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise InputError(
+                f"expected one of {', '.join(BACKENDS)}, got {self.backend!r}",
+                source="ExperimentConfig.backend",
+            )
         for name in self.models:
             if name not in MODELS:
                 raise InputError(
@@ -115,7 +122,7 @@ class ExperimentConfig:
         d.pop("fitness")
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
-        return d
+        return without_defaults(d)
 
 
 def table1_params(generations: int, population: int) -> GEParams:
@@ -151,6 +158,7 @@ class RunSpec:
     cycles: float
     sweep_steps: tuple[int, int] = (8, 4)
     fitness: FitnessConfigs | None = None
+    backend: str = "mujoco"
 
     @property
     def run_id(self) -> str:
@@ -172,6 +180,7 @@ class RunSpec:
             sweep_b_steps=self.sweep_steps[1],
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
+            backend=self.backend,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -183,7 +192,8 @@ class RunSpec:
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
         d["optimiser"] = self.series.optimiser
-        return d
+        # backend only when not C MuJoCo: experiments made before the option resume with the same manifest
+        return without_defaults(d)
 
     @staticmethod
     def from_json(d: dict[str, Any]) -> RunSpec:
@@ -200,6 +210,7 @@ class RunSpec:
             fitness=FitnessConfigs.from_json(d["fitness"], source="manifest.json")
             if d.get("fitness")
             else None,
+            backend=str(d.get("backend", "mujoco")),
         )
 
 
@@ -217,6 +228,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             cycles=float(config.cycles),
             sweep_steps=(int(config.sweep_steps[0]), int(config.sweep_steps[1])),
             fitness=config.fitness,
+            backend=config.backend,
         )
         for k in range(1, config.runs + 1)
         for m in config.models

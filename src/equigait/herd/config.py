@@ -3,7 +3,7 @@
 The configuration is stored as `herd_config.json` in the herd folder; a rerun with the same
 configuration continues the herd, another configuration on the same folder is an InputError.
 How the herd is run (executor, workers, cluster address) is not part of it: results do not depend
-on it.
+on it. The physics engine (`backend`) is: C MuJoCo and MJX agree on a walk, not bit for bit.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
 from equigait.io import read_json_object, write_json
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
+from equigait.physics.mjx_backend import BACKENDS
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)
@@ -46,6 +47,7 @@ class HerdConfig:
     # (s-d base range file, base gait file) of a user calibration (absolute paths), None: the shipped one
     calibration: tuple[str, str] | None = None
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
+    backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -69,6 +71,7 @@ class HerdConfig:
             base_gait_file=self.calibration[1] if self.calibration else None,
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
+            backend=self.backend,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -90,6 +93,7 @@ class HerdConfig:
             # only when set: herds made before the option resume with the same herd_config.json
             **({"calibration": list(self.calibration)} if self.calibration else {}),
             **({"fitness": self.fitness.to_json()} if self.fitness is not None else {}),
+            **({"backend": self.backend} if self.backend != "mujoco" else {}),
         }
 
 
@@ -148,6 +152,10 @@ def check_herd(cfg: HerdConfig) -> None:
         )
     parse_formats(",".join(cfg.formats))
     budget_params(cfg.budget)
+    if cfg.backend not in BACKENDS:
+        raise InputError(
+            f"expected one of {', '.join(BACKENDS)}, got {cfg.backend!r}", source="HerdConfig.backend"
+        )
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

@@ -3,6 +3,9 @@ and the seeding of its phases.
 
 To add a setting: a field with a default (so older config.json files still describe their run:
 `from_json` fills the default), and, if it is not a plain value, its case in `to_json`/`from_json`.
+A setting added after runs were made is written only when it differs from its default
+(`OMITTED_AT_DEFAULT`), so an older run folder's config.json still equals the config of the same
+command (`rundir.RunDir.prepare` compares the JSON) and older readers can read newer runs.
 """
 
 from __future__ import annotations
@@ -17,11 +20,15 @@ from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.ge import GEParams
 from equigait.optimise.horse import HorseRef
+from equigait.physics.mjx_backend import BACKENDS
 
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
 SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
+# settings left out of config.json at their default (added after run folders existed: see above)
+OMITTED_AT_DEFAULT = {"backend": "mujoco"}
+SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks act
 
 
 @dataclass(frozen=True)
@@ -52,12 +59,24 @@ class OptimiseConfig:
     # switch a condition off.
     selection_friction: float = 0.6
     selection_kick_mps: float = 0.1
+    # The physics engine of every simulation of the run: "mujoco" (C MuJoCo) or "mjx" (MuJoCo MJX,
+    # for accelerators). Part of the run's identity: the engines agree on fall flags and to a few
+    # per cent on speed, not bit for bit, so a run is resumed only on the engine that began it.
+    backend: str = "mujoco"
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
             raise InputError(f"--approach: expected one of {', '.join(APPROACHES)}, got {self.approach!r}")
         if self.optimiser not in OPTIMISERS:
             raise InputError(f"--optimiser: expected one of {', '.join(OPTIMISERS)}, got {self.optimiser!r}")
+        if self.selection_kick_mps > 0 and not self.validation_cycles > SELECTION_KICK_CYCLE:
+            raise InputError(
+                f"expected more than {SELECTION_KICK_CYCLE:g} cycles (the final selection kicks the horse at "
+                f"cycle {SELECTION_KICK_CYCLE:g}), got {self.validation_cycles:g}",
+                source="--validation-cycles",
+            )
+        if self.backend not in BACKENDS:
+            raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
 
@@ -68,7 +87,7 @@ class OptimiseConfig:
             conds.append({"friction": float(self.selection_friction)})
         if self.selection_kick_mps > 0:
             conds += [
-                {"kick_mps": v, "kick_cycle": 2.0}
+                {"kick_mps": v, "kick_cycle": SELECTION_KICK_CYCLE}
                 for v in (float(self.selection_kick_mps), -float(self.selection_kick_mps))
             ]
         return conds
@@ -81,7 +100,7 @@ class OptimiseConfig:
         d = asdict(self)
         d["params"] = asdict(self.params)
         d["conformation"] = dict(self.conformation)
-        return d
+        return without_defaults(d)
 
     @classmethod
     def from_json(cls, d: Mapping[str, Any], *, source: str = "config.json") -> OptimiseConfig:
@@ -106,6 +125,12 @@ class OptimiseConfig:
             raise InputError(
                 f"is not a run configuration ({type(exc).__name__}: {exc})", source=source
             ) from None
+
+
+def without_defaults(doc: Mapping[str, Any]) -> dict[str, Any]:
+    """A config.json document without the `OMITTED_AT_DEFAULT` settings that are at their default
+    (how `to_json` writes it; also applied to a file read back, which may spell a default out)."""
+    return {k: v for k, v in doc.items() if not (k in OMITTED_AT_DEFAULT and v == OMITTED_AT_DEFAULT[k])}
 
 
 def phase_seed(seed: int, index: int) -> int:

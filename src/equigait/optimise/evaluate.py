@@ -20,6 +20,7 @@ from equigait.optimise.horse import HorseRef
 from equigait.optimise.phenotype import gait_of, parse_phenotype, sd_of
 from equigait.optimise.space import channel_gains_to_joints
 from equigait.physics.metrics_types import Metrics
+from equigait.physics.mjx_backend import MjxSimulator, make_simulator
 from equigait.physics.rollout import BatchResult, BatchSimulator
 from equigait.physics.sim_config import SimConfig
 
@@ -27,9 +28,10 @@ MODES = ("sd", "gait", "combined")
 
 
 @functools.lru_cache(maxsize=4)
-def simulator(horse: HorseRef, config: SimConfig) -> BatchSimulator:
-    """One simulator per (horse, config) per process, kept alive between generations."""
-    return BatchSimulator(horse.spec(), config)
+def simulator(horse: HorseRef, config: SimConfig) -> BatchSimulator | MjxSimulator:
+    """One simulator per (horse, config) per process, kept alive between generations; the engine
+    is `config.backend` (C MuJoCo or MJX, `physics.mjx_backend.make_simulator`)."""
+    return make_simulator(None, horse.spec(), config)  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True)

@@ -79,8 +79,10 @@ class Pipeline:
         self.out = self.dir.root
         self.executor = executor
         self.progress = progress
-        self.sim = SimConfig(cycles=config.cycles, nthread=nthread)
-        self.sim_validation = SimConfig(cycles=config.validation_cycles, nthread=nthread)
+        self.sim = SimConfig(cycles=config.cycles, nthread=nthread, backend=config.backend)
+        self.sim_validation = SimConfig(
+            cycles=config.validation_cycles, nthread=nthread, backend=config.backend
+        )
         self.spec = config.horse.spec()
         self.base_range = base_range or load_base_range(
             Path(config.base_range_file) if config.base_range_file else None

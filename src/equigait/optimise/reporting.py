@@ -102,6 +102,7 @@ def write_result(
         "age_days": cfg.age_days,
         "approach": cfg.approach,
         "optimiser": cfg.optimiser,
+        "backend": cfg.backend,
         "seed": cfg.seed,
         "mass_kg": spec.mass_kg,
         "hip_height_m": spec.hip_height_m,

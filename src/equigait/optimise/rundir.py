@@ -21,7 +21,7 @@ from equigait.errors import InputError
 from equigait.ge import parse_grammar
 from equigait.ge.stats import STATS_COLUMNS
 from equigait.io import atomic_write_text, jsonable, read_json, write_json
-from equigait.optimise.config import OptimiseConfig
+from equigait.optimise.config import OptimiseConfig, without_defaults
 from equigait.optimise.sweep import SweepResult
 
 
@@ -63,7 +63,8 @@ class RunDir:
             ) from None
         path = self.file("config.json")
         if path.exists():
-            if read_json(path) != jsonable(config.to_json()):
+            old = read_json(path)
+            if not isinstance(old, dict) or without_defaults(old) != jsonable(config.to_json()):
                 raise InputError(
                     "holds a run with another configuration; resume it with the same options or use another --out",
                     source=str(self.root),

@@ -66,11 +66,21 @@ are then the same bits whatever the batch and its position in it (tested).
 
 Speed: on CPU, MJX is far slower than C MuJoCo (bench/mjx.py --quick --precision float32 here,
 batch 75, 1 cycle: 3.0-3.2 candidates/s against 76-80 for C MuJoCo on 2 threads, 25x fewer;
-float64: 4.4 k candidate-steps/s at batch 8, 2.5 k at batch 16). Open: at batch 75 in float64 the
-first call did not return within 200 s (twice, also 600 s in the bench) while the CPU load stayed
-low; float32 at batch 75 and float64 at batches 6-16 run. Not yet investigated (one suspect: a
-lane whose Newton solve runs to opt.iterations, which a vmapped while_loop imposes on the batch).
-GPU figures: not yet measured.
+float64: 4.4 k candidate-steps/s at batch 8, 2.5 k at batch 16). GPU figures: not yet measured.
+
+The CPU stall (float64, batch 75: the first call never returned, CPU idle) is a deadlock in jaxlib's
+CPU LAPACK kernels, not the solver: all threads parked, two of them in `lapack_dpotrf_ffi` ->
+`jax::ParallelBatchMap` -> `BlockingCounter::Wait` (gdb, jax/jaxlib 0.10.2, 2 cores). A batched
+Cholesky (nv x nv = 28 x 28, in MJX's Newton solve) splits its batch over XLA's intra-op
+pool once batch x cost >= 2e5 FLOP (jaxlib `GetLapackBatchChunkSize`; ~n^3/3 = 7.3e3 per matrix:
+batches of 28 and more), then blocks its pool thread until the pieces finish; two such calls
+running at once (XLA runs independent operations concurrently) hold both threads of a 2-thread
+pool and wait for each other's pieces forever (a race: float32 at batch 75 happened to pass).
+Capping `opt.iterations`/`ls_iterations` cannot help (no lane is iterating) and none is set:
+the agreement test is unchanged. `XLA_FLAGS=--xla_cpu_multi_thread_eigen=false` did not help
+either (measured: still stalled). The fix: on a CPU device every batch runs in chunks of at most
+CPU_MAX_CHUNK lanes, below the split threshold, so the kernel never leaves its thread (batch 75 in
+float64 then runs: 5 chunks of 16 took 31 s for 1 cycle here, 2 busy cores). Accelerators use cuSOLVER, not this code.
 
 MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
 implementation's contact arrays), as MJX's own sensor code uses them; checked against MJX 3.17 (the
@@ -99,6 +109,23 @@ from equigait.physics.sim_config import SimConfig
 BACKENDS = ("mujoco", "mjx")
 PRECISIONS = ("float32", "float64")
 METRICS_CHUNK = 512
+# Lanes per program on a CPU device: below jaxlib's batched-LAPACK split (28 lanes for the 28 x 28
+# Cholesky, see the module docstring), where larger CPU batches can deadlock; 8 rather than 16
+# because CPU MJX steps more candidates per second at 8 lanes (4.4 k against 2.5 k candidate-steps/s
+# in float64, measured) and pads less in small batches.
+CPU_MAX_CHUNK = 8
+# batch_chunk="auto": fixed lanes per program, so a candidate's bits never depend on its batch (the
+# executors split generations; sweep, search, selection and report batches differ in size):
+# CPU_MAX_CHUNK on a CPU, ACCELERATOR_CHUNK elsewhere [ESTIMATE: above a run's largest batch (a
+# generation of 75, a sweep of 32), so a generation is one program call; on a GPU unfilled lanes
+# cost little; not yet measured on one].
+AUTO_CHUNK = "auto"
+ACCELERATOR_CHUNK = 256
+
+
+def auto_chunk(device: Any) -> int:
+    """The batch_chunk="auto" of a device: CPU_MAX_CHUNK on a CPU, else ACCELERATOR_CHUNK."""
+    return CPU_MAX_CHUNK if getattr(device, "platform", "cpu") == "cpu" else ACCELERATOR_CHUNK
 
 
 @dataclass(frozen=True)
@@ -167,7 +194,9 @@ class MjxSimulator:
     or "float32". device: a `jax.Device` (default: JAX's default device). step_bucket: step counts
     are rounded up to a multiple of it (one compile serves many generations). batch_chunk: None runs
     the whole batch as one program (fastest; a candidate's last bits may depend on the batch size);
-    an int runs fixed-size chunks, so each candidate's result is the same bits in any batch.
+    an int runs fixed-size chunks, so each candidate's result is the same bits in any batch; "auto"
+    (what `make_simulator` asks for) is `auto_chunk(device)`. On a CPU device no chunk exceeds
+    CPU_MAX_CHUNK (the LAPACK deadlock in the module docstring).
     """
 
     def __init__(
@@ -178,7 +207,7 @@ class MjxSimulator:
         precision: str = "float64",
         device: Any = None,
         step_bucket: int = 256,
-        batch_chunk: int | None = None,
+        batch_chunk: int | str | None = None,
         mass_kg: float | None = None,
         hip_height_m: float | None = None,
     ) -> None:
@@ -195,9 +224,9 @@ class MjxSimulator:
         # compile (tens of seconds), and a generation's longest period changes every generation;
         # samples past a window's end + margin never change its metrics (as in a mixed batch)
         self.step_bucket = int(step_bucket)
-        if batch_chunk is not None and batch_chunk < 1:
-            raise ValueError(f"batch_chunk must be >= 1 or None, got {batch_chunk}")
-        self.batch_chunk = batch_chunk
+        bad_text = isinstance(batch_chunk, str) and batch_chunk != AUTO_CHUNK
+        if bad_text or (isinstance(batch_chunk, int) and batch_chunk < 1):
+            raise ValueError(f"batch_chunk must be >= 1, None or {AUTO_CHUNK!r}, got {batch_chunk!r}")
         self._jax, self._mjx = import_mjx()
         # one thread: the C simulator only lends its model, schedule, control table and metrics
         self._c = BatchSimulator(
@@ -212,6 +241,9 @@ class MjxSimulator:
         self.hip_height_m = self._c.hip_height_m
         self.standing_height_m = self._c.standing_height_m
         self.device = device if device is not None else self._jax.devices()[0]
+        chunk = auto_chunk(self.device) if batch_chunk == AUTO_CHUNK else batch_chunk
+        self.batch_chunk: int | None = None if chunk is None else int(chunk)
+        self._cpu = getattr(self.device, "platform", "cpu") == "cpu"
 
         base = self.model
         contact_ids = [
@@ -367,6 +399,8 @@ class MjxSimulator:
         # result depends on the program only, not on its position or its neighbours, so a
         # candidate gets the same bits in any batch; the last chunk is padded with its last candidate
         chunk = nb if self.batch_chunk is None else self.batch_chunk
+        if self._cpu:
+            chunk = min(chunk, CPU_MAX_CHUNK)  # jaxlib's LAPACK deadlock (module docstring)
         order = np.minimum(np.arange(-(-nb // chunk) * chunk), nb - 1)
         parts = []
         with self._precision(), _quiet_mujoco():
@@ -448,10 +482,12 @@ def make_simulator(
     backend: str | None, spec_or_model: Any, config: SimConfig | None = None, **kwargs: Any
 ) -> Any:
     """A simulator with `run(gaits, kp, kv)`: "mujoco" (C MuJoCo, `BatchSimulator`) or "mjx";
-    backend None: the config's `backend` field."""
+    backend None: the config's `backend` field. The mjx simulator runs fixed chunks
+    (batch_chunk="auto" unless given), so a candidate gets the same bits from `simulate`, `play` and
+    every search, sweep or selection batch it is in, whatever executor split the batch."""
     backend = backend if backend is not None else (config or SimConfig()).backend
     if backend == "mujoco":
         return BatchSimulator(spec_or_model, config, **kwargs)
     if backend == "mjx":
-        return MjxSimulator(spec_or_model, config, **kwargs)
+        return MjxSimulator(spec_or_model, config, **{"batch_chunk": AUTO_CHUNK, **kwargs})
     raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")

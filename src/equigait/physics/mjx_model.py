@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 from typing import Any
 
 import mujoco
@@ -23,13 +24,19 @@ INSTALL_HINT = "the mjx backend needs JAX and MuJoCo MJX: pip install '.[mjx]'"
 
 
 def import_mjx() -> tuple[Any, Any]:
-    """(jax, mujoco.mjx); mjx prints warp's absence on stdout at import, which would corrupt --json."""
+    """(jax, mujoco.mjx); mjx prints warp's absence on stdout at import, which would corrupt --json.
+
+    JAX's GPU client takes 75 % of the device's memory when it starts unless told not to; the
+    `local` and `ray` executors of `experiment`, `herd` and GE start one process per job, several
+    on one GPU, so the mjx backend allocates on demand (XLA_PYTHON_CLIENT_PREALLOCATE=false) unless
+    the environment already says otherwise."""
+    os.environ.setdefault("XLA_PYTHON_CLIENT_PREALLOCATE", "false")
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             import jax
             from mujoco import mjx
     except ImportError as exc:
-        raise ImportError(f"{INSTALL_HINT} ({exc})") from None
+        raise ImportError(f"{INSTALL_HINT} ({exc})", name=exc.name) from None
     return jax, mjx
 
 
