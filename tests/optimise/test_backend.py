@@ -48,7 +48,9 @@ def _one_line(err: str) -> str:
     return lines[0]
 
 
-def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
+    tmp_path: Path, capsys, monkeypatch
+) -> None:  # type: ignore[no-untyped-def]
     out = tmp_path / "run"
     assert main(["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mjx"]) == 0, (
         capsys.readouterr().err
@@ -65,6 +67,14 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(tmp_path: P
     # the same folder on the C engine is another run: refused before anything is simulated
     assert main(["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mujoco"]) == 2
     assert "another configuration" in _one_line(capsys.readouterr().err)
+    # `play` replays on the run's engine (the search's cycles: the program compiled above)
+    phenotype = str(out / "best_phenotype.txt")
+    assert main(["play", str(out), phenotype, "--cycles", "3", "--json"]) == 0
+    played = json.loads(capsys.readouterr().out)
+    assert math.isfinite(played["speed_mps"]) and played["speed_mps"] > 0
+    monkeypatch.setitem(sys.modules, "jax", None)  # a machine without the [mjx] extra
+    assert main(["play", str(out), phenotype, "--cycles", "3"]) == 2
+    assert "pip install '.[mjx]'" in _one_line(capsys.readouterr().err)
 
 
 def test_a_run_folder_from_before_the_option_still_matches_its_command(tmp_path: Path) -> None:
@@ -166,21 +176,21 @@ def test_experiment_paper_reads_its_fitness_file(tmp_path: Path, capsys) -> None
 
 def test_mjx_simulator_of_the_pipeline_gives_a_candidate_the_same_bits_in_any_batch() -> None:
     """make_simulator's mjx runs fixed chunks (CPU_MAX_CHUNK lanes on a CPU, below the batch where
-    jaxlib's CPU LAPACK deadlocked): a candidate alone and at position 10 of 12 gets the same rows,
-    so GE's executors, which split generations, cannot change a fitness."""
+    jaxlib's CPU LAPACK deadlocked): a candidate alone and at position 9 of 10 gets the same rows,
+    so GE's executors, which split generations, cannot change a fitness. The optimise run's horse
+    and cycles: after that test, its compiled program serves this one."""
     spec = build_spec(365.0)
     walk = default_walk(spec)
     rng = np.random.default_rng(3)
-    n = 12
+    n = 10
     gaits = [replace(walk.gait, period_s=walk.gait.period_s * f) for f in rng.uniform(0.97, 1.0, n)]
     kp = walk.kp[None, :] * rng.uniform(0.9, 1.1, (n, 1))
     kv = walk.kv[None, :] * rng.uniform(0.9, 1.1, (n, 1))
     gaits[0] = walk.gait  # the longest period sets the step count of both calls
-    cfg = SimConfig(cycles=1.1, warmup_cycles=1.0, nthread=1, backend="mjx")
-    with make_simulator(None, spec, cfg) as sim:
+    with make_simulator(None, spec, SimConfig(cycles=3.0, backend="mjx")) as sim:
         assert sim.batch_chunk == CPU_MAX_CHUNK  # this suite runs on CPU JAX
         sd_all, state_all, _, _ = sim.simulate_rows(gaits, kp, kv)
-        pick = [0, 10]
+        pick = [0, 9]
         sd_two, state_two, _, _ = sim.simulate_rows([gaits[i] for i in pick], kp[pick], kv[pick])
     assert np.array_equal(sd_two, sd_all[pick]) and np.array_equal(state_two, state_all[pick])
     assert np.all(np.isfinite(sd_all))

@@ -297,6 +297,7 @@ def play_command(
     check_cycles(cycles)
     check_run_files(run)
     cfg = RunDir(run).config()
+    parse_backend(cfg.backend)  # a run made on MJX plays on MJX: one line if the extra is missing here
     try:
         text = phenotype.read_text(encoding="utf-8")
     except OSError as exc:

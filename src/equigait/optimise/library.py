@@ -62,9 +62,11 @@ def optimise(
     params: str | Path | None = None,
     executor: str = "inprocess",
     workers: int | None = None,
+    backend: str = "mujoco",
 ) -> Run:
     """The Fig. 2 pipeline on `horse` into the folder `out` (rerun to resume). GE parameters from
-    `params` (TOML, GEVA key names; default Table 1), `generations`/`population` override them."""
+    `params` (TOML, GEVA key names; default Table 1), `generations`/`population` override them;
+    `backend` "mjx" simulates in MuJoCo MJX (the [mjx] extra) instead of C MuJoCo."""
     from dataclasses import replace
 
     from equigait.ge import load_params
@@ -89,6 +91,7 @@ def optimise(
         validation_cycles=validation_cycles,
         conformation=ref.conformation,
         breed_file=ref.breed_file,
+        backend=backend,
     )
     ex, nthread = open_executor(executor, workers=workers)
     try:
