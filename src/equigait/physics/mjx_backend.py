@@ -72,15 +72,16 @@ The CPU stall (float64, batch 75: the first call never returned, CPU idle) is a 
 CPU LAPACK kernels, not the solver: all threads parked, two of them in `lapack_dpotrf_ffi` ->
 `jax::ParallelBatchMap` -> `BlockingCounter::Wait` (gdb, jax/jaxlib 0.10.2, 2 cores). A batched
 Cholesky (nv x nv = 28 x 28, in MJX's Newton solve) splits its batch over XLA's intra-op
-pool once batch x cost >= 2e5 FLOP (jaxlib `GetLapackBatchChunkSize`; ~n^3/3 = 7.3e3 per matrix:
-batches of 28 and more), then blocks its pool thread until the pieces finish; two such calls
+pool once batch x cost >= 2e5 FLOP (jaxlib `GetLapackBatchChunkSize`; cost n^3/3 = 7.3e3 per
+matrix: batches of 28 and more), then blocks its pool thread until the pieces finish; two such calls
 running at once (XLA runs independent operations concurrently) hold both threads of a 2-thread
 pool and wait for each other's pieces forever (a race: float32 at batch 75 happened to pass).
 Capping `opt.iterations`/`ls_iterations` cannot help (no lane is iterating) and none is set:
 the agreement test is unchanged. `XLA_FLAGS=--xla_cpu_multi_thread_eigen=false` did not help
 either (measured: still stalled). The fix: on a CPU device every batch runs in chunks of at most
-CPU_MAX_CHUNK lanes, below the split threshold, so the kernel never leaves its thread (batch 75 in
-float64 then runs: 5 chunks of 16 took 31 s for 1 cycle here, 2 busy cores). Accelerators use cuSOLVER, not this code.
+CPU_MAX_CHUNK lanes, below the split threshold, so the kernel never leaves its thread (batch 75
+in float64 then runs: in chunks of 16, 31 s for 1 cycle here on 2 busy cores). Accelerators use
+cuSOLVER, not this code.
 
 MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
 implementation's contact arrays), as MJX's own sensor code uses them; checked against MJX 3.17 (the
