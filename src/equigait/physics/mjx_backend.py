@@ -80,8 +80,8 @@ Capping `opt.iterations`/`ls_iterations` cannot help (no lane is iterating) and 
 the agreement test is unchanged. `XLA_FLAGS=--xla_cpu_multi_thread_eigen=false` did not help
 either (measured: still stalled). The fix: on a CPU device every batch runs in chunks of at most
 CPU_MAX_CHUNK lanes, below the split threshold, so the kernel never leaves its thread (batch 75
-in float64 then runs: in chunks of 16, 31 s for 1 cycle here on 2 busy cores). Accelerators use
-cuSOLVER, not this code.
+in float64 then runs: `bench/mjx.py --quick`, chunks of 8, 4.6 candidates/s against 42.5 for C
+MuJoCo on the same 2 busy cores). Accelerators use cuSOLVER, not this code.
 
 MJX internals used: `mujoco.mjx._src.support.contact_force_dim` and `Data._impl.contact` (the JAX
 implementation's contact arrays), as MJX's own sensor code uses them; checked against MJX 3.17 (the
