@@ -109,18 +109,40 @@ def margin_samples(config: SimConfig, dt: float) -> int:
 
 
 def divergence_step(
-    state: np.ndarray, layout: SensorLayout, dt: float, t0: float, max_qvel: float
+    state: np.ndarray,
+    layout: SensorLayout,
+    dt: float,
+    t0: float,
+    max_qvel: float,
+    *,
+    first_row: int = 0,
+    simulated: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(B,) first sample index whose step went bad, or T where none did.
+    """(B,) first sample index whose step went bad, or first_row + T where none did.
 
     MuJoCo flags an unstable step, resets the data and the rollout then repeats that state, so the
-    time column stops advancing; NaN or runaway joint speeds catch the rest.
+    time column stops advancing; NaN or runaway joint speeds catch the rest. `state` holds rows
+    first_row .. first_row + T - 1 of the run; rows at or past `simulated` (B,) are fill, not
+    simulation (a candidate stopped once its outcome was settled), and are not looked at.
     """
     nb, nt = state.shape[:2]
-    expected = t0 + dt * np.arange(1, nt + 1)
+    rows = first_row + np.arange(nt)
+    expected = t0 + dt * (rows + 1)
     speed = np.abs(state[:, :, layout.qvel]).max(axis=2)
     bad = (np.abs(state[:, :, 0] - expected) > 0.5 * dt) | ~(speed <= max_qvel)
-    return np.where(bad.any(axis=1), bad.argmax(axis=1), nt)
+    if simulated is not None:
+        bad &= rows[None, :] < simulated[:, None]
+    return np.where(bad.any(axis=1), first_row + bad.argmax(axis=1), first_row + nt)
+
+
+def trunk_down(
+    sensordata: np.ndarray, layout: SensorLayout, config: SimConfig, standing_height_m: float
+) -> np.ndarray:
+    """(B, T) bool: the fall rule at each sample, trunk below its height limit or tipped too far."""
+    z = sensordata[:, :, layout.trunk_pos][:, :, 2]
+    return (z < config.fall_height_fraction * standing_height_m) | _tilted(
+        sensordata[:, :, layout.trunk_quat], np.deg2rad(config.fall_tilt_deg)
+    )
 
 
 def _tilted(quat: np.ndarray, limit_rad: float) -> np.ndarray:
@@ -167,9 +189,21 @@ def compute_metrics(
     mass_kg: float,
     hip_height_m: float,
     standing_height_m: float,
+    simulated: np.ndarray | None = None,
 ) -> Metrics:
     """Metrics of B candidates from sensordata (B, T, nsensor), full-physics states (B, T, nstate)
-    and the targets that drove them (B, T, nj); every window must satisfy end < T."""
+    and the targets that drove them (B, T, nj); every window must satisfy end < T.
+
+    simulated: (B,) rows of each candidate that hold its simulation (None: all T). A run may stop a
+    candidate once its outcome is settled (it fell or diverged, or it reached its window's end plus
+    `margin_samples`); the rows after that are fill and only the divergence test would see them.
+
+    Failures (see `equigait.fitness.failure`): a candidate's run ends, for its metrics, at its
+    first fall or divergence up to its window's end, whichever comes first. A fallen candidate
+    keeps `fallen`, `upright_fraction` and `distance_m` measured up to its fall (from the window's
+    start, 0 if it fell before it); a blow-up after the fall does not make it diverged. The
+    window's measures of every failed candidate are placeholders, so nothing after the end of its
+    run is read and a run that stops simulating it there gives the same Metrics bit for bit."""
     nb, nt = sensordata.shape[:2]
     start, end = windows.start, windows.end
     tt = np.arange(nt)[None, :]
@@ -178,8 +212,17 @@ def compute_metrics(
     count = (end - start).astype(np.float64)
     duration = count * dt
 
-    div = divergence_step(state, layout, dt, t0, config.max_qvel)
-    diverged = div <= end
+    # falls, over the whole run up to the window's end and before any divergence
+    div = divergence_step(state, layout, dt, t0, config.max_qvel, simulated=simulated)
+    down = trunk_down(sensordata, layout, config, standing_height_m)
+    fell = down & (tt <= end[:, None]) & (tt < div[:, None])
+    fallen = fell.any(axis=1)
+    fall = np.where(fallen, fell.argmax(axis=1), end)
+    # a fall settles the outcome; what follows it (a blow-up included) belongs to no measure
+    diverged = (div <= end) & ~fallen
+    failed = fallen | diverged
+    # how long it stayed up ranks fallen candidates: a search needs that gradient to climb out of falls
+    upright = fall / np.maximum(end, 1)
 
     # distance, speed, energy
     x = sensordata[:, :, layout.trunk_pos][:, :, 0]
@@ -226,24 +269,15 @@ def compute_metrics(
     rms_joint = np.rad2deg(np.sqrt(mse))
     rms = np.rad2deg(np.sqrt(mse.mean(axis=1)))
 
-    # falls, over the whole run up to the window's end and before any divergence
-    z = sensordata[:, :, layout.trunk_pos][:, :, 2]
-    down = (z < config.fall_height_fraction * standing_height_m) | _tilted(
-        sensordata[:, :, layout.trunk_quat], np.deg2rad(config.fall_tilt_deg)
-    )
-    valid = (tt <= end[:, None]) & (tt < div[:, None])
-    fell = down & valid
-    fallen = fell.any(axis=1)
-    # how long it stayed up ranks fallen candidates: a search needs that gradient to climb out of falls
-    upright = np.where(fallen, fell.argmax(axis=1), end) / np.maximum(end, 1)
-
-    # a blown-up run gets finite placeholders (CoT stays inf, as for any non-positive distance)
+    # a failed run gets finite placeholders (CoT stays inf, as for any non-positive distance)
     def fix(a: np.ndarray, value: float) -> np.ndarray:
         shape = (nb,) + (1,) * (a.ndim - 1)
-        return np.where(diverged.reshape(shape), value, a)
+        return np.where(failed.reshape(shape), value, a)
 
+    # how far a fallen candidate got before its fall ranks it too (fitness.failure)
+    to_fall = x[rows, fall] - x[rows, np.minimum(start, fall)]
     return Metrics(
-        distance_m=fix(distance, 0.0),
+        distance_m=np.where(diverged, 0.0, np.where(fallen, to_fall, distance)),
         speed_mps=fix(speed, 0.0),
         energy_j=fix(walk.energy_j, 0.0),
         cost_of_transport=fix(walk.cost_of_transport, np.inf),
@@ -254,7 +288,7 @@ def compute_metrics(
         duty_factor=fix(duty.mean(axis=1), 0.0),
         duty_factors=fix(duty, 0.0),
         footfall_phases=fix(phases, 0.0),
-        footfall_order=tuple("" if d else o for d, o in zip(diverged, orders, strict=True)),
+        footfall_order=tuple("" if f else o for f, o in zip(failed, orders, strict=True)),
         support_fraction=fix(support, 0.0),
         planted_duty_factors=fix(walk.planted_duty_factors, 0.0),
         slip_per_stance_m=fix(walk.slip_per_stance_m, np.nan),
@@ -266,7 +300,7 @@ def compute_metrics(
         tracking_rms_deg=fix(rms, DIVERGED_TRACKING_DEG),
         tracking_rms_per_joint_deg=fix(rms_joint, DIVERGED_TRACKING_DEG),
         fallen=fallen,
-        upright_fraction=fix(upright.astype(np.float64), 0.0),
+        upright_fraction=np.where(diverged, 0.0, upright.astype(np.float64)),
         diverged=diverged,
         period_s=windows.period_s.copy(),
         hip_height_m=float(hip_height_m),

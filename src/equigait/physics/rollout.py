@@ -4,12 +4,22 @@ One `BatchSimulator` holds what a generation needs between calls: a live `mujoco
 thread pool (the function form rebuilds its pool on every call), one MjData per thread, one MjModel
 copy per candidate slot (each candidate has its own spring-damper gains) and the output buffers.
 Everything a run needs is computed by numpy over the whole batch: the control table, the metrics.
+
+Early stop (on unless a run records frames or trajectories): each candidate is simulated in chunks
+of `chunk_cycles` of its own period on its own MjData, and stops as soon as its outcome is settled:
+it fell or diverged up to its window's end (the rule of `metrics.compute_metrics`, which then reads
+nothing after it), or it reached its window's end plus the metrics' look-ahead. A chunk starts from
+the previous chunk's last full-physics state AND the solver's warm start (`qacc_warmstart`, which
+mjSTATE_FULLPHYSICS does not hold: without it the next step differs in the last bits), so every
+simulated row is bit-identical to one full-length `mujoco.rollout` and so is every Metrics field.
 """
 
 from __future__ import annotations
 
 import copy
+import threading
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import Any
@@ -21,7 +31,14 @@ from mujoco import rollout as mj_rollout
 from equigait.anatomy import names
 from equigait.gait.model import Gait
 from equigait.physics.control_table import batch_targets
-from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
+from equigait.physics.metrics import (
+    SensorLayout,
+    Windows,
+    compute_metrics,
+    divergence_step,
+    margin_samples,
+    trunk_down,
+)
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
 
@@ -29,6 +46,23 @@ FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
 XFRC = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 STAND_KEY = "stand"
+# Chunk length of an early-stopped run, in the candidate's own cycles: a fallen candidate runs at
+# most this far past its fall; each chunk costs one rollout call and one fall check (~0.1 ms
+# against ~5 ms of stepping for a 1 s gait at dt 2 ms).
+CHUNK_CYCLES = 0.5
+
+
+@dataclass
+class StepCount:
+    """Physics steps of a simulator's runs so far: simulated, and what full-length runs would take.
+    `fallen_after`: steps simulated past a fallen candidate's first fall (work no metric reads)."""
+
+    runs: int = 0
+    candidates: int = 0
+    simulated: int = 0
+    full: int = 0
+    fallen_after: int = 0
+    fallen_after_full: int = 0
 
 
 @dataclass(frozen=True)
@@ -108,8 +142,15 @@ class BatchSimulator:
         *,
         mass_kg: float | None = None,
         hip_height_m: float | None = None,
+        early_stop: bool = True,
+        chunk_cycles: float = CHUNK_CYCLES,
     ) -> None:
+        if not chunk_cycles > 0:
+            raise ValueError(f"chunk_cycles must be > 0, got {chunk_cycles}")
         self.config = config or SimConfig()
+        self.early_stop = bool(early_stop)
+        self.chunk_cycles = float(chunk_cycles)
+        self.steps = StepCount()
         if isinstance(spec_or_model, mujoco.MjModel):
             base = copy.copy(spec_or_model)
         else:
@@ -149,6 +190,11 @@ class BatchSimulator:
         self._pool = mj_rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         self._datas = [mujoco.MjData(base) for _ in range(self.nthread)]
         self._models: list[mujoco.MjModel] = []
+        # early stop: one MjData per candidate slot (it carries the candidate's warm start from
+        # chunk to chunk), one single-thread Rollout per worker thread, the workers themselves
+        self._cand_datas: list[mujoco.MjData] = []
+        self._local = threading.local()
+        self._workers = ThreadPoolExecutor(self.nthread) if self.nthread > 1 else None
         self._control = _Buffer()
         self._state = _Buffer()
         self._sensordata = _Buffer()
@@ -158,6 +204,9 @@ class BatchSimulator:
         if self._pool is not None:
             self._pool.close()
             self._pool = None  # type: ignore[assignment]
+        if self._workers is not None:
+            self._workers.shutdown()
+            self._workers = None
 
     def __enter__(self) -> BatchSimulator:
         return self
@@ -202,8 +251,10 @@ class BatchSimulator:
         *,
         record_qpos: bool = False,
         record_trajectory: bool = False,
+        early_stop: bool | None = None,
     ) -> BatchResult:
-        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order)."""
+        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order).
+        early_stop None: the simulator's setting; recording frames or trajectories runs full length."""
         if self._pool is None:
             raise RuntimeError("BatchSimulator is closed")
         nb, nj = len(gaits), len(self.joints)
@@ -227,22 +278,125 @@ class BatchSimulator:
             control = self.control_table(gaits, nstep, out=self._control.view(nb, nstep, nj))
         state = self._state.view(nb, nstep, self.initial_state.size)
         sensordata = self._sensordata.view(nb, nstep, self.model.nsensordata)
+        stop = self.early_stop if early_stop is None else bool(early_stop)
+        simulated = None
         with _quiet_mujoco():
-            self._pool.rollout(
-                models,
-                self._datas,
-                self.initial_state[None, :],
-                control,
-                control_spec=control_spec,
-                state=state,
-                sensordata=sensordata,
-            )
+            if stop and not (record_qpos or record_trajectory):
+                simulated = self._run_early_stop(models, control, control_spec, state, sensordata, windows)
+            else:
+                self._pool.rollout(
+                    models,
+                    self._datas,
+                    self.initial_state[None, :],
+                    control,
+                    control_spec=control_spec,
+                    state=state,
+                    sensordata=sensordata,
+                )
         control = control[:, :, :nj]
-        metrics = self.metrics_of(sensordata, state, control, windows)
+        metrics = self.metrics_of(sensordata, state, control, windows, simulated=simulated)
+        self._count(metrics, windows, nstep, simulated)
         trajectory = self._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
             return BatchResult(metrics=metrics, trajectory=trajectory)
         return replace(self._with_frames(metrics, state, windows, nstep), trajectory=trajectory)
+
+    # -- early stop --------------------------------------------------------------------------------
+    def _run_early_stop(
+        self,
+        models: list[mujoco.MjModel],
+        control: np.ndarray,
+        control_spec: int,
+        state: np.ndarray,
+        sensordata: np.ndarray,
+        windows: Windows,
+    ) -> np.ndarray:
+        """Fill state/sensordata as one full-length rollout would, each candidate simulated only
+        until its outcome is settled (rows after that repeat its last row); (B,) rows simulated."""
+        nb, nstep = state.shape[:2]
+        while len(self._cand_datas) < nb:
+            self._cand_datas.append(mujoco.MjData(self.model))
+        dt = self.config.timestep
+        chunk = np.maximum(1, np.rint(self.chunk_cycles * windows.period_s / dt)).astype(np.int64)
+        need = np.minimum(windows.end + margin_samples(self.config, dt), nstep)
+        jobs = [(b, models[b], int(chunk[b]), int(need[b]), int(windows.end[b])) for b in range(nb)]
+        args = (control, control_spec, state, sensordata)
+        if self._workers is None:
+            rows = [self._run_one(*job, *args) for job in jobs]
+        else:
+            rows = list(self._workers.map(lambda job: self._run_one(*job, *args), jobs))
+        return np.asarray(rows, dtype=np.int64)
+
+    def _run_one(
+        self,
+        b: int,
+        model: mujoco.MjModel,
+        chunk: int,
+        need: int,
+        end: int,
+        control: np.ndarray,
+        control_spec: int,
+        state: np.ndarray,
+        sensordata: np.ndarray,
+    ) -> int:
+        """Candidate b chunk by chunk on its own MjData; returns the rows it simulated."""
+        roll = getattr(self._local, "rollout", None)
+        if roll is None:  # one calling-thread Rollout per worker thread
+            roll = self._local.rollout = mj_rollout.Rollout(nthread=0)
+        d = self._cand_datas[b]
+        nstep = state.shape[1]
+        state0 = self.initial_state[None, :]
+        warm = np.zeros((1, self.model.nv))
+        a, e, rows = 0, 0, 0
+        while a < need:
+            e = rows = min(a + chunk, need)
+            out_state, out_sensor = state[b : b + 1, a:e], sensordata[b : b + 1, a:e]
+            roll.rollout(
+                [model], [d], state0, control[b : b + 1, a:e], control_spec=control_spec,
+                skip_checks=True, nstep=e - a, initial_warmstart=warm,
+                state=out_state, sensordata=out_sensor,
+            )  # fmt: skip
+            if np.any(d.warning.number):
+                # the full-length rollout stops at a warning and repeats its last row to the end:
+                # the fill below is then that rollout's own rows
+                rows = nstep
+                break
+            if self._settled(b, a, e, end, state, sensordata):
+                break
+            state0 = state[b : b + 1, e - 1]
+            warm = d.qacc_warmstart[None, :].copy()
+            a = e
+        state[b, e:] = state[b, e - 1]
+        sensordata[b, e:] = sensordata[b, e - 1]
+        return rows
+
+    def _settled(self, b: int, a: int, e: int, end: int, state: np.ndarray, sensordata: np.ndarray) -> bool:
+        """Did candidate b fall or diverge in rows [a, e), at or before its window's end? The same
+        tests as compute_metrics, so whatever it reads of this candidate is already simulated."""
+        hi = min(e, end + 1)
+        if hi <= a:
+            return False
+        cfg = self.config
+        div = divergence_step(
+            state[b : b + 1, a:hi], self.layout, cfg.timestep, self.t0, cfg.max_qvel, first_row=a
+        )
+        down = trunk_down(sensordata[b : b + 1, a:hi], self.layout, cfg, self.standing_height_m)
+        return bool(div[0] < hi or down.any())
+
+    def _count(self, metrics: Metrics, windows: Windows, nstep: int, simulated: np.ndarray | None) -> None:
+        nb = windows.end.shape[0]
+        full = np.full(nb, nstep, dtype=np.int64)
+        rows = full if simulated is None else simulated
+        failed = np.asarray(metrics.fallen)
+        # a fallen candidate's first fall sample: upright_fraction = fall / end
+        settled = np.rint(np.asarray(metrics.upright_fraction) * np.maximum(windows.end, 1)).astype(np.int64)
+        c = self.steps
+        c.runs += 1
+        c.candidates += nb
+        c.simulated += int(rows.sum())
+        c.full += int(full.sum())
+        c.fallen_after += int(np.maximum(rows - settled, 0)[failed].sum())
+        c.fallen_after_full += int((full - settled)[failed].sum())
 
     def _trajectory(
         self, state: np.ndarray, sensordata: np.ndarray, control: np.ndarray, windows: Windows
@@ -282,7 +436,13 @@ class BatchSimulator:
         return xfrc
 
     def metrics_of(
-        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
+        self,
+        sensordata: np.ndarray,
+        state: np.ndarray,
+        control: np.ndarray,
+        windows: Windows,
+        *,
+        simulated: np.ndarray | None = None,
     ) -> Metrics:
         """Metrics of recorded runs of this simulator's horse (from `run`, or any loop that records
         the same state and sensor arrays)."""
@@ -298,6 +458,7 @@ class BatchSimulator:
             mass_kg=self.mass_kg,
             hip_height_m=self.hip_height_m,
             standing_height_m=self.standing_height_m,
+            simulated=simulated,
         )
 
     def _with_frames(self, metrics: Metrics, state: np.ndarray, windows: Windows, nstep: int) -> BatchResult:
