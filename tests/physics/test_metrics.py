@@ -156,3 +156,25 @@ def test_divergence_from_stalled_time_or_runaway_speed_gets_placeholders():
     assert m.footfall_order[0] == "LH,LF,RH,RF"
     for f in ("distance_m", "speed_mps", "energy_j", "duty_factor", "support_fraction", "tracking_rms_deg"):
         assert np.all(np.isfinite(getattr(m, f))), f
+
+
+def test_a_fallen_candidates_run_ends_at_its_fall():
+    """Distance up to the fall, no divergence after it, placeholders for the window's measures: what
+    follows the fall is never read (so early stop may skip simulating it)."""
+    sd, state = walking_trace(nb=3, speed=1.5)
+    start = int(round(PERIOD / DT))
+    fall = 1200
+    for i in (0, 1):
+        sd[i, fall:, LAYOUT.trunk_pos.start + 2] = 0.5  # trunk on the ground
+    state[1, 1300:, 0] = state[1, 1299, 0]  # then the simulation blows up
+    sd[1, 1300:] = np.nan
+    sd[2, 300:, LAYOUT.trunk_pos.start + 2] = 0.5  # falls during the warm-up cycle
+    m = run(sd, state)
+    assert m.fallen.tolist() == [True, True, True] and m.diverged.tolist() == [False, False, False]
+    end = T_STEPS - 1
+    np.testing.assert_array_equal(m.upright_fraction, [fall / end, fall / end, 300 / end])
+    x = sd[0, :, LAYOUT.trunk_pos.start]
+    assert m.distance_m.tolist() == [x[fall] - x[start], x[fall] - x[start], 0.0]
+    for i in range(3):
+        assert m.duty_factor[i] == 0.0 and m.cost_of_transport[i] == np.inf and m.footfall_order[i] == ""
+        assert m.tracking_rms_deg[i] == 180.0 and m.speed_mps[i] == 0.0

@@ -116,22 +116,18 @@ def divergence_step(
     max_qvel: float,
     *,
     first_row: int = 0,
-    simulated: np.ndarray | None = None,
 ) -> np.ndarray:
     """(B,) first sample index whose step went bad, or first_row + T where none did.
 
     MuJoCo flags an unstable step, resets the data and the rollout then repeats that state, so the
     time column stops advancing; NaN or runaway joint speeds catch the rest. `state` holds rows
-    first_row .. first_row + T - 1 of the run; rows at or past `simulated` (B,) are fill, not
-    simulation (a candidate stopped once its outcome was settled), and are not looked at.
+    first_row .. first_row + T - 1 of the run.
     """
     nb, nt = state.shape[:2]
     rows = first_row + np.arange(nt)
     expected = t0 + dt * (rows + 1)
     speed = np.abs(state[:, :, layout.qvel]).max(axis=2)
     bad = (np.abs(state[:, :, 0] - expected) > 0.5 * dt) | ~(speed <= max_qvel)
-    if simulated is not None:
-        bad &= rows[None, :] < simulated[:, None]
     return np.where(bad.any(axis=1), first_row + bad.argmax(axis=1), first_row + nt)
 
 
@@ -189,21 +185,17 @@ def compute_metrics(
     mass_kg: float,
     hip_height_m: float,
     standing_height_m: float,
-    simulated: np.ndarray | None = None,
 ) -> Metrics:
     """Metrics of B candidates from sensordata (B, T, nsensor), full-physics states (B, T, nstate)
     and the targets that drove them (B, T, nj); every window must satisfy end < T.
-
-    simulated: (B,) rows of each candidate that hold its simulation (None: all T). A run may stop a
-    candidate once its outcome is settled (it fell or diverged, or it reached its window's end plus
-    `margin_samples`); the rows after that are fill and only the divergence test would see them.
 
     Failures (see `equigait.fitness.failure`): a candidate's run ends, for its metrics, at its
     first fall or divergence up to its window's end, whichever comes first. A fallen candidate
     keeps `fallen`, `upright_fraction` and `distance_m` measured up to its fall (from the window's
     start, 0 if it fell before it); a blow-up after the fall does not make it diverged. The
     window's measures of every failed candidate are placeholders, so nothing after the end of its
-    run is read and a run that stops simulating it there gives the same Metrics bit for bit."""
+    run is read and a run that stops simulating it there gives the same Metrics bit for bit (the
+    rows after it may hold anything: a stall there comes after the fall, which decides)."""
     nb, nt = sensordata.shape[:2]
     start, end = windows.start, windows.end
     tt = np.arange(nt)[None, :]
@@ -213,7 +205,7 @@ def compute_metrics(
     duration = count * dt
 
     # falls, over the whole run up to the window's end and before any divergence
-    div = divergence_step(state, layout, dt, t0, config.max_qvel, simulated=simulated)
+    div = divergence_step(state, layout, dt, t0, config.max_qvel)
     down = trunk_down(sensordata, layout, config, standing_height_m)
     fell = down & (tt <= end[:, None]) & (tt < div[:, None])
     fallen = fell.any(axis=1)

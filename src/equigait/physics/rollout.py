@@ -293,8 +293,13 @@ class BatchSimulator:
                     state=state,
                     sensordata=sensordata,
                 )
+        metrics = self.metrics_of(sensordata, state, control[:, :, :nj], windows)
+        if simulated is not None:
+            with _quiet_mujoco():
+                metrics = self._confirm_stops(
+                    metrics, simulated, models, control, control_spec, state, sensordata, windows
+                )
         control = control[:, :, :nj]
-        metrics = self.metrics_of(sensordata, state, control, windows, simulated=simulated)
         self._count(metrics, windows, nstep, simulated)
         trajectory = self._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
@@ -368,7 +373,42 @@ class BatchSimulator:
             a = e
         state[b, e:] = state[b, e - 1]
         sensordata[b, e:] = sensordata[b, e - 1]
+        if rows < nstep:
+            # fill, not simulation: the clock keeps running so that the fill is no stall (a
+            # divergence); nothing reads these rows (compute_metrics), `_confirm_stops` checks that
+            state[b, e:, 0] = self.t0 + self.config.timestep * np.arange(e + 1, nstep + 1)
         return rows
+
+    def _confirm_stops(
+        self,
+        metrics: Metrics,
+        simulated: np.ndarray,
+        models: list[mujoco.MjModel],
+        control: np.ndarray,
+        control_spec: int,
+        state: np.ndarray,
+        sensordata: np.ndarray,
+        windows: Windows,
+    ) -> Metrics:
+        """A safety net: a candidate stopped for a fall or divergence that compute_metrics, on the
+        whole run, does not see (the chunk test reads the same rows with the same functions, so
+        only a last-bit difference of a vectorised arctan2 could do it) is simulated again in full
+        and the batch measured again, so the result never depends on where a chunk ended."""
+        need = np.minimum(windows.end + margin_samples(self.config, self.config.timestep), state.shape[1])
+        fall = _fall_sample(metrics, windows)
+        settled = np.asarray(metrics.diverged) | (np.asarray(metrics.fallen) & (fall < simulated))
+        lost = np.flatnonzero((simulated < need) & ~settled)
+        if lost.size == 0:
+            return metrics
+        st = np.empty((lost.size,) + state.shape[1:])
+        sd = np.empty((lost.size,) + sensordata.shape[1:])
+        self._pool.rollout(
+            [models[i] for i in lost], self._datas, self.initial_state[None, :], np.ascontiguousarray(control[lost]),
+            control_spec=control_spec, state=st, sensordata=sd,
+        )  # fmt: skip
+        state[lost], sensordata[lost] = st, sd
+        simulated[lost] = state.shape[1]
+        return self.metrics_of(sensordata, state, control[:, :, : len(self.joints)], windows)
 
     def _settled(self, b: int, a: int, e: int, end: int, state: np.ndarray, sensordata: np.ndarray) -> bool:
         """Did candidate b fall or diverge in rows [a, e), at or before its window's end? The same
@@ -388,8 +428,7 @@ class BatchSimulator:
         full = np.full(nb, nstep, dtype=np.int64)
         rows = full if simulated is None else simulated
         failed = np.asarray(metrics.fallen)
-        # a fallen candidate's first fall sample: upright_fraction = fall / end
-        settled = np.rint(np.asarray(metrics.upright_fraction) * np.maximum(windows.end, 1)).astype(np.int64)
+        settled = _fall_sample(metrics, windows)
         c = self.steps
         c.runs += 1
         c.candidates += nb
@@ -436,13 +475,7 @@ class BatchSimulator:
         return xfrc
 
     def metrics_of(
-        self,
-        sensordata: np.ndarray,
-        state: np.ndarray,
-        control: np.ndarray,
-        windows: Windows,
-        *,
-        simulated: np.ndarray | None = None,
+        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
     ) -> Metrics:
         """Metrics of recorded runs of this simulator's horse (from `run`, or any loop that records
         the same state and sensor arrays)."""
@@ -458,7 +491,6 @@ class BatchSimulator:
             mass_kg=self.mass_kg,
             hip_height_m=self.hip_height_m,
             standing_height_m=self.standing_height_m,
-            simulated=simulated,
         )
 
     def _with_frames(self, metrics: Metrics, state: np.ndarray, windows: Windows, nstep: int) -> BatchResult:
@@ -473,6 +505,11 @@ class BatchSimulator:
         return BatchResult(
             metrics=metrics, qpos=qpos, frame_times=self.t0 + steps * dt, frames_valid=frames_valid
         )
+
+
+def _fall_sample(metrics: Metrics, windows: Windows) -> np.ndarray:
+    """(B,) a fallen candidate's first fall sample (upright_fraction = fall / end); end otherwise."""
+    return np.rint(np.asarray(metrics.upright_fraction) * np.maximum(windows.end, 1)).astype(np.int64)
 
 
 def set_ground_friction(model: mujoco.MjModel, mu: float) -> None:
