@@ -151,6 +151,7 @@ def main() -> None:
         with BatchSimulator(spec, SimConfig(cycles=args.cycles, nthread=nthread)) as sim:
             _, nstep = sim.schedule(gaits)
             best = np.inf
+            before = sim.steps.simulated
             for _ in range(args.repeats):
                 start, cpu = time.perf_counter(), time.process_time()
                 result = sim.run(gaits, kp, kv)
@@ -158,14 +159,17 @@ def main() -> None:
                 if nthread == 1:
                     cpu_1thread = min(cpu_1thread, time.process_time() - cpu)
             timings[nthread] = best
+            # steps run() really simulated: early stop ends each candidate at its own window's end
+            # plus the metrics' look-ahead (and at a fall), not at the batch's longest run
+            steps = (sim.steps.simulated - before) // args.repeats
             parts = python_side_ms(sim, gaits, kp, kv, args.repeats)
             model = sim.model
             if nthread == 1:
                 raw = raw_step_us(sim, gaits, kp, kv, args.repeats)
-    steps = len(gaits) * nstep
     m = result.metrics
     print(
-        f"batch {len(gaits)} candidates x {nstep} steps ({config.cycles:g} cycles, dt {config.timestep} s), "
+        f"batch {len(gaits)} candidates x {nstep} steps ({config.cycles:g} cycles, dt {config.timestep} s; "
+        f"{steps} steps simulated with early stop), "
         f"nq {model.nq}, nv {model.nv}, nu {model.nu}, nsensordata {model.nsensordata}"
     )
     print(

@@ -160,6 +160,6 @@ def test_a_stop_that_the_metrics_do_not_confirm_is_simulated_again_in_full(spec,
     with BatchSimulator(spec, SimConfig(cycles=CYCLES, nthread=2), early_stop=False) as full_sim:
         full = full_sim.run(gaits, kp_b, kv_b).metrics
     with BatchSimulator(spec, SimConfig(cycles=CYCLES, nthread=2)) as sim:
-        monkeypatch.setattr(sim, "_settled", lambda *a: True)
+        monkeypatch.setattr(sim._chunks, "settled", lambda *a: True)
         early = sim.run(gaits, kp_b, kv_b).metrics
     assert_same(early, full)

@@ -208,7 +208,7 @@ def compute_metrics(
     div = divergence_step(state, layout, dt, t0, config.max_qvel)
     down = trunk_down(sensordata, layout, config, standing_height_m)
     fell = down & (tt <= end[:, None]) & (tt < div[:, None])
-    fallen = fell.any(axis=1)
+    fallen = np.asarray(fell.any(axis=1))
     fall = np.where(fallen, fell.argmax(axis=1), end)
     # a fall settles the outcome; what follows it (a blow-up included) belongs to no measure
     diverged = (div <= end) & ~fallen

@@ -5,21 +5,14 @@ thread pool (the function form rebuilds its pool on every call), one MjData per 
 copy per candidate slot (each candidate has its own spring-damper gains) and the output buffers.
 Everything a run needs is computed by numpy over the whole batch: the control table, the metrics.
 
-Early stop (on unless a run records frames or trajectories): each candidate is simulated in chunks
-of `chunk_cycles` of its own period on its own MjData, and stops as soon as its outcome is settled:
-it fell or diverged up to its window's end (the rule of `metrics.compute_metrics`, which then reads
-nothing after it), or it reached its window's end plus the metrics' look-ahead. A chunk starts from
-the previous chunk's last full-physics state AND the solver's warm start (`qacc_warmstart`, which
-mjSTATE_FULLPHYSICS does not hold: without it the next step differs in the last bits), so every
-simulated row is bit-identical to one full-length `mujoco.rollout` and so is every Metrics field.
+Early stop (`early_stop.py`; on unless a run records frames or trajectories) simulates each
+candidate only until its outcome is settled, with the same Metrics bit for bit.
 """
 
 from __future__ import annotations
 
 import copy
-import threading
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import Any
@@ -31,14 +24,8 @@ from mujoco import rollout as mj_rollout
 from equigait.anatomy import names
 from equigait.gait.model import Gait
 from equigait.physics.control_table import batch_targets
-from equigait.physics.metrics import (
-    SensorLayout,
-    Windows,
-    compute_metrics,
-    divergence_step,
-    margin_samples,
-    trunk_down,
-)
+from equigait.physics.early_stop import CHUNK_CYCLES, ChunkedRollout, StepCount, unconfirmed
+from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
 
@@ -46,23 +33,6 @@ FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
 XFRC = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 STAND_KEY = "stand"
-# Chunk length of an early-stopped run, in the candidate's own cycles: a fallen candidate runs at
-# most this far past its fall; each chunk costs one rollout call and one fall check (~0.1 ms
-# against ~5 ms of stepping for a 1 s gait at dt 2 ms).
-CHUNK_CYCLES = 0.5
-
-
-@dataclass
-class StepCount:
-    """Physics steps of a simulator's runs so far: simulated, and what full-length runs would take.
-    `fallen_after`: steps simulated past a fallen candidate's first fall (work no metric reads)."""
-
-    runs: int = 0
-    candidates: int = 0
-    simulated: int = 0
-    full: int = 0
-    fallen_after: int = 0
-    fallen_after_full: int = 0
 
 
 @dataclass(frozen=True)
@@ -145,11 +115,8 @@ class BatchSimulator:
         early_stop: bool = True,
         chunk_cycles: float = CHUNK_CYCLES,
     ) -> None:
-        if not chunk_cycles > 0:
-            raise ValueError(f"chunk_cycles must be > 0, got {chunk_cycles}")
         self.config = config or SimConfig()
         self.early_stop = bool(early_stop)
-        self.chunk_cycles = float(chunk_cycles)
         self.steps = StepCount()
         if isinstance(spec_or_model, mujoco.MjModel):
             base = copy.copy(spec_or_model)
@@ -190,11 +157,10 @@ class BatchSimulator:
         self._pool = mj_rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         self._datas = [mujoco.MjData(base) for _ in range(self.nthread)]
         self._models: list[mujoco.MjModel] = []
-        # early stop: one MjData per candidate slot (it carries the candidate's warm start from
-        # chunk to chunk), one single-thread Rollout per worker thread, the workers themselves
-        self._cand_datas: list[mujoco.MjData] = []
-        self._local = threading.local()
-        self._workers = ThreadPoolExecutor(self.nthread) if self.nthread > 1 else None
+        self._chunks = ChunkedRollout(
+            base, self.config, self.layout, t0=self.t0, standing_height_m=self.standing_height_m,
+            nthread=self.nthread, chunk_cycles=chunk_cycles,
+        )  # fmt: skip
         self._control = _Buffer()
         self._state = _Buffer()
         self._sensordata = _Buffer()
@@ -204,9 +170,7 @@ class BatchSimulator:
         if self._pool is not None:
             self._pool.close()
             self._pool = None  # type: ignore[assignment]
-        if self._workers is not None:
-            self._workers.shutdown()
-            self._workers = None
+        self._chunks.close()
 
     def __enter__(self) -> BatchSimulator:
         return self
@@ -282,7 +246,9 @@ class BatchSimulator:
         simulated = None
         with _quiet_mujoco():
             if stop and not (record_qpos or record_trajectory):
-                simulated = self._run_early_stop(models, control, control_spec, state, sensordata, windows)
+                simulated = self._chunks.run(
+                    models, self.initial_state, control, control_spec, state, sensordata, windows
+                )
             else:
                 self._pool.rollout(
                     models,
@@ -294,148 +260,24 @@ class BatchSimulator:
                     sensordata=sensordata,
                 )
         metrics = self.metrics_of(sensordata, state, control[:, :, :nj], windows)
-        if simulated is not None:
+        lost = None if simulated is None else unconfirmed(metrics, windows, self.config, simulated, nstep)
+        if simulated is not None and lost is not None and lost.size:
+            # the early stop's safety net (see `early_stop.unconfirmed`): these run in full
+            st, sd = np.empty((lost.size, *state.shape[1:])), np.empty((lost.size, *sensordata.shape[1:]))
             with _quiet_mujoco():
-                metrics = self._confirm_stops(
-                    metrics, simulated, models, control, control_spec, state, sensordata, windows
-                )
+                self._pool.rollout(
+                    [models[i] for i in lost], self._datas, self.initial_state[None, :],
+                    np.ascontiguousarray(control[lost]), control_spec=control_spec, state=st, sensordata=sd,
+                )  # fmt: skip
+            state[lost], sensordata[lost] = st, sd
+            simulated[lost] = nstep
+            metrics = self.metrics_of(sensordata, state, control[:, :, :nj], windows)
         control = control[:, :, :nj]
-        self._count(metrics, windows, nstep, simulated)
+        self.steps.add(metrics, windows, nstep, simulated)
         trajectory = self._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
             return BatchResult(metrics=metrics, trajectory=trajectory)
         return replace(self._with_frames(metrics, state, windows, nstep), trajectory=trajectory)
-
-    # -- early stop --------------------------------------------------------------------------------
-    def _run_early_stop(
-        self,
-        models: list[mujoco.MjModel],
-        control: np.ndarray,
-        control_spec: int,
-        state: np.ndarray,
-        sensordata: np.ndarray,
-        windows: Windows,
-    ) -> np.ndarray:
-        """Fill state/sensordata as one full-length rollout would, each candidate simulated only
-        until its outcome is settled (rows after that repeat its last row); (B,) rows simulated."""
-        nb, nstep = state.shape[:2]
-        while len(self._cand_datas) < nb:
-            self._cand_datas.append(mujoco.MjData(self.model))
-        dt = self.config.timestep
-        chunk = np.maximum(1, np.rint(self.chunk_cycles * windows.period_s / dt)).astype(np.int64)
-        need = np.minimum(windows.end + margin_samples(self.config, dt), nstep)
-        jobs = [(b, models[b], int(chunk[b]), int(need[b]), int(windows.end[b])) for b in range(nb)]
-        args = (control, control_spec, state, sensordata)
-        if self._workers is None:
-            rows = [self._run_one(*job, *args) for job in jobs]
-        else:
-            rows = list(self._workers.map(lambda job: self._run_one(*job, *args), jobs))
-        return np.asarray(rows, dtype=np.int64)
-
-    def _run_one(
-        self,
-        b: int,
-        model: mujoco.MjModel,
-        chunk: int,
-        need: int,
-        end: int,
-        control: np.ndarray,
-        control_spec: int,
-        state: np.ndarray,
-        sensordata: np.ndarray,
-    ) -> int:
-        """Candidate b chunk by chunk on its own MjData; returns the rows it simulated."""
-        roll = getattr(self._local, "rollout", None)
-        if roll is None:  # one calling-thread Rollout per worker thread
-            roll = self._local.rollout = mj_rollout.Rollout(nthread=0)
-        d = self._cand_datas[b]
-        nstep = state.shape[1]
-        state0 = self.initial_state[None, :]
-        warm = np.zeros((1, self.model.nv))
-        a, e, rows = 0, 0, 0
-        while a < need:
-            e = rows = min(a + chunk, need)
-            out_state, out_sensor = state[b : b + 1, a:e], sensordata[b : b + 1, a:e]
-            roll.rollout(
-                [model], [d], state0, control[b : b + 1, a:e], control_spec=control_spec,
-                skip_checks=True, nstep=e - a, initial_warmstart=warm,
-                state=out_state, sensordata=out_sensor,
-            )  # fmt: skip
-            if np.any(d.warning.number):
-                # the full-length rollout stops at a warning and repeats its last row to the end:
-                # the fill below is then that rollout's own rows
-                rows = nstep
-                break
-            if self._settled(b, a, e, end, state, sensordata):
-                break
-            state0 = state[b : b + 1, e - 1]
-            warm = d.qacc_warmstart[None, :].copy()
-            a = e
-        state[b, e:] = state[b, e - 1]
-        sensordata[b, e:] = sensordata[b, e - 1]
-        if rows < nstep:
-            # fill, not simulation: the clock keeps running so that the fill is no stall (a
-            # divergence); nothing reads these rows (compute_metrics), `_confirm_stops` checks that
-            state[b, e:, 0] = self.t0 + self.config.timestep * np.arange(e + 1, nstep + 1)
-        return rows
-
-    def _confirm_stops(
-        self,
-        metrics: Metrics,
-        simulated: np.ndarray,
-        models: list[mujoco.MjModel],
-        control: np.ndarray,
-        control_spec: int,
-        state: np.ndarray,
-        sensordata: np.ndarray,
-        windows: Windows,
-    ) -> Metrics:
-        """A safety net: a candidate stopped for a fall or divergence that compute_metrics, on the
-        whole run, does not see (the chunk test reads the same rows with the same functions, so
-        only a last-bit difference of a vectorised arctan2 could do it) is simulated again in full
-        and the batch measured again, so the result never depends on where a chunk ended."""
-        need = np.minimum(windows.end + margin_samples(self.config, self.config.timestep), state.shape[1])
-        fall = _fall_sample(metrics, windows)
-        settled = np.asarray(metrics.diverged) | (np.asarray(metrics.fallen) & (fall < simulated))
-        lost = np.flatnonzero((simulated < need) & ~settled)
-        if lost.size == 0:
-            return metrics
-        st = np.empty((lost.size,) + state.shape[1:])
-        sd = np.empty((lost.size,) + sensordata.shape[1:])
-        self._pool.rollout(
-            [models[i] for i in lost], self._datas, self.initial_state[None, :], np.ascontiguousarray(control[lost]),
-            control_spec=control_spec, state=st, sensordata=sd,
-        )  # fmt: skip
-        state[lost], sensordata[lost] = st, sd
-        simulated[lost] = state.shape[1]
-        return self.metrics_of(sensordata, state, control[:, :, : len(self.joints)], windows)
-
-    def _settled(self, b: int, a: int, e: int, end: int, state: np.ndarray, sensordata: np.ndarray) -> bool:
-        """Did candidate b fall or diverge in rows [a, e), at or before its window's end? The same
-        tests as compute_metrics, so whatever it reads of this candidate is already simulated."""
-        hi = min(e, end + 1)
-        if hi <= a:
-            return False
-        cfg = self.config
-        div = divergence_step(
-            state[b : b + 1, a:hi], self.layout, cfg.timestep, self.t0, cfg.max_qvel, first_row=a
-        )
-        down = trunk_down(sensordata[b : b + 1, a:hi], self.layout, cfg, self.standing_height_m)
-        return bool(div[0] < hi or down.any())
-
-    def _count(self, metrics: Metrics, windows: Windows, nstep: int, simulated: np.ndarray | None) -> None:
-        nb = windows.end.shape[0]
-        full = np.full(nb, nstep, dtype=np.int64)
-        rows = full if simulated is None else simulated
-        failed = np.asarray(metrics.fallen)
-        settled = _fall_sample(metrics, windows)
-        c = self.steps
-        c.runs += 1
-        c.candidates += nb
-        c.simulated += int(rows.sum())
-        c.full += int(full.sum())
-        c.fallen_after += int(np.maximum(rows - settled, 0)[failed].sum())
-        c.fallen_after_full += int((full - settled)[failed].sum())
 
     def _trajectory(
         self, state: np.ndarray, sensordata: np.ndarray, control: np.ndarray, windows: Windows
@@ -505,11 +347,6 @@ class BatchSimulator:
         return BatchResult(
             metrics=metrics, qpos=qpos, frame_times=self.t0 + steps * dt, frames_valid=frames_valid
         )
-
-
-def _fall_sample(metrics: Metrics, windows: Windows) -> np.ndarray:
-    """(B,) a fallen candidate's first fall sample (upright_fraction = fall / end); end otherwise."""
-    return np.rint(np.asarray(metrics.upright_fraction) * np.maximum(windows.end, 1)).astype(np.int64)
 
 
 def set_ground_friction(model: mujoco.MjModel, mu: float) -> None:
