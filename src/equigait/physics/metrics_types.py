@@ -25,6 +25,8 @@ PER_HOOF = (
 @dataclass(frozen=True)
 class Metrics:
     distance_m: np.ndarray  # (B,) forward (+x) displacement of the trunk over the measured window
+    # (fallen: up to its first fall, 0 if before the window; a fallen or diverged candidate's other
+    # window measures are placeholders: its run ends at its fall, see metrics.compute_metrics)
     speed_mps: np.ndarray  # (B,) distance_m / measured duration
     energy_j: np.ndarray  # (B,) integral of sum_j |tau_j qdot_j| dt over the window (joint by joint)
     cost_of_transport: np.ndarray  # (B,) energy_j / (m g distance); inf where distance <= 0
@@ -53,7 +55,7 @@ class Metrics:
     upright_fraction: (
         np.ndarray
     )  # (B,) share of the run (up to the window's end) before the first fall; 1 if none
-    diverged: np.ndarray  # (B,) bool: NaN, MuJoCo warning, or exploding velocities
+    diverged: np.ndarray  # (B,) bool: NaN, MuJoCo warning, or exploding velocities (before any fall)
     period_s: np.ndarray  # (B,) gait period used
     hip_height_m: float
     mass_kg: float

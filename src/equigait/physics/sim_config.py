@@ -8,7 +8,9 @@ Policy (why each default):
   measured over the cycles after it, on each candidate's own window (gaits may differ in period;
   the batch is simulated to the longest).
 - Fallen: at any time up to the end of its window the trunk is below `fall_height_fraction` of its
-  standing height, or its roll or pitch exceeds `fall_tilt_deg`.
+  standing height, or its roll or pitch exceeds `fall_tilt_deg`. Its run ends there: distance is
+  measured up to the fall, what follows (a blow-up included) is not looked at, and the simulation
+  stops soon after it (physics/early_stop.py).
 - Diverged: MuJoCo flagged the step (it then resets the data and the rollout freezes: the time
   column stops advancing), a NaN appeared, or a joint speed exceeded `max_qvel`.
 - Contact: a hoof is loaded when its touch force exceeds `contact_fraction_bw` of body weight;
