@@ -163,3 +163,16 @@ def test_a_stop_that_the_metrics_do_not_confirm_is_simulated_again_in_full(spec,
         monkeypatch.setattr(sim._chunks, "settled", lambda *a: True)
         early = sim.run(gaits, kp_b, kv_b).metrics
     assert_same(early, full)
+
+
+def test_early_stop_is_bit_identical_with_kicks_and_pushes(spec, batch):
+    """Perturbed runs drive applied body forces through the control rows too (CTRL | XFRC)."""
+    gaits, kp_b, kv_b, _ = batch
+    cfg = SimConfig(cycles=CYCLES, nthread=2, kick_mps=0.3, kick_cycle=1.5, push_n=400.0, push_cycle=2.0)
+    with BatchSimulator(spec, cfg, early_stop=False) as full_sim:
+        full = full_sim.run(gaits, kp_b, kv_b).metrics
+    with BatchSimulator(spec, cfg) as sim:
+        early = sim.run(gaits, kp_b, kv_b).metrics
+        assert sim.steps.simulated < sim.steps.full
+    assert full.fallen.any() and not (full.fallen | full.diverged).all()
+    assert_same(early, full)
