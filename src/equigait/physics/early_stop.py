@@ -1,7 +1,6 @@
 """Early stop: simulate each candidate of a batch only until its outcome is settled.
 
-Each candidate runs in chunks of `chunk_cycles` of its own period on its own MjData and stops as
-soon as it fell or diverged up to its window's end (the tests of `metrics.compute_metrics`, which
+Each candidate runs in chunks of `chunk_cycles` of its own period and stops as soon as it fell or diverged up to its window's end (the tests of `metrics.compute_metrics`, which
 then reads nothing of it after that), or reached its window's end plus the metrics' look-ahead
 (`metrics.margin_samples`; a batch otherwise runs every candidate to its longest member's end).
 A chunk starts from the previous chunk's last full-physics state AND the solver's warm start
@@ -10,8 +9,10 @@ last bits), so every simulated row is bit-identical to one full-length `mujoco.r
 is every Metrics field (tests/physics/test_early_stop.py).
 
 Threads: the candidates are shared out to `nthread` Python threads, each calling a calling-thread
-`mujoco.rollout.Rollout` (it releases the GIL while it steps); a candidate is one task from its
-first chunk to its stop, so no thread waits for another between chunks.
+`mujoco.rollout.Rollout` (it releases the GIL while it steps) on the thread's own MjData; a
+candidate is one task from its first chunk to its stop, so no thread waits for another between
+chunks. One MjData per thread, not per candidate: a candidate's data stays in cache (one MjData per
+candidate cost ~5 % more CPU per step, measured with bench/simulation.py's batch).
 """
 
 from __future__ import annotations
@@ -85,8 +86,8 @@ def unconfirmed(
 
 
 class ChunkedRollout:
-    """The early-stop loop of one simulator: one MjData per candidate slot (it carries the
-    candidate's warm start from chunk to chunk), one calling-thread Rollout per worker thread."""
+    """The early-stop loop of one simulator: per worker thread, one calling-thread Rollout and one
+    MjData; a candidate runs all its chunks in one task on one thread, its warm start carried."""
 
     def __init__(
         self,
@@ -104,7 +105,6 @@ class ChunkedRollout:
         self.model, self.config, self.layout = model, config, layout
         self.t0, self.standing_height_m = t0, standing_height_m
         self.chunk_cycles = float(chunk_cycles)
-        self._datas: list[mujoco.MjData] = []
         self._local = threading.local()
         self._workers = ThreadPoolExecutor(nthread) if nthread > 1 else None
 
@@ -126,8 +126,6 @@ class ChunkedRollout:
         """Fill state/sensordata (B, nstep, .) as one full-length rollout would, each candidate
         simulated only until its outcome is settled; returns the (B,) rows simulated."""
         nb, nstep = state.shape[:2]
-        while len(self._datas) < nb:
-            self._datas.append(mujoco.MjData(self.model))
         chunk = np.maximum(1, np.rint(self.chunk_cycles * windows.period_s / self.config.timestep))
         need = needed_rows(windows, self.config, nstep)
         jobs = [(b, models[b], int(chunk[b]), int(need[b]), int(windows.end[b])) for b in range(nb)]
@@ -151,11 +149,12 @@ class ChunkedRollout:
         state: np.ndarray,
         sensordata: np.ndarray,
     ) -> int:
-        """Candidate b chunk by chunk on its own MjData; returns the rows it simulated."""
+        """Candidate b chunk by chunk on this thread's MjData; returns the rows it simulated."""
         roll = getattr(self._local, "rollout", None)
         if roll is None:
             roll = self._local.rollout = mj_rollout.Rollout(nthread=0)
-        d = self._datas[b]
+            self._local.data = mujoco.MjData(self.model)
+        d = self._local.data
         nstep = state.shape[1]
         state0 = initial_state[None, :]
         warm = np.zeros((1, self.model.nv))  # what a full rollout starts from
