@@ -4,6 +4,9 @@ One `BatchSimulator` holds what a generation needs between calls: a live `mujoco
 thread pool (the function form rebuilds its pool on every call), one MjData per thread, one MjModel
 copy per candidate slot (each candidate has its own spring-damper gains) and the output buffers.
 Everything a run needs is computed by numpy over the whole batch: the control table, the metrics.
+
+Early stop (`early_stop.py`; on unless a run records frames or trajectories) simulates each
+candidate only until its outcome is settled, with the same Metrics bit for bit.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from mujoco import rollout as mj_rollout
 from equigait.anatomy import names
 from equigait.gait.model import Gait
 from equigait.physics.control_table import batch_targets
+from equigait.physics.early_stop import CHUNK_CYCLES, ChunkedRollout, StepCount, unconfirmed
 from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
@@ -108,8 +112,12 @@ class BatchSimulator:
         *,
         mass_kg: float | None = None,
         hip_height_m: float | None = None,
+        early_stop: bool = True,
+        chunk_cycles: float = CHUNK_CYCLES,
     ) -> None:
         self.config = config or SimConfig()
+        self.early_stop = bool(early_stop)
+        self.steps = StepCount()
         if isinstance(spec_or_model, mujoco.MjModel):
             base = copy.copy(spec_or_model)
         else:
@@ -149,6 +157,10 @@ class BatchSimulator:
         self._pool = mj_rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         self._datas = [mujoco.MjData(base) for _ in range(self.nthread)]
         self._models: list[mujoco.MjModel] = []
+        self._chunks = ChunkedRollout(
+            base, self.config, self.layout, t0=self.t0, standing_height_m=self.standing_height_m,
+            nthread=self.nthread, chunk_cycles=chunk_cycles,
+        )  # fmt: skip
         self._control = _Buffer()
         self._state = _Buffer()
         self._sensordata = _Buffer()
@@ -158,6 +170,7 @@ class BatchSimulator:
         if self._pool is not None:
             self._pool.close()
             self._pool = None  # type: ignore[assignment]
+        self._chunks.close()
 
     def __enter__(self) -> BatchSimulator:
         return self
@@ -202,8 +215,10 @@ class BatchSimulator:
         *,
         record_qpos: bool = False,
         record_trajectory: bool = False,
+        early_stop: bool | None = None,
     ) -> BatchResult:
-        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order)."""
+        """Simulate every gait with its gains (kp, kv: (B, nj) or (nj,), joint_names() order).
+        early_stop None: the simulator's setting; recording frames or trajectories runs full length."""
         if self._pool is None:
             raise RuntimeError("BatchSimulator is closed")
         nb, nj = len(gaits), len(self.joints)
@@ -227,18 +242,38 @@ class BatchSimulator:
             control = self.control_table(gaits, nstep, out=self._control.view(nb, nstep, nj))
         state = self._state.view(nb, nstep, self.initial_state.size)
         sensordata = self._sensordata.view(nb, nstep, self.model.nsensordata)
+        stop = self.early_stop if early_stop is None else bool(early_stop)
+        simulated = None
         with _quiet_mujoco():
-            self._pool.rollout(
-                models,
-                self._datas,
-                self.initial_state[None, :],
-                control,
-                control_spec=control_spec,
-                state=state,
-                sensordata=sensordata,
-            )
+            if stop and not (record_qpos or record_trajectory):
+                simulated = self._chunks.run(
+                    models, self.initial_state, control, control_spec, state, sensordata, windows
+                )
+            else:
+                self._pool.rollout(
+                    models,
+                    self._datas,
+                    self.initial_state[None, :],
+                    control,
+                    control_spec=control_spec,
+                    state=state,
+                    sensordata=sensordata,
+                )
+        metrics = self.metrics_of(sensordata, state, control[:, :, :nj], windows)
+        lost = None if simulated is None else unconfirmed(metrics, windows, self.config, simulated, nstep)
+        if simulated is not None and lost is not None and lost.size:
+            # the early stop's safety net (see `early_stop.unconfirmed`): these run in full
+            st, sd = np.empty((lost.size, *state.shape[1:])), np.empty((lost.size, *sensordata.shape[1:]))
+            with _quiet_mujoco():
+                self._pool.rollout(
+                    [models[i] for i in lost], self._datas, self.initial_state[None, :],
+                    np.ascontiguousarray(control[lost]), control_spec=control_spec, state=st, sensordata=sd,
+                )  # fmt: skip
+            state[lost], sensordata[lost] = st, sd
+            simulated[lost] = nstep
+            metrics = self.metrics_of(sensordata, state, control[:, :, :nj], windows)
         control = control[:, :, :nj]
-        metrics = self.metrics_of(sensordata, state, control, windows)
+        self.steps.add(metrics, windows, nstep, simulated)
         trajectory = self._trajectory(state, sensordata, control, windows) if record_trajectory else None
         if not record_qpos:
             return BatchResult(metrics=metrics, trajectory=trajectory)
