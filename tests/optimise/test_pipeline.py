@@ -63,14 +63,13 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert [p["name"] for p in saved["phases"]] == ["sd", "gait"]
     # the final answer is re-checked over the validation cycles among the search's best phenotypes
     sel = saved["selection"]
-    assert 1 <= len(sel["candidates"]) <= 16 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
+    assert 1 <= len(sel["candidates"]) <= 8 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
     fits = [c["fitness"] for c in sel["candidates"]]
     assert fits == sorted(fits) and saved["best_fitness"] == fits[sel["chosen_rank"]]
     walks = [c["walks_validation"] for c in sel["candidates"]]
     robust = [c["robust"] for c in sel["candidates"]]
-    # of the candidates that walk the validation run, those passing the most conditions are kept
-    # (harder floors, kicks, pushes, the same walk at 1 and 0.5 ms), and of them the best over the
-    # validation run is chosen
+    # of the candidates that walk the validation run, the one passing the most conditions (harder
+    # floors, kicks, pushes, the same walk at 1 and 0.5 ms), then with the best validation fitness
     assert sel["conditions"] == [
         {"friction": 0.6},
         {"kick_mps": 0.1},
@@ -81,15 +80,17 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
         {"timestep": 0.0005, "same_walk": True},
     ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)
-    counts = [sum(c["conditions_passed"]) if c["walks_validation"] else -1 for c in sel["candidates"]]
-    assert all(len(c["conditions_passed"]) == 7 for c in sel["candidates"])
-    assert all(r == (n == 7) for r, n in zip(robust, counts, strict=True))
+    passed = [c["conditions_passed"] for c in sel["candidates"]]
+    assert all(len(p) == 7 and None not in p[:5] for p in passed)
+    # the finer timesteps are run for the (at most 3) leaders after the harder conditions only
+    assert sum(p[5] is not None for p in passed) == min(3, sum(walks))
     if any(walks):
-        vf = [
-            c["validation_fitness"] if n == max(counts) else float("inf")
-            for c, n in zip(sel["candidates"], counts, strict=True)
+        key = [
+            (-sum(bool(x) for x in p), c["validation_fitness"], i)
+            for i, (p, c) in enumerate(zip(passed, sel["candidates"], strict=True))
+            if c["walks_validation"]
         ]
-        assert sel["chosen_rank"] == vf.index(min(vf))
+        assert sel["chosen_rank"] == min(key)[2]
     else:
         assert sel["chosen_rank"] == 0
     assert saved["validation"]["fallen"] == (not any(walks))

@@ -26,7 +26,7 @@ from equigait.physics.mjx_backend import BACKENDS
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
-SELECTION_CANDIDATES = 16  # best distinct phenotypes of the last search re-checked over the validation cycles
+SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
 # settings left out of config.json at their default (added after run folders existed: see above)
 OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
