@@ -209,8 +209,13 @@ class ProcessPoolExecutor(_ExecutorBase):
             with _spawn_environment(WORKER_THREAD_ENV):
                 for i in indices:
                     futures[i] = pool.submit(_score_chunk, fitness, batch[spans[i].start : spans[i].stop])
-        except BrokenProcessPool:
-            pass  # the chunks not submitted count as lost with the others below
+        except (BrokenProcessPool, OSError):
+            # A worker that dies while later chunks are being submitted breaks the pool under the
+            # submitting thread: the next lazy spawn then fails with BrokenProcessPool or, in the
+            # race where the pool's management thread has already closed its pipes, with
+            # OSError("handle is closed"). Either way the chunks not submitted count as lost with
+            # the others below, and the pool is rebuilt (at most max_retries times).
+            pass
         _wait_all(futures.values())
         broken: list[int] = []
         for i in indices:  # chunk order, so the error raised for a buggy fitness is deterministic
