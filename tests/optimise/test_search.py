@@ -34,12 +34,12 @@ def _check_accounting(result: dict, out: Path) -> None:
     assert by_kind["search"] == sum(p["evaluations"] for p in result["phases"]) > 0
     sel = result["selection"]
     assert sel is not None and len(sel["candidates"]) > 0
-    # each candidate is simulated nominally and under each harder condition; the leaders that are
-    # run at the finer timesteps, nominally again and at each of them
+    # each candidate is simulated nominally and under each harder condition; the leaders also at
+    # each finer timestep (compared with their nominal runs above)
     fine = [i for i, c in enumerate(sel["conditions"]) if c.get("same_walk")]
     leaders = sum(c["conditions_passed"][fine[0]] is not None for c in sel["candidates"]) if fine else 0
     n_harder = len(sel["conditions"]) - len(fine)
-    expected = len(sel["candidates"]) * (1 + n_harder) + leaders * (1 + len(fine))
+    expected = len(sel["candidates"]) * (1 + n_harder) + leaders * len(fine)
     assert by_kind["selection"] == sel["evaluations"] == expected
     last = out / "phases" / f"{len(result['phases']) - 1}_{result['phases'][-1]['name']}"
     archive = ArchiveRecorder(last / ARCHIVE_NAME, None).archive()

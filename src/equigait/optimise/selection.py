@@ -7,8 +7,8 @@ walks the same walk there (same footfall order, speed within 5 %, every duty fac
 its nominal run: `walk_checks.LIMITS`). Of the candidates that walk the nominal run, those passing
 the most conditions are kept, and of them the one with the best gait fitness over the nominal
 validation run is the run's answer; the search's best if none walks. Only the `FINE_CHECKED`
-leaders after the harder conditions are run at the finer timesteps (each costs 2-4x a nominal run). Open-loop gaits optimised on a
-few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
+leaders after the harder conditions are run at the finer timesteps (each costs 2-4x a nominal
+run). Open-loop gaits optimised on a few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
 at the timestep they were tuned at; a near-best one that stays up everywhere is what a user wants
 to play. Every validation simulation is counted (`evaluations` of the selection document).
 """
@@ -66,9 +66,8 @@ def select_robust(
         lead = _order(passed.sum(axis=1), vfit, walks)[:FINE_CHECKED]
         if finer and lead.size:
             sub = [cands[i] for i in lead]
-            base = validation.simulate(sub).metrics
             for c, ev in enumerate(finer, start=len(harder)):
-                passed[lead, c] = _same_walk(base, ev.simulate(sub).metrics)
+                passed[lead, c] = _same_walk(metrics, ev.simulate(sub).metrics, rows=lead)
                 checked[lead, c] = True
         order = _order(passed.sum(axis=1), vfit, walks)
         rank = int(order[0]) if order.size else 0
@@ -93,7 +92,7 @@ def select_robust(
         "conditions": conditions,
         "archive_size": len(archive),
         "evaluations": len(ranked) * (1 + len(harder))
-        + (int(checked[:, -1].sum()) * (1 + len(finer)) if finer else 0),
+        + (int(checked[:, -1].sum()) * len(finer) if finer else 0),
         "wall_s": time.perf_counter() - t0,
     }
     return chosen, doc
@@ -109,12 +108,17 @@ def _walks(m: Any) -> np.ndarray:
     return ~(np.asarray(m.fallen) | np.asarray(m.diverged))
 
 
-def _same_walk(nominal: Any, fine: Any) -> np.ndarray:
-    """Per candidate: the finer-timestep run walks the same walk as the nominal one (walk checks)."""
-    v0, v1 = np.asarray(nominal.speed_mps), np.asarray(fine.speed_mps)
-    same_order = np.array([a == b for a, b in zip(nominal.footfall_order, fine.footfall_order, strict=True)])
+def _same_walk(nominal: Any, fine: Any, rows: np.ndarray | None = None) -> np.ndarray:
+    """Per candidate of `fine`: its finer-timestep run walks the same walk as its nominal run, row
+    `rows[i]` of `nominal` (default: row i), by the walk checks' limits. Metrics are per candidate
+    (never batch-dependent), so the nominal batch's rows serve without simulating them again."""
+    r = np.arange(len(fine.footfall_order)) if rows is None else np.asarray(rows)
+    v0, v1 = np.asarray(nominal.speed_mps)[r], np.asarray(fine.speed_mps)
+    orders0 = [nominal.footfall_order[i] for i in r]
+    same_order = np.array([a == b for a, b in zip(orders0, fine.footfall_order, strict=True)])
     duty = np.all(
-        np.abs(np.asarray(fine.duty_factors) - np.asarray(nominal.duty_factors)) <= LIMITS["dt_duty"], axis=1
+        np.abs(np.asarray(fine.duty_factors) - np.asarray(nominal.duty_factors)[r]) <= LIMITS["dt_duty"],
+        axis=1,
     )
     with np.errstate(invalid="ignore"):
         speed = np.abs(v1 - v0) <= LIMITS["dt_speed_rel"] * np.abs(v0)
