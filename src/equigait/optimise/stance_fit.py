@@ -32,7 +32,14 @@ from scipy.optimize import least_squares
 
 from equigait.anatomy import names
 from equigait.gait.model import Curve, Gait, Term
-from equigait.physics.hoof_path import LimbPath, StanceSummary, limb_joint_names, limb_paths, stance_summary
+from equigait.physics.hoof_path import (
+    LimbPath,
+    StanceSummary,
+    limb_joint_names,
+    limb_paths,
+    stance_summary,
+    stand_data,
+)
 
 FIT_HOOVES = ("LF", "LH")  # right limbs share the left limbs' channel curves, half a cycle apart
 
@@ -106,12 +113,14 @@ def fit_stance(
     swing_mid = (phase > cfg.duty_factor + 0.1) & (phase < 0.9)
     back = sweep * (0.5 - phase / cfg.duty_factor)  # straight back at constant speed, centred
 
+    data = stand_data(model)  # one MjData for every evaluation of the fit
+
     def paths(coeffs: np.ndarray) -> dict[str, LimbPath]:
         angles = coeffs @ basis.T  # (C, N)
         out: dict[str, LimbPath] = {}
         for h in FIT_HOOVES:
             rows = [channels.index(names.channel_of_joint(j)) for j in joints[h]]
-            out[h] = limb_paths(model, dict(zip(joints[h], angles[rows], strict=True)), phase, h)
+            out[h] = limb_paths(model, dict(zip(joints[h], angles[rows], strict=True)), phase, h, data)
         return out
 
     nc = coeffs0.size

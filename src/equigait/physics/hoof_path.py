@@ -63,10 +63,17 @@ def limb_joint_names(hoof: str) -> tuple[str, ...]:
 
 
 def limb_paths(
-    model: mujoco.MjModel, angles_deg: dict[str, np.ndarray], phase: np.ndarray, hoof: str
+    model: mujoco.MjModel,
+    angles_deg: dict[str, np.ndarray],
+    phase: np.ndarray,
+    hoof: str,
+    data: mujoco.MjData | None = None,
 ) -> LimbPath:
-    """The sole path of `hoof` for joint angles `angles_deg[joint]` (N,) at curve phases `phase`."""
-    data = stand_data(model)
+    """The sole path of `hoof` for joint angles `angles_deg[joint]` (N,) at curve phases `phase`.
+
+    `data`: a `stand_data(model)` to reuse across calls (a fit evaluates paths hundreds of times);
+    only this limb's joints are moved, and they are set from scratch on every call."""
+    data = stand_data(model) if data is None else data
     joints = limb_joint_names(hoof)
     qadr = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in joints]
     geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(hoof)}_sole")
