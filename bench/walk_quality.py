@@ -5,7 +5,9 @@
 A RUN_DIR is an `equigait optimise` run (config.json, best_gait.toml, best_sd.toml) or a herd folder
 (herd.json; every horse's run under horses/). Each best gait is replayed for 20 cycles nominally, at
 floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (definitions
-and limits: equigait.fitness.walk_checks). The last line reads walk_checks_passed=<passed>/<total>.
+and limits: equigait.fitness.walk_checks). Beyond that list, each is also replayed on a grippier floor
+(friction 1.2; `extra_checks_passed`, counted apart). The last line reads
+walk_checks_passed=<passed>/<total>.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=20.0)
     args = ap.parse_args()
     passed = total = 0
+    extra_passed = extra_total = 0
     for d in args.dirs:
         for run in run_dirs(d):
             cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
@@ -61,9 +64,14 @@ def main() -> None:
             print("| check | passed | value |\n|---|---|---|")
             for c in report.checks:
                 print(f"| {c.name} | {'yes' if c.passed else 'NO'} | {c.value} |")
+            for c in report.extra:
+                print(f"| (extra) {c.name} | {'yes' if c.passed else 'NO'} | {c.value} |")
             print(f"passed {report.passed}/{report.total}")
             passed += report.passed
             total += report.total
+            extra_passed += sum(c.passed for c in report.extra)
+            extra_total += len(report.extra)
+    print(f"extra_checks_passed={extra_passed}/{extra_total}")
     print(f"walk_checks_passed={passed}/{total}")
 
 

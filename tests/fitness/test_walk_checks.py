@@ -6,6 +6,7 @@ import numpy as np
 
 from equigait.anatomy import build_spec
 from equigait.fitness.walk_checks import check_walk
+from equigait.gait import Gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.default_walk import default_walk, scaled_gait
 
@@ -26,3 +27,19 @@ def test_checks_fail_for_a_walk_that_falls() -> None:
     stiff = check_walk(spec, w.gait, w.kp * 50.0, w.kv, cycles=2.0)
     assert not {c.name: c for c in stiff.checks}["omega*dt <= 1 every joint"].passed
     assert np.isfinite(report.nominal.speed_mps[0])
+
+
+def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse() -> None:
+    spec = build_spec(365.0)
+    w = default_walk(spec)
+    # the shipped default walk at 365 d walks at friction 0.8 and falls at 1.0 and 1.2: it relies on
+    # its hooves sliding (measured: `equigait simulate --age 365 --cycles 20 --friction 1.2`)
+    sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
+    assert [c.name for c in sliding.extra] == ["same walk at friction 1.2"]
+    assert {c.name: c for c in sliding.checks}["never falls"].passed
+    assert not sliding.extra[0].passed
+    # a horse standing square (every target its standing angle) stands at any friction
+    standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)
+    still = check_walk(spec, standing, w.kp, w.kv, cycles=4.0)
+    assert {c.name: c for c in still.checks}["never falls"].passed
+    assert still.extra[0].passed

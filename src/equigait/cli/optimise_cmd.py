@@ -28,6 +28,7 @@ from equigait.cli.options import (
     Executor,
     FitnessFile,
     Generations,
+    GripFriction,
     Growth,
     Params,
     Population,
@@ -129,6 +130,7 @@ def optimise_command(
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
+    grip_friction: GripFriction = 0.0,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -160,6 +162,7 @@ def optimise_command(
         conformation=tuple(sorted(parse_conformation(conformation).items())),
         breed_file=str(growth) if growth else None,
         backend=backend,
+        grip_friction=grip_friction,
         **calibration_fields(calibration),
     )
     with flag_errors(AGE_FLAGS):

@@ -142,3 +142,11 @@ CalibrationDir = Annotated[
         "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
     ),
 ]
+GripFriction = Annotated[
+    float,
+    typer.Option(
+        "--grip-friction",
+        help="Also score every candidate on a floor of this higher friction (the worse run counts) and "
+        "check it in the final selection: a walk should not need its hooves to slide. 0: off.",
+    ),
+]

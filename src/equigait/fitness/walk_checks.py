@@ -12,6 +12,12 @@ checked against fixed limits (the walks issue's list; limits are data, in `LIMIT
   +-300 N x 0.2 s lateral push (at cycle 2);
 - at 1 ms and 0.5 ms: does not fall, same footfall order, speed within 5 % and every duty factor
   within 0.03 of the 2 ms run.
+
+Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals stay comparable):
+- walks on a grippier floor, friction 1.2 [ESTIMATE: rubber-like footing]: does not fall, same
+  footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly
+  moves). A walk that falls or stalls when the ground
+  grips better relies on its hooves sliding (its limbs fight each other and slip relieves them).
 """
 
 from __future__ import annotations
@@ -50,6 +56,8 @@ LIMITS: Mapping[str, float] = MappingProxyType(
         "push_n": 300.0,
         "dt_speed_rel": 0.05,
         "dt_duty": 0.03,
+        "grip_friction": 1.2,
+        "grip_speed_rel": 0.10,
     }
 )
 
@@ -65,6 +73,7 @@ class Check:
 class WalkReport:
     checks: tuple[Check, ...]
     nominal: Metrics
+    extra: tuple[Check, ...] = ()  # beyond the issue's list (module docstring)
 
     @property
     def passed(self) -> int:
@@ -157,7 +166,21 @@ def check_walk(
             same,
             f"{f.footfall_order[0] or '-'} speed {f.speed_mps[0]:.3f} duty {_fmt(f.duty_factors[0])}",
         )
-    return WalkReport(tuple(checks), m)
+    grip = run(friction=L["grip_friction"])
+    v0 = abs(float(m.speed_mps[0]))
+    grips = (
+        _walks(grip)
+        and grip.footfall_order[0] == m.footfall_order[0]
+        and abs(float(grip.speed_mps[0]) - float(m.speed_mps[0])) <= max(L["grip_speed_rel"] * v0, 0.02)
+    )
+    extra = (
+        Check(
+            f"same walk at friction {L['grip_friction']:g}",
+            bool(grips),
+            f"{grip.footfall_order[0] or '-'} speed {grip.speed_mps[0]:.3f}",
+        ),
+    )
+    return WalkReport(tuple(checks), m, extra)
 
 
 def _fmt(values: np.ndarray, unit: str = "") -> str:

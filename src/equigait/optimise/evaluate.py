@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -54,6 +54,10 @@ class PhenotypeFitness:
     b: tuple[float, ...]
     gait_config: GaitFitnessConfig
     sd_config: SDFitnessConfig
+    # > 0: every candidate is also simulated on a floor of this (higher) friction and scored by the
+    # worse of the two runs. A walk that falls or changes when the ground grips better depends on
+    # its hooves sliding (the limbs fight and slip relieves them); a real walk does not.
+    grip_friction: float = 0.0
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -75,8 +79,14 @@ class PhenotypeFitness:
         k, b = sd_of(ph, channels)
         return Candidate(gait, k, b)
 
-    def simulate(self, candidates: Sequence[Candidate], *, record_qpos: bool = False) -> BatchResult:
-        sim = simulator(self.horse, self.sim)
+    def simulate(
+        self,
+        candidates: Sequence[Candidate],
+        *,
+        record_qpos: bool = False,
+        sim_config: SimConfig | None = None,
+    ) -> BatchResult:
+        sim = simulator(self.horse, sim_config or self.sim)
         kp = np.empty((len(candidates), len(joint_names())))
         kv = np.empty_like(kp)
         for i, c in enumerate(candidates):
@@ -96,5 +106,9 @@ class PhenotypeFitness:
     def __call__(self, phenotypes: Sequence[str]) -> list[float]:
         if not phenotypes:
             return []
-        result = self.simulate([self.candidate(p) for p in phenotypes])
-        return [float(v) for v in self.score(result.metrics)]
+        cands = [self.candidate(p) for p in phenotypes]
+        scores = self.score(self.simulate(cands).metrics)
+        if self.grip_friction > 0:
+            grip = self.simulate(cands, sim_config=replace(self.sim, friction=self.grip_friction))
+            scores = np.maximum(scores, self.score(grip.metrics))
+        return [float(v) for v in scores]
