@@ -9,11 +9,12 @@ fitness at least 10 % below that phase's own start point.
 
 "Start point": the best of the final phase's generation 0 (its `stats.csv` row 0), on the same
 fitness. Generation 0 holds the phase's centre individual (the base gait, data/base_gait.toml
-scaled to the horse, i.e. `Pipeline.seed_gait`, on the s-d the phase starts from) and elitism
+scaled to the horse, i.e. `Pipeline.base_gait`, on the s-d the phase starts from) and elitism
 keeps the best, so the final best can never be worse: the check asks whether evolution found
 something better than where it started, and fails with `--generations 0`. The start point is at
 most the centre individual's fitness, so this is stricter than comparing with the base gait. The
-reconstructed walk seed (`result.json`'s `seed_gait_fitness`, data/walk_seed.toml) is not where the
+reconstructed walk seed (`result.json`'s `walk_seed_fitness`, `seed_gait_fitness` in older runs;
+data/walk_seed.toml) is not where the
 search starts and falls over on most horses; it and the base gait on the swept s-d
 (`base_gait_fitness`) are printed for reference only.
 
@@ -35,6 +36,7 @@ from equigait.ge import load_params
 from equigait.ge.stats import read_stats_csv
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline
+from equigait.optimise.reporting import result_field
 
 # "Well below": the best must beat the start point by at least 10 %, a margin well past the
 # fitness differences of re-simulating the same gait; a search that found nothing fails.
@@ -99,7 +101,7 @@ def main() -> None:
         print(f"  [{'x' if ok else ' '}] {label}")
     print(
         f"  (reference, not the start point: base gait on the swept s-d {r['base_gait_fitness']:.4g}, "
-        f"reconstructed walk seed {r['seed_gait_fitness']:.4g}; final gait fitness {r['gait_fitness']:.4g})"
+        f"reconstructed walk seed {result_field(r, 'walk_seed_fitness'):.4g}; final gait fitness {r['gait_fitness']:.4g})"
     )
     rate = evals / phase_wall if phase_wall > 0 else 0.0
     print(

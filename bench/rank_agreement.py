@@ -52,7 +52,7 @@ def score(out: Path) -> None:
                     pipe = Pipeline(cfg, Path(tmp) / "run")
                     k, b = joint_gains_to_channels(pipe.start.base_kp * km, pipe.start.base_kv * bm)
                     index = 0 if phase == "sd" else 1
-                    problem = pipe.problem(index, phase, phase, params.generations, pipe.seed_gait, k, b)
+                    problem = pipe.problem(index, phase, phase, params.generations, pipe.base_gait, k, b)
                     grammar = parse_grammar(
                         problem.grammar_text, dialect=dialect_for(problem.params.codon_consumption)
                     )

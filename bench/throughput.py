@@ -42,7 +42,7 @@ def population(pipe: Pipeline, phase: str, generation: int) -> tuple[PhenotypeFi
     sweep = pipe.run_sweep()
     k, b = np.array(sweep.k), np.array(sweep.b)
     index = 0 if phase == "sd" else 1
-    problem = pipe.problem(index, phase, phase, pipe.config.params.generations, pipe.seed_gait, k, b)
+    problem = pipe.problem(index, phase, phase, pipe.config.params.generations, pipe.base_gait, k, b)
     grammar = parse_grammar(
         problem.grammar_text,
         source=problem.grammar_source,

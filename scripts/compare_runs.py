@@ -14,11 +14,22 @@ import json
 import sys
 from pathlib import Path
 
+from equigait.optimise.reporting import result_field
+
 STATS_FIELDS = ("best", "mean", "std", "invalids", "unique_phenotypes", "mean_used_codons")
 RESULT_FIELDS = (
     "best_fitness", "gait_fitness", "sd_fitness", "combined_fitness", "base_gait_fitness",
-    "seed_gait_fitness", "metrics", "validation", "sweep_best_multipliers",
+    "walk_seed_fitness", "metrics", "validation", "sweep_best_multipliers",
 )  # fmt: skip
+
+
+def _field(result: dict[str, object], key: str) -> object:
+    """The field under its current name or, in a run written before the rename, its old one
+    (`equigait.optimise.reporting.RENAMED_RESULT_KEYS`), so an old REF_DIR compares with a new run."""
+    try:
+        return result_field(result, key)
+    except KeyError:
+        return None
 
 
 def _stats(path: Path) -> list[tuple[str, ...]]:
@@ -35,8 +46,9 @@ def compare(ref: Path, new: Path, *, skip_stats_of: tuple[str, ...] = ()) -> lis
             continue
         ra, rb = (json.loads((d / "result.json").read_text()) for d in (a, b))
         for k in RESULT_FIELDS:
-            if ra.get(k) != rb.get(k):
-                diffs.append(f"{run}: result.json {k}: {str(ra.get(k))[:60]} != {str(rb.get(k))[:60]}")
+            va, vb = _field(ra, k), _field(rb, k)
+            if va != vb:
+                diffs.append(f"{run}: result.json {k}: {str(va)[:60]} != {str(vb)[:60]}")
         pa = [(p["name"], p["best_phenotype"], p["best_fitness"]) for p in ra["phases"]]
         pb = [(p["name"], p["best_phenotype"], p["best_fitness"]) for p in rb["phases"]]
         if pa != pb:

@@ -20,7 +20,7 @@ def _setup(tmp_path: Path, nthread: int):  # type: ignore[no-untyped-def]
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=4, elite_size=1)
     cfg = OptimiseConfig(age_days=300.0, params=params, cycles=2.0)
     pipe = Pipeline(cfg, tmp_path / f"run{nthread}", nthread=nthread)
-    gait = pipe.seed_gait
+    gait = pipe.base_gait
     fitness = pipe.evaluator("gait", gait, np.full(12, 3000.0), np.full(12, 150.0))
     grammar = parse_grammar(gait_grammar(gait_space(gait)))
     return params, fitness, grammar

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -18,8 +19,10 @@ from equigait.gait.io import load_gait
 from equigait.ge import load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline, phase_plan
+from equigait.optimise.reporting import result_field
 from equigait.physics.sd_io import load_sd
 
+REPO = Path(__file__).resolve().parents[2]
 AGE = 365.0
 TINY = ["--generations", "1", "--population", "6", "--cycles", "2"]
 
@@ -218,3 +221,46 @@ def test_result_json_writes_a_fallen_horse_inf_as_null(tmp_path: Path) -> None:
     path = tmp_path / "r.json"
     write_json(path, {"cost_of_transport": float("inf"), "xs": [np.float64("nan"), 1.5], "n": np.int64(3)})
     assert json.loads(path.read_text()) == {"cost_of_transport": None, "xs": [None, 1.5], "n": 3}
+
+
+def test_result_json_names_the_walk_seed_and_old_runs_still_read(tmp_path: Path) -> None:
+    """`walk_seed_fitness` is the walk seed's, apart from the base gait's (the search's start); a
+    run folder from before the rename (`seed_gait_fitness`) still reads and still resumes."""
+    new = tmp_path / "new" / "run"
+    result = Pipeline(tiny_config(), new).run()
+    saved = json.loads((new / "result.json").read_text())
+    assert "seed_gait_fitness" not in saved
+    assert saved["walk_seed_fitness"] == result["walk_seed_fitness"]
+    # two different gaits, scored apart (walk seed about 9.4, base gait about 5.0 here)
+    assert saved["walk_seed_fitness"] != saved["base_gait_fitness"]
+    assert result_field(saved, "walk_seed_fitness") == saved["walk_seed_fitness"]
+
+    old = tmp_path / "old" / "run"
+    shutil.copytree(new, old)
+    doc = dict(saved)
+    doc["seed_gait_fitness"] = doc.pop("walk_seed_fitness")
+    (old / "result.json").write_text(json.dumps(doc))
+    assert result_field(doc, "walk_seed_fitness") == saved["walk_seed_fitness"]
+    with pytest.raises(KeyError, match="walk_seed_fitness"):
+        result_field({"base_gait_fitness": 1.0}, "walk_seed_fitness")
+
+    # scripts/compare_runs.py reads either name: the old folder equals the new one, and a changed
+    # old value is still seen as a difference
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+    compare = [sys.executable, str(REPO / "scripts" / "compare_runs.py"), str(old.parent), str(new.parent)]
+    r = subprocess.run(compare, capture_output=True, text=True, env=env, timeout=120)
+    assert (r.returncode, r.stdout.strip()) == (0, "identical"), r.stdout + r.stderr
+    doc["seed_gait_fitness"] += 1.0
+    (old / "result.json").write_text(json.dumps(doc))
+    r = subprocess.run(compare, capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 1 and "walk_seed_fitness" in r.stdout, r.stdout + r.stderr
+
+    # the old folder's config.json is unchanged by the rename, so rerunning it resumes (nothing is
+    # searched again) and rewrites result.json under the new name
+    config, stats = (old / "config.json").read_bytes(), (old / "stats.csv").read_bytes()
+    again = Pipeline(tiny_config(), old).run()
+    assert (old / "config.json").read_bytes() == config
+    assert (old / "stats.csv").read_bytes() == stats  # no generation run again
+    assert again["walk_seed_fitness"] == saved["walk_seed_fitness"]
+    assert again["best_fitness"] == saved["best_fitness"]
+    assert "seed_gait_fitness" not in json.loads((old / "result.json").read_text())

@@ -33,7 +33,7 @@ def test_metrics_do_not_depend_on_the_batch_or_thread_count() -> None:
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=75)
     cfg = OptimiseConfig(age_days=300.0, params=params, cycles=2.0)
     pipe = Pipeline(cfg, Path(tempfile.mkdtemp()) / "run")
-    gait = pipe.seed_gait
+    gait = pipe.base_gait
     fitness = pipe.evaluator("gait", gait, np.full(12, 3000.0), np.full(12, 150.0))
     grammar = parse_grammar(gait_grammar(gait_space(gait)))
     cands = [fitness.candidate(p) for p in Engine(grammar, params, seed=3).ask()]

@@ -38,8 +38,8 @@ def averaged_sd_scores(out: Any, records: Sequence[RunRecord]) -> dict[str, dict
         k_mean, b_mean = np.mean(ks, axis=0), np.mean(bs, axis=0)
         # Opening a finished run's directory only checks its config; nothing is rerun or rewritten.
         pipe = Pipeline(runs[0].spec.optimise_config(), run_dir(out, runs[0].spec), nthread=1)
-        ev = pipe.evaluator("sd", pipe.seed_gait, k_mean, b_mean)
-        metrics = ev.simulate([Candidate(pipe.seed_gait, k_mean, b_mean)]).metrics
+        ev = pipe.evaluator("sd", pipe.base_gait, k_mean, b_mean)
+        metrics = ev.simulate([Candidate(pipe.base_gait, k_mean, b_mean)]).metrics
         scores[model] = {
             "runs": len(runs),
             "k": k_mean.tolist(),

@@ -4,7 +4,7 @@ No tabulated walk curves or Fourier coefficients were found (equine-data.md §4.
 each channel is rebuilt from published peak values and timings as a small set of keyframes
 (phase, degrees), joined by a periodic monotone cubic (Fritsch-Butland PCHIP), which passes through
 every keyframe, never overshoots, and makes every local extremum a keyframe. This module writes
-`data/walk_curves.csv`; `equigait gait fit` / `seed.build_seed_gait` turn that into the seed gait.
+`data/walk_curves.csv`; `equigait gait fit` / `seed.fit_seed` turn that into the walk seed gait.
 
 Conventions (ARCHITECTURE.md): degrees relative to square standing, q > 0 = flexion (protraction
 for shoulder and hip, lowering for neck and head). Each limb channel is over ITS OWN stride with

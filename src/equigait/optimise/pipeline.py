@@ -90,7 +90,9 @@ class Pipeline:
         if base_gait is None:
             base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
         self.start = start_point(self.spec, base_gait)
-        self.seed_gait = self.start.base_gait  # the search's start: the base gait, transferred
+        # the search's start (its centre individual's gait): the base gait, transferred to this horse;
+        # not the walk seed (`self.start.walk_seed`), which is only scored for reference
+        self.base_gait = self.start.base_gait
         self.plan = phase_plan(config.approach, config.params.generations)
         self.dir.prepare(config)
 
@@ -112,7 +114,7 @@ class Pipeline:
     def run(self) -> dict[str, Any]:
         with exclusive_dir(self.out, "equigait optimise"):
             sw = self.run_sweep()
-            gait, k, b = self.seed_gait, np.array(sw.k), np.array(sw.b)
+            gait, k, b = self.base_gait, np.array(sw.k), np.array(sw.b)
             outcomes: list[PhaseOutcome] = []
             for index, (name, mode, gens) in enumerate(self.plan):
                 o = self.run_phase(index, name, mode, gens, gait, k, b)
@@ -141,10 +143,10 @@ class Pipeline:
         if done is not None:
             return done
         t0 = time.perf_counter()
-        ev = self.evaluator("sd", self.seed_gait, [0.0] * 12, [0.0] * 12)
+        ev = self.evaluator("sd", self.base_gait, [0.0] * 12, [0.0] * 12)
         cfg = self.config
         result = sweep(
-            ev, self.seed_gait, self.start.base_kp, self.start.base_kv, self.base_range,
+            ev, self.base_gait, self.start.base_kp, self.start.base_kv, self.base_range,
             k_steps=cfg.sweep_k_steps, b_steps=cfg.sweep_b_steps, geometric=geometric,
         )  # fmt: skip
         write_json(self.dir.file(name), result.to_json())
@@ -231,4 +233,4 @@ class Pipeline:
         return chosen
 
     def load_phenotype(self, text: str, *, source: str) -> Candidate:
-        return load_phenotype(self.dir, self.seed_gait, text, source=source)
+        return load_phenotype(self.dir, self.base_gait, text, source=source)

@@ -12,7 +12,7 @@ selection over every segment of a resumed run (`wall_s_by_kind`), plus the repor
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
@@ -34,6 +34,22 @@ from equigait.optimise.transfer import StartPoint
 from equigait.physics.sd_io import save_sd
 
 REPORT_SIMULATIONS = 4  # best, base gait, walk seed (search cycles) + best (validation cycles)
+
+# result.json keys under their former names: run folders written before a rename still hold the
+# old key, and a reader must not tell such a run apart (`result_field`). `seed_gait_fitness` was
+# the walk seed's fitness, a name easily misread as the search's start (the base gait).
+RENAMED_RESULT_KEYS = {"walk_seed_fitness": "seed_gait_fitness"}
+
+
+def result_field(result: Mapping[str, Any], key: str) -> Any:
+    """`result[key]` from a result.json of any version: the current key, else its former name
+    (`RENAMED_RESULT_KEYS`); KeyError naming the current key if neither is there."""
+    if key in result:
+        return result[key]
+    old = RENAMED_RESULT_KEYS.get(key)
+    if old is not None and old in result:
+        return result[old]
+    raise KeyError(key)
 
 
 @dataclass(frozen=True)
@@ -114,7 +130,7 @@ def write_result(
         "sd_fitness": float(s[0]),
         "combined_fitness": float(g[0] + s[0]),
         "base_gait_fitness": float(g[1]),
-        "seed_gait_fitness": float(g[2]),
+        "walk_seed_fitness": float(g[2]),
         "metrics": m.candidate(0),
         "validation_cycles": cfg.validation_cycles,
         "validation": mv.candidate(0),

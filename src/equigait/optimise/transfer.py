@@ -30,7 +30,7 @@ class StartPoint:
     kp = c_j m g h, so a multiplier means the same stiffness relative to body weight at any age)."""
 
     base_gait: Gait  # the search's start (`result.json`: base_gait_fitness)
-    walk_seed: Gait  # the unoptimised reconstruction (`result.json`: seed_gait_fitness)
+    walk_seed: Gait  # the unoptimised reconstruction (`result.json`: walk_seed_fitness)
     base_kp: np.ndarray
     base_kv: np.ndarray
 
