@@ -15,6 +15,9 @@ from pathlib import Path
 import pytest
 
 from equigait.cli.main import main
+from equigait.ge import load_params
+from equigait.io import data_path, write_json
+from equigait.optimise.config import OptimiseConfig
 
 # A gait file with an unknown channel for `sd_of`-style edits is covered by tests/optimise.
 LATIN1 = "# caf\xe9\n".encode("latin-1")  # 0xe9 alone is not UTF-8
@@ -74,6 +77,14 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     (f["herd_cfg"] / "herd_config.json").write_bytes(b"\xff\xfe{")
     f["no_ckpt"] = d / "no_ckpt"
     f["no_ckpt"].mkdir()
+    # a run folder as `optimise` starts it (its config.json, written the way RunDir writes it), so
+    # `play` gets past the folder and reads the phenotype file itself
+    f["valid_run"] = d / "valid_run"
+    f["valid_run"].mkdir()
+    write_json(
+        f["valid_run"] / "config.json",
+        OptimiseConfig(age_days=365.0, params=load_params(data_path("table1.toml"))).to_json(),
+    )
     return f
 
 
@@ -148,6 +159,7 @@ ROWS: list[tuple[list[str], str]] = [
     (["herd", "--out", "{herd_horse}", "--count", "1"], "phase.json: line 1"),
     (["calibrate", "--out", "{tmp}/c1", "--cycles", "0"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c2", "--cycles", "nan"], "--cycles"),
+    (["calibrate", "--out", "{tmp}/c5", "--cycles", "-1"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c3", "--rounds", "0"], "--rounds"),
     (["calibrate", "--out", "{tmp}/c4", "--rounds", "1000000"], "--rounds"),
     (["play", "{cfg_corrupt}", "{latin1_txt}"], "config.json"),
@@ -157,6 +169,8 @@ ROWS: list[tuple[list[str], str]] = [
     (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "0"], "--cycles"),
     (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "-1"], "--cycles"),
     (["play", "{cfg_corrupt}", "{latin1_txt}", "--cycles", "nan"], "--cycles"),
+    (["play", "{valid_run}", "{latin1_txt}"], "latin1.txt: phenotype file is not UTF-8"),
+    (["play", "{valid_run}", "{tmp}/no_such_phenotype.txt"], "no_such_phenotype.txt: cannot read"),
     # experiment
     (["experiment", "report", "--out", "{exp_corrupt}"], "manifest.json"),
     (["experiment", "report", "--out", "{exp_latin1}"], "manifest.json"),
