@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import csv
+import html
 import json
 import re
 from pathlib import Path
@@ -13,7 +14,9 @@ from equigait.cli.main import main
 from equigait.experiments.collect import COLUMNS
 from equigait.experiments.design import ExperimentConfig, run_seed, run_specs
 from equigait.experiments.figures import FIGURES
-from equigait.optimise.config import phase_seed
+from equigait.experiments.report import ACCOUNTING
+from equigait.optimise.config import SELECTION_CANDIDATES, phase_seed
+from equigait.optimise.selection import FINE_CHECKED
 
 
 def test_csv_has_one_row_per_generation_of_every_phase(experiment: Path) -> None:
@@ -57,6 +60,18 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
         assert (experiment / name).read_bytes()[:4] == b"\x89PNG"
     assert summary["runs_finished"] == summary["runs_total"] == 8
     assert set(summary["averaged_sd"]) == {"I", "II"}
+    # The method section states the final selection the runs went through, and how it is counted.
+    assert html.escape(ACCOUNTING) in text
+    for words in (
+        f"{SELECTION_CANDIDATES} best distinct phenotypes",
+        "friction 0.6",
+        "kicks of ±0.1 m/s",
+        "pushes of ±300 N",
+        f"The {FINE_CHECKED} leaders are then re-run at finer timesteps (1 ms and 0.5 ms)",
+        "the one passing the most conditions is kept, ties going to the best validation fitness",
+        "the selection's validation runs",
+    ):
+        assert words in ACCOUNTING, words
 
 
 def test_claims_with_two_runs_are_not_testable(experiment: Path) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import base64
 import html
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +26,10 @@ from equigait.experiments.layout import load_manifest
 from equigait.experiments.models import model_info
 from equigait.experiments.sd_average import averaged_sd_scores
 from equigait.experiments.tables import COST, QUALITY, labels, table
+from equigait.fitness.walk_checks import LIMITS
 from equigait.io import atomic_write_text, jsonable, write_json
+from equigait.optimise.config import SELECTION_CANDIDATES, SELECTION_KICK_CYCLE, OptimiseConfig
+from equigait.optimise.selection import FINE_CHECKED
 
 SUMMARY = "summary.json"
 REPORT = "report.html"
@@ -181,15 +184,33 @@ def _img(path: Path) -> str:
     )
 
 
-ACCOUNTING = (
-    "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred base "
-    "gait, the swept s-d values) in their first generation, both report the best they ever evaluated, and "
-    "the final answer of both is chosen by the same selection: the 8 best phenotypes of the last search's "
-    "archive are re-simulated over the validation cycles and the best that does not fall is kept. "
-    "Evaluation counts in the figures and claims are the searches' fitness calls (start point included); "
-    "each run's result.json counts every simulation, by kind in evaluations_by_kind: the s-d range sweep, "
-    "the searches, the selection's validation runs and the report's runs."
-)
+def _accounting() -> str:
+    """The method paragraph, from the selection's own settings: every experiment run uses
+    `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`), so the text says what
+    the runs did and changes when the selection does."""
+    f = {x.name: x.default for x in fields(OptimiseConfig)}
+    steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
+    return (
+        "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred "
+        "base gait, the swept s-d values) in their first generation, both report the best they ever "
+        "evaluated, and the final answer of both is chosen by the same selection: the "
+        f"{SELECTION_CANDIDATES} best distinct phenotypes of the last search's archive (from every "
+        "generation) are re-simulated over the validation cycles, nominally and under harder conditions "
+        f"(floor friction {f['selection_friction']:g}, lateral kicks of ±{f['selection_kick_mps']:g} m/s "
+        f"and pushes of ±{f['selection_push_n']:g} N at cycle {SELECTION_KICK_CYCLE:g}); a candidate passes "
+        f"a condition when it walks it without falling or diverging. The {FINE_CHECKED} leaders are then re-run at "
+        f"finer timesteps ({steps}) and pass each one where they walk the same walk (same footfall order, "
+        f"speed within {LIMITS['dt_speed_rel']:.0%}, duty factors within {LIMITS['dt_duty']:g}). Of the candidates that walk the nominal run, the "
+        "one passing the most conditions is kept, ties going to the best validation fitness; the "
+        "search's best if none walks. Evaluation counts in the figures and claims are the searches' "
+        "fitness calls (start point included); each run's result.json counts every simulation, by kind "
+        "in evaluations_by_kind: the s-d range sweep, the searches, the selection's validation runs "
+        "(every candidate's nominal and harder runs and the leaders' finer-timestep runs) and the "
+        "report's runs."
+    )
+
+
+ACCOUNTING = _accounting()
 
 
 def _simulations(records: Sequence[RunRecord]) -> int:
