@@ -188,7 +188,7 @@ def _accounting() -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`), so the text says what
     the runs did and changes when the selection does."""
-    f = {x.name: x.default for x in fields(OptimiseConfig)}
+    f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     return (
         "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred "
