@@ -7,9 +7,10 @@ an optional Ray only), so every command uses the same rules:
   worker is spawned with, so it is in place before the child imports numpy; Ray gets it through the
   task's runtime_env. Simulation results do not depend on it (the control table avoids BLAS); it
   only keeps N workers from each starting a core-sized thread pool.
-- Ray: `ray_session` joins a running Ray, connects to `address` after probing that something
-  answers there (ray.init retries a dead address for minutes), or starts a private local instance
-  that it shuts down.
+- Ray: `ray_connect` (and `ray_session`, its context manager) is the one start-or-join: it probes
+  that something answers at `address` (ray.init retries a dead address for minutes), then joins a
+  running Ray, connects to `address`, or starts a private local instance that it shuts down.
+  The jobs here and `ge.executors.RayExecutor` both use it.
 - Parent watchdog: a local worker whose parent dies (kill -9 of the command) exits within
   `WATCH_INTERVAL_S`, so it stops writing into a folder a rerun may be using.
 - One failure policy: a job that raises is reported (`Failure`, with its traceback) and the other
@@ -146,48 +147,68 @@ def check_reachable(address: str, *, source: str = "--address") -> None:
         ) from None
 
 
-def import_ray() -> Any:
+def import_ray(source: str = "--executor ray") -> Any:
+    """The optional Ray module, or one line saying how to install it (`source` names the option)."""
     try:
         import ray
     except ImportError:
-        raise InputError("needs Ray: pip install 'equigait[ray]'", source="--executor ray") from None
+        raise InputError(
+            "the 'ray' executor needs the optional dependency Ray, which is not installed: "
+            "install equigait[ray] (pip install 'equigait[ray]')",
+            source=source,
+        ) from None
     return ray
 
 
-@contextmanager
-def ray_session(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
-    """Ray, ready for tasks: the running connection if this process has one (left open), else a
-    connection to `address` (probed first), else a private local instance of `workers` CPUs with
-    its own temp dir; what this opened it closes."""
-    ray = import_ray()
-    if ray.is_initialized():
-        yield ray
-        return
-    quiet: dict[str, Any] = {"logging_level": logging.WARNING, "log_to_driver": False}
-    temp_dir = None
+def ray_connect(
+    address: str | None = None,
+    workers: int | None = None,
+    *,
+    executor_source: str = "--executor ray",
+    address_source: str = "--address",
+) -> tuple[Any, Callable[[], None]]:
+    """The one way equigait starts or joins Ray: (ray, close). An `address` is probed first
+    (`check_reachable`); then the running connection of this process is joined if it has one
+    (close leaves it open), else `address` is connected to (close disconnects; the cluster stays
+    up), else a private local instance of `workers` CPUs (default the available CPUs) is started,
+    with its own temp dir and no dashboard (close shuts it down and removes the dir). The sources
+    name the options at fault in an error: CLI flags by default, argument names for library use."""
+    ray = import_ray(executor_source)
     if address is not None:
-        check_reachable(address)
+        check_reachable(address, source=address_source)
+    if ray.is_initialized():
+        return ray, lambda: None
+    quiet: dict[str, Any] = {"logging_level": logging.WARNING, "log_to_driver": False}
+    if address is not None:
         try:
             ray.init(address=address, **quiet)
         except ConnectionError as err:
             raise InputError(
-                f"could not connect to a Ray cluster at {address!r}: {err}", source="--address"
+                f"could not connect to a Ray cluster at {address!r}: {err}", source=address_source
             ) from None
-    else:
-        temp_dir = tempfile.mkdtemp(prefix="equigait-ray-")  # keeps concurrent local instances apart
-        try:
-            ray.init(
-                num_cpus=workers or available_cpus(), _temp_dir=temp_dir, include_dashboard=False, **quiet
-            )
-        except BaseException:
-            shutil.rmtree(temp_dir, ignore_errors=True)
-            raise
+        return ray, ray.shutdown  # this process's connection only: shutdown() disconnects
+    temp_dir = tempfile.mkdtemp(prefix="equigait-ray-")  # keeps concurrent local instances apart
+    try:
+        ray.init(num_cpus=workers or available_cpus(), _temp_dir=temp_dir, include_dashboard=False, **quiet)
+    except BaseException:
+        shutil.rmtree(temp_dir, ignore_errors=True)
+        raise
+
+    def close() -> None:
+        ray.shutdown()
+        shutil.rmtree(temp_dir, ignore_errors=True)
+
+    return ray, close
+
+
+@contextmanager
+def ray_session(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """Ray, ready for tasks, for the block (`ray_connect`); what this opened it closes."""
+    ray, close = ray_connect(address, workers)
     try:
         yield ray
     finally:
-        ray.shutdown()
-        if temp_dir is not None:
-            shutil.rmtree(temp_dir, ignore_errors=True)
+        close()
 
 
 # ---------------------------------------------------------------------- N jobs, one policy

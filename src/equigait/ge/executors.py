@@ -20,10 +20,7 @@ physics rollout) sets its own thread count explicitly; these variables do not li
 
 from __future__ import annotations
 
-import logging
 import os
-import shutil
-import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from concurrent.futures import ProcessPoolExecutor as _FuturesPool
@@ -32,16 +29,16 @@ from concurrent.futures.process import BrokenProcessPool
 from contextlib import AbstractContextManager
 from multiprocessing import get_context
 from types import TracebackType
-from typing import Any, Protocol, Self, runtime_checkable
+from typing import Protocol, Self, runtime_checkable
 
 from equigait.errors import EquigaitError, InputError
-from equigait.jobs import WORKER_THREAD_ENV, check_reachable, init_worker
+from equigait.jobs import JOB_EXECUTORS, WORKER_THREAD_ENV, init_worker, ray_connect
 from equigait.jobs import available_cpus as _available_cpus
 from equigait.jobs import spawn_environment as _spawn_environment
 
 Fitness = Callable[[Sequence[str]], Sequence[float]]
 
-EXECUTOR_KINDS: tuple[str, ...] = ("inprocess", "local", "ray")
+EXECUTOR_KINDS: tuple[str, ...] = JOB_EXECUTORS  # the kinds a batch or a job can run on: the same
 
 
 @runtime_checkable
@@ -257,41 +254,13 @@ class RayExecutor(_ExecutorBase):
     ) -> None:
         self.max_retries: int = _check_count(max_retries, "max_retries", 0) or 0
         requested = _check_count(num_workers, "num_workers", 1)
-        self._ray: Any = _import_ray()
-        if address is not None:
-            _check_reachable(address)
-        self._owns_ray = False
-        self._temp_dir: str | None = None
+        # The one start-or-join (jobs.ray_connect); a library caller's errors name the arguments.
+        self._ray, self._disconnect = ray_connect(
+            address, requested, executor_source="executor", address_source="ray address"
+        )
         self._closed = False
-        if not self._ray.is_initialized():
-            self._start(address, requested)
         self.num_workers: int = requested or max(1, int(self._ray.cluster_resources().get("CPU", 1)))
         self._task = self._ray.remote(num_cpus=1)(_score_chunk)
-
-    def _start(self, address: str | None, num_cpus: int | None) -> None:
-        quiet: dict[str, Any] = {"logging_level": logging.WARNING, "log_to_driver": False}
-        if address is not None:
-            try:
-                self._ray.init(address=address, **quiet)
-            except ConnectionError as err:
-                raise InputError(
-                    f"could not connect to a Ray cluster at {address!r}: {err}", source="ray address"
-                ) from err
-            self._owns_ray = True  # this process's connection, not the cluster; shutdown() only disconnects
-            return
-        # A private session dir keeps concurrent local instances apart and is removed on close.
-        self._temp_dir = tempfile.mkdtemp(prefix="equigait-ray-")
-        try:
-            self._ray.init(
-                num_cpus=num_cpus or _available_cpus(),
-                _temp_dir=self._temp_dir,
-                include_dashboard=False,
-                **quiet,
-            )
-        except BaseException:
-            shutil.rmtree(self._temp_dir, ignore_errors=True)
-            raise
-        self._owns_ray = True
 
     def evaluate(self, fitness: Fitness, phenotypes: Sequence[str]) -> list[float]:
         if self._closed:
@@ -325,28 +294,7 @@ class RayExecutor(_ExecutorBase):
         if self._closed:
             return
         self._closed = True
-        if self._owns_ray:
-            self._ray.shutdown()
-            self._owns_ray = False
-        if self._temp_dir is not None:
-            shutil.rmtree(self._temp_dir, ignore_errors=True)
-            self._temp_dir = None
-
-
-def _check_reachable(address: str) -> None:
-    check_reachable(address, source="ray address")
-
-
-def _import_ray() -> Any:
-    try:
-        import ray
-    except ImportError as err:
-        raise InputError(
-            "the 'ray' executor needs the optional dependency Ray, which is not installed: "
-            "install equigait[ray] (pip install 'equigait[ray]')",
-            source="executor",
-        ) from err
-    return ray
+        self._disconnect()
 
 
 def make_executor(kind: str, *, workers: int | None = None, address: str | None = None) -> Executor:

@@ -30,15 +30,16 @@ Policy (why each default):
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 from equigait import limits
+from equigait.jobs import available_cpus
 
 
 def default_nthread() -> int:
-    """Two threads: the project's machines have 2 cores, and callers may run several simulators."""
-    return max(1, min(2, os.cpu_count() or 1))
+    """Two threads: the project's machines have 2 cores, and callers may run several simulators.
+    Fewer where this process may use fewer CPUs (`jobs.available_cpus`, the one CPU count)."""
+    return min(2, available_cpus())
 
 
 DEFAULT_FRICTION = 0.8  # [ESTIMATE], see the module docstring
