@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 import pytest
 import typer
 
+from equigait.cli import options
 from equigait.cli.main import app, main
+from equigait.cli.options import SHARED_NAMES
 
 OLD = {"--breed", "--sweep-steps", "--budget"}  # hidden aliases: accepted, never shown
 
@@ -60,3 +63,52 @@ def test_old_spellings_are_read_and_clash_with_the_new(
     assert "--sweep: expected KxB with both >= 2" in capsys.readouterr().err
     assert main(["simulate", "--age", "abc"]) == 2
     assert "--age: age must be a number of days" in capsys.readouterr().err
+
+
+def _declared_names(source: str) -> set[str]:
+    """The option names a module declares itself: string arguments of its `typer.Option(...)` calls."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Call):
+            f = node.func
+            if (isinstance(f, ast.Attribute) and f.attr == "Option") or (
+                isinstance(f, ast.Name) and f.id == "Option"
+            ):
+                names |= {
+                    a.value for a in node.args if isinstance(a, ast.Constant) and isinstance(a.value, str)
+                }
+    return names
+
+
+def test_no_command_spells_a_shared_option_itself() -> None:
+    # A shared concept is declared once, in options.py (its type, or its factory where a command words
+    # the help its own way), so its spelling and parsing cannot drift apart between commands.
+    cli = Path(options.__file__).parent
+    # the check sees a declaration, and options.py makes one factory per shared name
+    assert _declared_names('x: Annotated[int, typer.Option("--seed", help="h")] = 1') == {"--seed"}
+    factories = [
+        n.args[0].value  # type: ignore[attr-defined]
+        for n in ast.walk(ast.parse(Path(options.__file__).read_text()))
+        if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "_shared"
+    ]
+    assert sorted(factories) == sorted(SHARED_NAMES)
+    for path in sorted(cli.glob("*.py")):
+        if path.name != "options.py":
+            own = _declared_names(path.read_text()) & set(SHARED_NAMES)
+            assert not own, f"{path.name} declares {sorted(own)}: use cli/options.py's"
+    # and every command's help still shows them where they were
+    helps = {
+        name: {o for p in getattr(cmd, "params", []) for o in getattr(p, "opts", [])}
+        for name, cmd in _commands().items()
+    }
+    assert {
+        "--generations",
+        "--population",
+        "--cycles",
+        "--seed",
+        "--executor",
+        "--workers",
+        "--address",
+    } <= helps["experiment paper"]
+    assert {"--generations", "--population", "--cycles"} <= helps["experiment estimate"]
+    assert {"--generations", "--population", "--seed"} <= helps["herd"] and "--age" in helps["model"]

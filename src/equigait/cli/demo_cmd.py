@@ -20,7 +20,16 @@ from typing import Annotated
 
 import typer
 
-from equigait.cli.options import Age, Cycles, OldBudget, Sweep, ValidationCycles, parse_age
+from equigait.cli.options import (
+    Age,
+    Cycles,
+    OldBudget,
+    Sweep,
+    ValidationCycles,
+    generations_option,
+    parse_age,
+    population_option,
+)
 
 DEMO_BUDGET = (15, 30)
 DEMO_SEED = 1
@@ -33,12 +42,10 @@ def demo_command(
     ),
     age: Age = "365",
     generations: Annotated[
-        int | None,
-        typer.Option("--generations", help=f"Generations of each search (default {DEMO_BUDGET[0]})."),
+        int | None, generations_option(f"Generations of each search (default {DEMO_BUDGET[0]}).")
     ] = None,
     population: Annotated[
-        int | None,
-        typer.Option("--population", help=f"Population of each search (default {DEMO_BUDGET[1]})."),
+        int | None, population_option(f"Population of each search (default {DEMO_BUDGET[1]}).")
     ] = None,
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 10.0,

@@ -8,7 +8,22 @@ from typing import Annotated, Any
 import typer
 
 from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
-from equigait.cli.options import Backend, FitnessFile, OldSweepSteps, Sweep, alias, parse_backend, parse_steps
+from equigait.cli.options import (
+    Backend,
+    FitnessFile,
+    OldSweepSteps,
+    Sweep,
+    address_option,
+    alias,
+    cycles_option,
+    executor_option,
+    generations_option,
+    parse_backend,
+    parse_steps,
+    population_option,
+    seed_option,
+    workers_option,
+)
 from equigait.errors import InputError
 
 experiment_app = typer.Typer(
@@ -93,6 +108,10 @@ Approaches = Annotated[
     ),
 ]
 DEFAULT_APPROACHES = "sequential,parallel,hybrid,cmaes,parallel_equal_time"
+# paper and estimate describe the same design (default: the --scale's)
+GenerationsPerPhase = Annotated[int | None, generations_option("Generations per search phase.")]
+PopulationSize = Annotated[int | None, population_option("Population size.")]
+DesignCycles = Annotated[float | None, cycles_option("Gait cycles simulated per evaluation.")]
 
 
 @experiment_app.command("paper")
@@ -104,36 +123,25 @@ def paper_cmd(
     runs: Annotated[int | None, typer.Option("--runs", help="Runs per (model, approach).")] = None,
     models: Models = "I,II",
     approaches: Approaches = DEFAULT_APPROACHES,
-    generations: Annotated[
-        int | None, typer.Option("--generations", help="Generations per search phase.")
-    ] = None,
-    population: Annotated[int | None, typer.Option("--population", help="Population size.")] = None,
-    cycles: Annotated[
-        float | None, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")
-    ] = None,
+    generations: GenerationsPerPhase = None,
+    population: PopulationSize = None,
+    cycles: DesignCycles = None,
     sweep: Sweep = "8x4",
     seed: Annotated[
-        int,
-        typer.Option(
-            "--seed", help="Base seed; each run's seed derives from it, its model, approach and index."
-        ),
+        int, seed_option("Base seed; each run's seed derives from it, its model, approach and index.")
     ] = 1,
     executor: Annotated[
         str,
-        typer.Option(
-            "--executor",
-            help="inprocess (one run after another), local (one process per run, all cores) or ray.",
-        ),
+        executor_option("inprocess (one run after another), local (one process per run, all cores) or ray."),
     ] = "local",
     workers: Annotated[
-        int | None, typer.Option("--workers", help="Parallel runs (default: the CPUs here; Ray: local CPUs).")
+        int | None, workers_option("Parallel runs (default: the CPUs here; Ray: local CPUs).")
     ] = None,
     sweep_steps: OldSweepSteps = None,
     address: Annotated[
         str | None,
-        typer.Option(
-            "--address",
-            help="Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares.",
+        address_option(
+            "Ray cluster address (after `ray start --head`); the --out directory must be on storage every node shares."
         ),
     ] = None,
     fitness: FitnessFile = None,
@@ -197,9 +205,9 @@ def estimate_cmd(
     runs: Annotated[int | None, typer.Option("--runs", help="Runs per (model, approach).")] = None,
     models: Models = "I,II",
     approaches: Approaches = DEFAULT_APPROACHES,
-    generations: Annotated[int | None, typer.Option("--generations")] = None,
-    population: Annotated[int | None, typer.Option("--population")] = None,
-    cycles: Annotated[float | None, typer.Option("--cycles")] = None,
+    generations: GenerationsPerPhase = None,
+    population: PopulationSize = None,
+    cycles: DesignCycles = None,
     cores: Annotated[
         int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")
     ] = None,

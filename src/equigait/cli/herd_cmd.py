@@ -21,8 +21,11 @@ from equigait.cli.options import (
     ValidationCycles,
     Workers,
     alias,
+    generations_option,
     parse_backend,
     parse_steps,
+    population_option,
+    seed_option,
 )
 from equigait.errors import InputError
 
@@ -119,12 +122,12 @@ def herd_command(
             "deviation of the factor, or a low-high range as a TOML list (default: sd 0.03-0.05).",
         ),
     ] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Herd seed: draws the horses and their own seeds.")] = 7,
+    seed: Annotated[int, seed_option("Herd seed: draws the horses and their own seeds.")] = 7,
     generations: Annotated[
-        int | None, typer.Option("--generations", help="Generations of each search (default 8; Table 1: 50).")
+        int | None, generations_option("Generations of each search (default 8; Table 1: 50).")
     ] = None,
     population: Annotated[
-        int | None, typer.Option("--population", help="Population of each search (default 20; Table 1: 75).")
+        int | None, population_option("Population of each search (default 20; Table 1: 75).")
     ] = None,
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 10.0,

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from equigait.cli.options import Growth, OldBreed, alias, parse_age
+from equigait.cli.options import Growth, OldBreed, age_option, alias, parse_age
 from equigait.errors import InputError
 
 __all__ = ["model_command", "parse_age", "parse_conformation"]
@@ -36,10 +36,7 @@ def parse_conformation(text: str | None) -> dict[str, float]:
 
 
 def model_command(
-    age: Annotated[
-        str,
-        typer.Option("--age", help="Age in days (youngest supported age is in the growth file, e.g. 14)."),
-    ],
+    age: Annotated[str, age_option("Age in days (youngest supported age is in the growth file, e.g. 14).")],
     out: Annotated[
         Path | None, typer.Option("--out", help="Write the MuJoCo MJCF model to this file.")
     ] = None,

@@ -1,6 +1,8 @@
 """Option definitions shared by the commands: one spelling per concept, one help text, one parser.
 
-Each is an `Annotated` type; a command gives its own default (`cycles: Cycles = 4.0`). Values that
+Each is an `Annotated` type; a command gives its own default (`cycles: Cycles = 4.0`). Where a
+command words a shared concept its own way (or types it differently), it uses the concept's
+factory (`seed_option("Base seed; ...")`), so the option's name is still spelled only here. Values that
 typer would reject with a usage traceback (an age of "abc") are taken as text and parsed here
 into one-line `InputError`s that name the option.
 
@@ -15,8 +17,9 @@ hidden aliases (not in --help; README "Commands" lists them), each mapped by `al
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import typer
 
@@ -24,34 +27,54 @@ from equigait.errors import InputError
 
 T = TypeVar("T")
 
-Age = Annotated[str, typer.Option("--age", help="Age of the horse in days.")]
-Cycles = Annotated[float, typer.Option("--cycles", help="Gait cycles simulated per evaluation.")]
-SimCycles = Annotated[
-    float, typer.Option("--cycles", help="Gait cycles to simulate; the first is start-up, not measured.")
-]
+
+def _shared(name: str, default_help: str) -> Callable[..., Any]:
+    """An option factory: `name` is spelled here only; a command may word the help its own way
+    (`Annotated[int, seed_option("Herd seed: ...")]`) where the concept reads differently there."""
+
+    def make(help: str = default_help) -> Any:
+        return typer.Option(name, help=help)
+
+    return make
+
+
+# The shared concepts (tests/structure/test_cli_options.py: no command spells these names itself)
+SHARED_NAMES = (
+    "--age",
+    "--cycles",
+    "--generations",
+    "--population",
+    "--seed",
+    "--executor",
+    "--workers",
+    "--address",
+)
+age_option = _shared("--age", "Age of the horse in days.")
+cycles_option = _shared("--cycles", "Gait cycles simulated per evaluation.")
+generations_option = _shared("--generations", "Generations of each search (overrides the parameters).")
+population_option = _shared("--population", "Population of each search (overrides the parameters).")
+seed_option = _shared("--seed", "Random seed (same seed, same result).")
+executor_option = _shared("--executor", "inprocess, local (worker processes on this machine) or ray.")
+workers_option = _shared("--workers", "Worker processes for local/ray.")
+address_option = _shared("--address", "Address of an existing Ray cluster ('host:port' of its head node).")
+
+Age = Annotated[str, age_option()]
+Cycles = Annotated[float, cycles_option()]
+SimCycles = Annotated[float, cycles_option("Gait cycles to simulate; the first is start-up, not measured.")]
 ValidationCycles = Annotated[
     float, typer.Option("--validation-cycles", help="Cycles of the final check and the recorded walk.")
 ]
-Generations = Annotated[
-    int | None, typer.Option("--generations", help="Generations of each search (overrides the parameters).")
-]
-Population = Annotated[
-    int | None, typer.Option("--population", help="Population of each search (overrides the parameters).")
-]
+Generations = Annotated[int | None, generations_option()]
+Population = Annotated[int | None, population_option()]
 Params = Annotated[
     Path | None, typer.Option("--params", help="GE parameters TOML (GEVA key names); default: Table 1.")
 ]
-Seed = Annotated[int, typer.Option("--seed", help="Random seed (same seed, same result).")]
+Seed = Annotated[int, seed_option()]
 Growth = Annotated[Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")]
 Sweep = Annotated[str, typer.Option("--sweep", help="s-d range sweep grid, k steps x b steps (e.g. 8x4).")]
-Executor = Annotated[
-    str, typer.Option("--executor", help="inprocess, local (worker processes on this machine) or ray.")
-]
-Workers = Annotated[int | None, typer.Option("--workers", help="Worker processes for local/ray.")]
-Address = Annotated[
-    str | None,
-    typer.Option("--address", help="Address of an existing Ray cluster ('host:port' of its head node)."),
-]
+Executor = Annotated[str, executor_option()]
+Workers = Annotated[int | None, workers_option()]
+Address = Annotated[str | None, address_option()]
 AsJson = Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")]
 Backend = Annotated[
     str,
