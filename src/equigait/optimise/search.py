@@ -3,8 +3,17 @@
 A `SearchProblem` is what every optimiser gets: a grammar (GE) and the continuous box over the
 same space (CMA-ES), the start point (the grammar's centre: base gait, swept s-d values) as a
 phenotype and as GE's genome of it, the batch fitness, the budget and the seed, and its folder. A
-search returns a `SearchResult`: its best, its optimiser-neutral per-generation statistics, and
-an explicit `Archive` of every (phenotype, fitness) it evaluated, which the final selection reads.
+search returns a `SearchResult`: its best, its per-generation statistics, and an explicit
+`Archive` of every (phenotype, fitness) it evaluated, which the final selection reads.
+
+The statistics schema is GE's `GenerationStats` (the stats.csv columns), shared on purpose rather
+than a separate neutral type: the optimiser-neutral columns (generation, best, mean, std,
+unique_phenotypes, evaluations, total_evaluations, wall_s) mean the same for every optimiser, so
+one stats.csv reader, the experiments' all_generations.csv and the figures serve GE and CMA-ES
+alike. CMA-ES (`cmaes_search.run_cmaes`) fills the GE-only columns with what they are for it:
+mean_used_codons and mean_depth NaN (it has no codons or derivation trees), invalids and
+cache_hits 0 (every vector decodes to a phenotype; it keeps no fitness cache), and
+mean_genome_length the box's dimension (the length of its vectors).
 
 Equal terms: both optimisers evaluate the start point in generation 0 (GE as a seed individual,
 CMA-ES as an extra candidate beside its first population); both report the best ever evaluated;
