@@ -38,7 +38,7 @@ def test_grip_friction_is_configuration_that_old_run_folders_do_not_see() -> Non
 def test_a_candidate_scores_the_worse_of_its_nominal_and_grippier_runs() -> None:
     cfg = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0, grip_friction=1.2)
     pipe = Pipeline(cfg, Path(tempfile.mkdtemp()) / "run")
-    gait = pipe.seed_gait
+    gait = pipe.base_gait
     walk = default_walk(pipe.spec)  # the calibrated gains the default walk walks with
     k, b = joint_gains_to_channels(walk.kp, walk.kv)
     fitness = pipe.evaluator("gait", gait, k, b)
