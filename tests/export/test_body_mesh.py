@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import time
 
+import mujoco
 import numpy as np
 import pytest
 
 from equigait.anatomy.build import build_spec
+from equigait.export import quat
 from equigait.export.body_mesh import MAX_INFLUENCES, horse_skin_mesh, is_closed_manifold
 from equigait.export.skeleton import skeleton_from_model, world_poses
 from equigait.physics.model import build_model
+
+from .mesh_section import Section, section_around
 
 CASES = {
     "foal_60d": (60, None),
@@ -59,39 +63,72 @@ def test_weights_are_at_most_four_and_sum_to_one(skins, key):
     assert set(np.unique(skin.joints[skin.weights > 0.5])) == set(range(skeleton.n_bones))
 
 
-def _radius_near(skin, skeleton, model, bone: str, fraction: float) -> float:
-    """Median distance from the bone's axis of the vertices it drives, near `fraction` down it."""
-    xpos, _ = world_poses(model, model.qpos0)
-    names = list(skeleton.names)
-    b = names.index(bone)
-    child = next(c for c in skeleton.children(b))
-    top, bottom = xpos[0, skeleton.body_ids[b]], xpos[0, skeleton.body_ids[child]]
-    axis = bottom - top
-    length = np.linalg.norm(axis)
-    axis = axis / length
-    rel = skin.positions - top
-    along = rel @ axis / length
-    radial = np.linalg.norm(rel - np.outer(rel @ axis, axis), axis=1)
-    driven = np.any((skin.joints == b) & (skin.weights > 0.25), axis=1)
-    near = driven & (np.abs(along - fraction) < 0.3)
-    assert near.sum() >= 4, f"{bone}: no vertices near {fraction}"
-    return float(np.median(radial[near]))
+def _rest_frames(model, skeleton) -> tuple[np.ndarray, np.ndarray]:
+    """World rest (position, quaternion) of every bone, Skeleton order."""
+    xpos, xquat = world_poses(model, model.qpos0)
+    return xpos[0, skeleton.body_ids], xquat[0, skeleton.body_ids]
 
 
-@pytest.mark.parametrize("key", ["foal_60d", "adult", "stocky_adult"])
+def _bone_section(skin, skeleton, model, bone: str, fraction: float) -> Section:
+    """The skin's cross-section normal to the bone (its origin to its child's) at `fraction` along it."""
+    pos, _ = _rest_frames(model, skeleton)
+    b = list(skeleton.names).index(bone)
+    top, bottom = pos[b], pos[skeleton.children(b)[0]]
+    return section_around(skin.positions, skin.indices, top + fraction * (bottom - top), bottom - top)
+
+
+def _head_section(skin, skeleton, model, fraction: float) -> Section:
+    """The cross-section normal to the head's capsule, `fraction` of the way from the poll end to the muzzle.
+
+    The head has no child bone, so its axis is its own capsule geom's, from the physics model.
+    """
+    pos, rot = _rest_frames(model, skeleton)
+    h = list(skeleton.names).index("head")
+    g = next(g for g in skeleton.geoms[h] if g.type == int(mujoco.mjtGeom.mjGEOM_CAPSULE))
+    centre = pos[h] + quat.rotate(rot[h], g.pos)
+    axis = quat.rotate(quat.mul(rot[h], g.quat), np.array([0.0, 0.0, 1.0]))
+    ends = centre - g.size[1] * axis, centre + g.size[1] * axis
+    poll, muzzle = sorted(ends, key=lambda e: float(np.linalg.norm(e - pos[h])))
+    return section_around(skin.positions, skin.indices, poll + fraction * (muzzle - poll), muzzle - poll)
+
+
+@pytest.mark.parametrize("key", list(CASES))
 def test_horse_proportions(skins, key):
+    """Girths are the areas of the skin's cross-sections (as radii of equal circles), not vertex samples."""
     model, skeleton, skin, _ = skins[key]
+    radius = {
+        "forearm": _bone_section(skin, skeleton, model, "left_fore_forearm", 0.3).radius,
+        "fore_cannon": _bone_section(skin, skeleton, model, "left_fore_cannon", 0.5).radius,
+        "gaskin": _bone_section(skin, skeleton, model, "left_hind_gaskin", 0.3).radius,
+        "hind_cannon": _bone_section(skin, skeleton, model, "left_hind_cannon", 0.5).radius,
+        # The throat end is taken at 0.75: further up, a plane normal to the rising neck also cuts
+        # the jowl, which hangs below the poll, and the section is no longer the neck's alone.
+        "withers": _bone_section(skin, skeleton, model, "neck", 0.2).radius,
+        "throat": _bone_section(skin, skeleton, model, "neck", 0.75).radius,
+        # 0.4 of the head's capsule is inside the jowl; a section nearer the poll also cuts the throat.
+        "jowl": _head_section(skin, skeleton, model, 0.4).radius,
+        "muzzle": _head_section(skin, skeleton, model, 0.9).radius,
+    }
+    print(key, {k: round(v, 4) for k, v in radius.items()})
     # Limbs thick above the knee and hock, fine below.
-    for upper, lower in (("left_fore_forearm", "left_fore_cannon"), ("left_hind_gaskin", "left_hind_cannon")):
-        assert _radius_near(skin, skeleton, model, upper, 0.3) > 1.6 * _radius_near(
-            skin, skeleton, model, lower, 0.5
-        )
+    assert radius["forearm"] > 1.6 * radius["fore_cannon"]
+    assert radius["gaskin"] > 1.6 * radius["hind_cannon"]
     # The neck tapers from the withers to the throat.
-    assert _radius_near(skin, skeleton, model, "neck", 0.25) > 1.3 * _radius_near(
-        skin, skeleton, model, "neck", 0.85
-    )
-    # A barrel: the trunk is wider and deeper than the neck and the legs.
+    assert radius["withers"] > 1.3 * radius["throat"]
+    # A head with a muzzle: it narrows from the jowl to the nose.
+    assert radius["jowl"] > 1.25 * radius["muzzle"]
+    # A barrel: the trunk's cross-section halfway along it is deeper than wide (but not a slab), and
+    # wider and deeper than the neck and the legs.
+    pos, _ = _rest_frames(model, skeleton)
     names = list(skeleton.names)
+    front = pos[names.index("left_fore_arm")]
+    back = pos[names.index("left_hind_thigh")]
+    mid = 0.5 * (front + back)
+    mid[1] = 0.0
+    barrel = section_around(skin.positions, skin.indices, mid, front - back)
+    width, depth = barrel.extent
+    assert depth > width > 0.5 * depth
+    assert 0.5 * width > radius["withers"] and 0.5 * width > radius["forearm"]
     trunk = skin.joints[:, 0] == names.index("trunk")
     width = np.ptp(skin.positions[trunk, 1])
     depth = np.ptp(skin.positions[trunk, 2])

@@ -326,6 +326,23 @@ def is_closed_manifold(indices: np.ndarray) -> bool:
     return bool(np.all(pair == 2))
 
 
+def _onto_soles(shapes: list[Shape], verts: np.ndarray, tolerance: float) -> np.ndarray:
+    """Lift the vertices that simplification moved below a hoof's flat sole back onto it.
+
+    Edge collapse keeps the surface within `tolerance` of the marching-cubes one, so a sole vertex
+    may end up a few millimetres under the sole plane, i.e. under the ground of the standing horse.
+    Only vertices within `tolerance` of the hoof itself move, and only up to its sole plane.
+    """
+    verts = verts.copy()
+    for s in shapes:
+        if s.floor_z is None:
+            continue
+        below = verts[:, 2] < s.floor_z
+        below[below] = s.distance(verts[below]) < tolerance
+        verts[below, 2] = s.floor_z
+    return verts
+
+
 def horse_skin_mesh(model: mujoco.MjModel, skeleton: Skeleton) -> SkinMesh:
     """The horse's smooth skin in its rest pose with bone weights (see the module doc)."""
     xpos_all, xquat_all = world_poses(model, model.qpos0)
@@ -359,6 +376,7 @@ def horse_skin_mesh(model: mujoco.MjModel, skeleton: Skeleton) -> SkinMesh:
     if _signed_volume(verts, faces) < 0:
         faces = faces[:, ::-1]
     faces = flip_slivers(verts, faces)
+    verts = _onto_soles(shapes, verts, _SIMPLIFY_CELLS * cell)
     used = np.unique(faces)
     remap = np.full(verts.shape[0], -1)
     remap[used] = np.arange(used.size)
