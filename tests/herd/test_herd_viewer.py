@@ -79,6 +79,7 @@ def test_a_four_horse_herd_spreads_its_ages_and_every_horse_is_visible(tmp_path:
     print("ages (d):", ages)
     assert _quarters(ages, 150.0, 3000.0) == [0, 1, 2, 3]  # one in each quarter of log-age
     assert all((out / h["files"]["usd"]).is_file() for h in manifest["horses"])
+    _check_herd_stage(out / "herd.usda", manifest["horses"])
 
     shot = ARTIFACTS / "herd4_viewer.png"
     state, listed, problems, pixels = _browser_state(out, screenshot=shot)
@@ -88,3 +89,24 @@ def test_a_four_horse_herd_spreads_its_ages_and_every_horse_is_visible(tmp_path:
     assert pixels is not None and len(pixels) == 4 and min(pixels) > 300, pixels
     assert np.argmin(pixels) == int(np.argmin(ages))  # the smallest on screen is the youngest
     assert problems == []
+
+
+def _check_herd_stage(path: Path, horses: list[dict]) -> None:
+    """`herd --formats usd` wrote herd.usda: every horse referenced, composed as a SkelRoot, none overlapping."""
+    Usd = pytest.importorskip("pxr.Usd")
+    UsdGeom = pytest.importorskip("pxr.UsdGeom")
+    UsdSkel = pytest.importorskip("pxr.UsdSkel")
+    stage = Usd.Stage.Open(str(path))
+    herd = stage.GetDefaultPrim()
+    assert herd.GetPath().pathString == "/herd"
+    prims = list(herd.GetChildren())
+    assert len(prims) == len(horses)
+    places = []
+    for prim, horse in zip(prims, horses, strict=True):
+        [ref] = prim.GetMetadata("references").GetAddedOrExplicitItems()
+        assert (path.parent / ref.assetPath).resolve() == (path.parent / horse["files"]["usd"]).resolve()
+        assert prim.IsA(UsdSkel.Root)  # the reference composed: the horse's own SkelRoot
+        places.append(np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(0).ExtractTranslation()))
+    gaps = [np.linalg.norm(a - b) for i, a in enumerate(places) for b in places[i + 1 :]]
+    longest = max(h["dimensions"]["body_length_m"] for h in horses)
+    assert min(gaps) > longest  # side by side, not inside one another

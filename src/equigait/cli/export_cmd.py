@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import threading
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
@@ -17,9 +17,6 @@ from equigait import limits
 from equigait.cli.checks import flag_errors, writable_dir, writable_file
 from equigait.errors import InputError
 from equigait.io import write_json
-
-if TYPE_CHECKING:
-    import mujoco
 
 
 def export(
@@ -48,6 +45,7 @@ def export(
     With usd, herd.usda (next to herd.json) references every horse's .usd, side by side in rows.
     """
     from equigait.export import export_all, parse_formats
+    from equigait.export.layout import footprint
     from equigait.export.manifest_entry import manifest_entry
     from equigait.export.motion import check_fps, retime
     from equigait.export.motion_io import find_runs, load_run
@@ -73,9 +71,11 @@ def export(
         if "glb" in files:
             entries.append(manifest_entry(motion, files, manifest_dir))
         if "usd" in files:
-            usd_horses.append((motion.horse_id, files["usd"], _footprint(model)))
+            usd_horses.append((motion.horse_id, files["usd"], footprint(model)))
     if usd_horses:
-        stage = _write_usd_herd(usd_horses, manifest_dir, rate)
+        from equigait.export.usd import write_herd_usda  # usd-core is slow to load: only when asked for
+
+        stage = write_herd_usda(usd_horses, manifest_dir, rate)
         typer.echo(f"usd herd\t{stage}")
     existing = manifest_dir / MANIFEST_NAME
     if entries and _is_herd_manifest(existing):
@@ -85,33 +85,6 @@ def export(
         manifest_dir.mkdir(parents=True, exist_ok=True)
         write_json(existing, {"horses": entries}, indent=1)
         typer.echo(f"manifest\t{existing}")
-
-
-def _footprint(model: mujoco.MjModel) -> tuple[float, float]:
-    """(length, width) in metres of the horse standing, from its geoms' bounding spheres."""
-    import mujoco
-    import numpy as np
-
-    data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)
-    horse = np.flatnonzero(model.geom_bodyid > 0)
-    r = model.geom_rbound[horse][:, None]
-    lo, hi = (data.geom_xpos[horse] - r).min(axis=0), (data.geom_xpos[horse] + r).max(axis=0)
-    return float(hi[0] - lo[0]), float(hi[1] - lo[1])
-
-
-def _write_usd_herd(horses: list[tuple[str, Path, tuple[float, float]]], folder: Path, fps: int) -> Path:
-    from equigait.export.layout import herd_layout
-    from equigait.export.usd import write_herd_stage
-
-    length = max(h[2][0] for h in horses)
-    width = max(h[2][1] for h in horses)
-    places = herd_layout(len(horses), length, width)
-    return write_herd_stage(
-        [(hid, path, place) for (hid, path, _), place in zip(horses, places, strict=True)],
-        folder / "herd.usda",
-        fps,
-    )
 
 
 def _is_herd_manifest(path: Path) -> bool:

@@ -133,7 +133,11 @@ def herd_command(
     workers: Workers = None,
     address: Address = None,
     formats: Annotated[
-        str, typer.Option("--formats", help="Comma list of glb, bvh, csv, mp4.")
+        str,
+        typer.Option(
+            "--formats",
+            help="Comma list of glb, usd, bvh, csv, mp4 (usd also writes herd.usda, referencing every horse).",
+        ),
     ] = "glb,bvh,csv",
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
@@ -168,9 +172,8 @@ def herd_command(
     check_run_files(out / HORSES_DIR)  # the horses' run folders a resume reads back
     with flag_errors(HERD_FLAGS):
         manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
-    typer.echo(
-        f"herd of {manifest['done']} horses in {out}: herd.json; look at it with `equigait view {out}`"
-    )
+    stages = "herd.json, herd.usda" if "usd" in cfg.formats and manifest["done"] else "herd.json"
+    typer.echo(f"herd of {manifest['done']} horses in {out}: {stages}; look at it with `equigait view {out}`")
     if manifest["failed_horses"]:
         for f in manifest["failed_horses"]:
             typer.echo(f"{f['id']} failed: {f['error']}", err=True)

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 
+import mujoco
+import numpy as np
+
 ROW_GAP = 0.35  # fraction of the longest horse left free between neighbours in a row
 ROW_SPACING = 2.2  # rows apart, in widths of the widest horse (room to look between them)
 
@@ -35,3 +38,13 @@ def herd_layout(count: int, length_m: float, width_m: float) -> list[tuple[float
         x = (row - (rows - 1) / 2) * spacing
         out.append((round(x, 6), 0.0, round(-z, 6)))
     return out
+
+
+def footprint(model: mujoco.MjModel) -> tuple[float, float]:
+    """(length, width) in metres of the horse standing (model.qpos0), from its geoms' bounding spheres."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    horse = np.flatnonzero(model.geom_bodyid > 0)
+    r = model.geom_rbound[horse][:, None]
+    lo, hi = (data.geom_xpos[horse] - r).min(axis=0), (data.geom_xpos[horse] + r).max(axis=0)
+    return float(hi[0] - lo[0]), float(hi[1] - lo[1])

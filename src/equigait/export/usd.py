@@ -15,7 +15,8 @@ Stage: Y up, metres (metersPerUnit 1), timeCodesPerSecond = framesPerSecond = th
 frame rate, time codes 0 .. frames - 1 on integer frames. Joint rotations and translations are the
 glTF's (same bones, same Y-up axes, same local poses), so a pipeline may mix the two files.
 
-`write_herd_stage` writes a stage whose prims reference each horse file, placed side by side.
+`write_herd_stage` writes a stage whose prims reference each horse file at given places;
+`write_herd_usda` writes `herd.usda` with the horses side by side in rows (`layout.herd_layout`).
 """
 
 from __future__ import annotations
@@ -39,10 +40,12 @@ from equigait.export.gltf import (
     weights_u8,
 )
 from equigait.export.jsonsafe import jsonable
+from equigait.export.layout import herd_layout
 from equigait.export.motion import Motion, root_motion_qpos
 from equigait.export.skeleton import Skeleton, local_poses, skeleton_from_model
 
 CLIP_VARIANT_SET = "clip"
+HERD_STAGE = "herd.usda"
 
 
 def _prim_name(text: str) -> str:
@@ -203,3 +206,23 @@ def write_herd_stage(
         UsdGeom.Xformable(prim).AddTranslateOp().Set(Gf.Vec3d(*position))
     layer.Save()
     return path
+
+
+def write_herd_usda(
+    horses: Sequence[tuple[str, Path, tuple[float, float]]], folder: str | Path, fps: float
+) -> Path:
+    """`folder/herd.usda` referencing each horse (id, .usd file, (length, width) footprint in metres).
+
+    The horses stand side by side in rows (`layout.herd_layout`), spaced for the longest and widest
+    of them, in the given order: the same places as the browser viewer gives them.
+    """
+    if not horses:
+        raise ValueError("a herd stage needs at least one horse")
+    length = max(h[2][0] for h in horses)
+    width = max(h[2][1] for h in horses)
+    places = herd_layout(len(horses), length, width)
+    return write_herd_stage(
+        [(hid, path, place) for (hid, path, _), place in zip(horses, places, strict=True)],
+        Path(folder) / HERD_STAGE,
+        fps,
+    )

@@ -4,6 +4,8 @@ Layout of the herd folder::
 
     herd_config.json          the configuration (a rerun must match it)
     herd.json                 the viewer's manifest: the horses done so far, rewritten atomically
+    herd.usda                 with --formats usd: a USD stage referencing every done horse's .usd,
+                              side by side in rows (rewritten at the end of each command)
     horses/<id>/              each horse's optimise run dir, model.xml, motion.npz, exports, entry.json
 
 Executors (`equigait.jobs.run_jobs`): "inprocess" does the horses one after another in this process
@@ -120,9 +122,28 @@ def run_herd(
             on_done=finished,
             ray_retries=1,
         )
+        if "usd" in cfg.formats and entries:
+            write_usd_herd(out, list(entries.values()))
     manifest = herd_manifest(cfg, list(entries.values()))
     manifest["failed_horses"] = [{"id": f.job, "error": f.error} for f in failures]
     return manifest
+
+
+def write_usd_herd(out: Path, entries: Sequence[Entry]) -> Path:
+    """herd.usda in `out` referencing each done horse's .usd (herd order), at the clips' frame rate."""
+    import mujoco
+
+    from equigait.export.layout import footprint
+    from equigait.export.motion import DEFAULT_FPS
+    from equigait.export.motion_io import MODEL_FILE
+    from equigait.export.usd import write_herd_usda  # usd-core is slow to load: only when asked for
+
+    horses = []
+    for entry in sorted(entries, key=lambda e: int(e["index"])):
+        model = mujoco.MjModel.from_xml_path(str(out / entry["run_dir"] / MODEL_FILE))
+        horses.append((str(entry["id"]), out / entry["files"]["usd"], footprint(model)))
+    # Every horse of a herd is exported at the same rate; a stage has one.
+    return write_herd_usda(horses, out, float(entries[0].get("fps", DEFAULT_FPS)))
 
 
 def _run_with_progress(progress: Callable[[Progress], None], job: HorseJob) -> Entry:
