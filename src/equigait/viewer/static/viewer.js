@@ -138,20 +138,23 @@ function horsePhase(h, time) {
 // (along -X, away from a camera on the horses' left), every other row shifted half a place.
 // Mirrors equigait/export/layout.py.
 export function herdLayout(count, length, width) {
-  const rows = Math.max(1, Math.ceil(count / 6));
-  const perRow = Math.max(1, Math.ceil(count / rows));
-  const nRows = Math.ceil(count / perRow);
+  // Rows of at most 6, as few as that allows, lengths differing by at most one (export/layout.py).
+  const nRows = Math.max(1, Math.ceil(count / 6));
+  const base = Math.floor(count / nRows), extra = count % nRows;
   const step = length * 1.35;
   const spacing = Math.max(width * 2.2, 1.0);
-  const out = [];
-  for (let i = 0; i < count; i++) {
-    const row = Math.floor(i / perRow), place = i % perRow;
-    const inRow = Math.min(perRow, count - row * perRow);
+  const xz = [];
+  for (let row = 0; row < nRows && count > 0; row++) {
+    const inRow = base + (row < extra ? 1 : 0);
     const shift = row % 2 ? 0.5 * step : 0;
-    const z = (place - (inRow - 1) / 2) * step + shift;
-    out.push([(row - (nRows - 1) / 2) * spacing, 0, -z]);
+    for (let place = 0; place < inRow; place++) {
+      xz.push([(row - (nRows - 1) / 2) * spacing, (place - (inRow - 1) / 2) * step + shift]);
+    }
   }
-  return out;
+  // The odd rows' half-place shift moves the herd forward; centre its extent on the origin again.
+  const zs = xz.map((p) => p[1]);
+  const mid = xz.length ? 0.5 * (Math.min(...zs) + Math.max(...zs)) : 0;
+  return xz.map(([x, z]) => [x, 0, mid - z]);
 }
 
 function makeLabel(text) {
