@@ -6,6 +6,7 @@ import json
 
 import imageio_ffmpeg
 import numpy as np
+import pytest
 
 from equigait.anatomy.build import build_spec
 from equigait.cli.main import main
@@ -89,9 +90,10 @@ def test_export_at_24_fps_with_usd_and_render_the_skin(tmp_path, capsys):
     assert main(["export", str(herd), "--formats", "glb,usd,bvh", "--fps", "24"]) == 0
     manifest = json.loads((herd / "herd.json").read_text())
     for horse in manifest["horses"]:
-        assert set(horse["files"]) == {"glb", "usd", "bvh"}
+        assert set(horse["files"]) == {"glb", "usd", "bvh", "bvh_root_motion"}
         bvh = (herd / horse["files"]["bvh"]).read_text()
         assert "Frame Time: 0.041666666666666664" in bvh  # 1/24 to the last bit
+        _check_root_motion_bvh(bvh, herd / horse["files"]["bvh_root_motion"], horse)
     stage = Usd.Stage.Open(str(herd / "herd.usda"))
     placed = stage.GetDefaultPrim().GetAllChildren()
     assert sorted(p.GetName() for p in placed) == ["h200", "h2000"]
@@ -118,7 +120,7 @@ def test_export_at_24_fps_with_usd_and_render_the_skin(tmp_path, capsys):
     assert (tmp_path / "c" / "h200.glb").is_file()
 
     frames = {}
-    for show in ("physics", "skin"):
+    for show in ("physics", "skin", "both"):
         out = tmp_path / f"{show}.mp4"
         args = ["render", str(herd / "h200"), "--out", str(out), "--width", "96", "--height", "64"]
         assert main([*args, "--seconds", "0.1", "--show", show]) == 0
@@ -128,3 +130,29 @@ def test_export_at_24_fps_with_usd_and_render_the_skin(tmp_path, capsys):
         reader.close()
     # The skin hides the capsules and draws a different, bay-coloured horse.
     assert np.abs(frames["skin"].astype(float) - frames["physics"]).mean() > 1.0
+    # Both: the skin and the capsules, so neither picture alone.
+    for alone in ("physics", "skin"):
+        assert np.abs(frames["both"].astype(float) - frames[alone]).mean() > 1.0, alone
+
+
+def _bvh_table(text: str) -> tuple[list[str], np.ndarray]:
+    head, motion = text.split("MOTION\n")
+    lines = motion.strip().splitlines()
+    return head.splitlines() + lines[:2], np.array([[float(v) for v in line.split()] for line in lines[2:]])
+
+
+def _check_root_motion_bvh(in_place: str, path, horse: dict) -> None:
+    """`<id>_root_motion.bvh`: the in-place take's skeleton and frames, the root advancing by a cycle's travel."""
+    assert path.name == f"{horse['id']}_root_motion.bvh"
+    head, table = _bvh_table(in_place)
+    head_rm, table_rm = _bvh_table(path.read_text())
+    assert head_rm == head  # same hierarchy, channels, frame count and Frame Time
+    # Root channels: Xposition Yposition Zposition first (Y up). In place, the root ends where it
+    # starts; with root motion it travels speed * period horizontally over the cycle.
+    np.testing.assert_array_equal(table[-1], table[0])
+    travel = np.linalg.norm(table_rm[-1, [0, 2]] - table_rm[0, [0, 2]])
+    assert travel == pytest.approx(horse["speed_mps"] * horse["period_s"], rel=1e-3)
+    assert travel > 0.1
+    # The same take otherwise: root height, every rotation, the other bones' channels.
+    np.testing.assert_allclose(table_rm[:, 1], table[:, 1], atol=1e-6)
+    np.testing.assert_allclose(table_rm[:, 3:], table[:, 3:], atol=1e-6)

@@ -37,7 +37,7 @@ def test_demo_runs_exports_and_says_how_to_look(tmp_path: Path, capsys: pytest.C
     herd = json.loads((out / "herd.json").read_text())
     assert [h["age_days"] for h in herd["horses"]] == [365.0]
     horse = herd["horses"][0]
-    assert set(horse["files"]) == {"glb", "bvh", "csv"}
+    assert set(horse["files"]) == {"glb", "bvh", "bvh_root_motion", "csv"}
     assert all((out / p).is_file() for p in horse["files"].values())
     assert horse["dimensions"]["conformation"] == dict.fromkeys(horse["dimensions"]["conformation"], 1.0)
 

@@ -62,7 +62,7 @@ def test_manifest_lists_every_horse_consistent_with_its_run(herd_dir: Path, mani
         assert h["fallen"] == val["fallen"]
         assert h["gait_fitness"] == result["gait_fitness"]
         assert math.isfinite(h["speed_mps"]) and h["loop_closure_error"] >= 0
-        assert set(h["files"]) == {"glb", "bvh", "csv"}
+        assert set(h["files"]) == {"glb", "bvh", "bvh_root_motion", "csv"}
         for rel in h["files"].values():
             assert (herd_dir / rel).is_file() and Path(rel).stem == h["id"]
 

@@ -32,6 +32,7 @@ EXPORTERS: dict[str, Exporter] = {
     "mp4": render_video,
 }
 _TAKES_MESH = frozenset({"glb", "usd"})
+ROOT_MOTION_BVH = "bvh_root_motion"  # the files key of `<id>_root_motion.bvh`, written with bvh
 DEFAULT_FORMATS = ("glb", "bvh", "csv")
 
 
@@ -57,6 +58,8 @@ def export_all(
 ) -> dict[str, Path]:
     """Write `<out_dir>/<horse_id>.<format>` for each format; returns format -> path.
 
+    With bvh, `<horse_id>_root_motion.bvh` too (key `ROOT_MOTION_BVH`): BVH has no clips.
+
     fps (one of `motion.FPS_CHOICES`; default: the motion's own when it is one, else 30) re-times
     the cycle so every file has its keys on integer frames; mesh is `horse` or `capsules`.
     """
@@ -75,6 +78,13 @@ def export_all(
             out[f] = EXPORTERS[f](model, motion, path, mesh=mesh)  # type: ignore[call-arg]
         elif f == "mp4":
             out[f] = render_video(model, motion, path, fps=float(motion.fps))
+        elif f == "bvh":
+            out[f] = export_bvh(model, motion, path)
+            # A BVH holds one take: the root-motion cycle (the trunk advancing at the walk's speed,
+            # for placing a horse along a path) goes in a file of its own beside the in-place one.
+            out[ROOT_MOTION_BVH] = export_bvh(
+                model, motion, out_dir / f"{motion.horse_id}_root_motion.bvh", root_motion=True
+            )
         else:
             out[f] = EXPORTERS[f](model, motion, path)
     return out
