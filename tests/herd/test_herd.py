@@ -63,8 +63,9 @@ def test_manifest_lists_every_horse_consistent_with_its_run(herd_dir: Path, mani
         assert h["gait_fitness"] == result["gait_fitness"]
         assert math.isfinite(h["speed_mps"]) and h["loop_closure_error"] >= 0
         assert set(h["files"]) == {"glb", "bvh", "bvh_root_motion", "csv"}
-        for rel in h["files"].values():
-            assert (herd_dir / rel).is_file() and Path(rel).stem == h["id"]
+        for fmt, rel in h["files"].items():
+            stem = f"{h['id']}_root_motion" if fmt == "bvh_root_motion" else h["id"]
+            assert (herd_dir / rel).is_file() and Path(rel).stem == stem
 
 
 def test_glb_files_pass_the_khronos_validator(herd_dir: Path, manifest: dict) -> None:
