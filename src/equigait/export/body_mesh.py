@@ -327,18 +327,12 @@ def is_closed_manifold(indices: np.ndarray) -> bool:
 
 
 def _onto_soles(shapes: list[Shape], verts: np.ndarray, tolerance: float) -> np.ndarray:
-    """Lift the vertices that simplification moved below a hoof's flat sole back onto it.
-
-    Edge collapse keeps the surface within `tolerance` of the marching-cubes one, so a sole vertex
-    may end up a few millimetres under the sole plane, i.e. under the ground of the standing horse.
-    Only vertices within `tolerance` of the hoof itself move, and only up to its sole plane.
-    """
+    """Lift the hoof vertices that edge collapse (within `tolerance`) left a few mm under the flat sole,
+    i.e. under the ground of the standing horse, back onto the sole plane."""
     verts = verts.copy()
-    for s in shapes:
-        if s.floor_z is None:
-            continue
+    for s in (s for s in shapes if s.floor_z is not None):
         below = verts[:, 2] < s.floor_z
-        below[below] = s.distance(verts[below]) < tolerance
+        below[below] = s.distance(verts[below]) < tolerance  # this hoof's vertices only
         verts[below, 2] = s.floor_z
     return verts
 
