@@ -50,7 +50,7 @@ def test_skin_is_closed_outward_and_a_few_thousand_triangles(skins, key):
     area = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     assert area.min() > 0
     np.testing.assert_allclose(np.linalg.norm(skin.normals, axis=1), 1.0, atol=1e-9)
-    assert seconds < 4.0  # about a second here; a herd exports many horses
+    # its time (about a second here) is a benchmark figure: bench/body_mesh.py
 
 
 @pytest.mark.parametrize("key", list(CASES))
