@@ -28,10 +28,10 @@ from equigait.cli.options import (
     Executor,
     FitnessFile,
     Generations,
-    GripFriction,
     Growth,
     Params,
     Population,
+    ScoreFrictions,
     Seed,
     SimCycles,
     Sweep,
@@ -39,6 +39,7 @@ from equigait.cli.options import (
     Workers,
     parse_age,
     parse_backend,
+    parse_frictions,
     parse_steps,
 )
 from equigait.errors import InputError
@@ -130,7 +131,7 @@ def optimise_command(
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
-    grip_friction: GripFriction = 0.0,
+    score_frictions: ScoreFrictions = None,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -162,7 +163,7 @@ def optimise_command(
         conformation=tuple(sorted(parse_conformation(conformation).items())),
         breed_file=str(growth) if growth else None,
         backend=backend,
-        grip_friction=grip_friction,
+        score_frictions=parse_frictions(score_frictions),
         **calibration_fields(calibration),
     )
     with flag_errors(AGE_FLAGS):

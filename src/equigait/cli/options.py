@@ -165,11 +165,24 @@ CalibrationDir = Annotated[
         "default: the one in $EQUIGAIT_DATA_DIR or ~/.local/share/equigait if written, else the shipped one.",
     ),
 ]
-GripFriction = Annotated[
-    float,
+ScoreFrictions = Annotated[
+    str | None,
     typer.Option(
-        "--grip-friction",
-        help="Also score every candidate on a floor of this higher friction (the worse run counts) and "
-        "check it in the final selection: a walk should not need its hooves to slide. 0: off.",
+        "--score-frictions",
+        help="Score every candidate on floors of these frictions, e.g. 0.6,1.2 (the worst run counts; "
+        "the nominal floor is 0.8) and check each in the final selection: a walk should need neither "
+        "sliding hooves nor more grip than a field gives. Default: the nominal floor only.",
     ),
 ]
+
+
+def parse_frictions(text: str | None) -> tuple[float, ...]:
+    """'0.6,1.2' -> (0.6, 1.2); None -> () (the nominal floor only)."""
+    if text is None or not text.strip():
+        return ()
+    try:
+        return tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise InputError(
+            f"expected comma-separated numbers such as 0.6,1.2, got {text!r}", source="--score-frictions"
+        ) from None

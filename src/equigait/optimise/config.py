@@ -22,7 +22,7 @@ from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.ge import GEParams
 from equigait.optimise.horse import HorseRef
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import MAX_FRICTION
+from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_FRICTION
 
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
@@ -33,7 +33,7 @@ OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
-    "grip_friction": 0.0,
+    "score_frictions": (),
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 
@@ -75,10 +75,11 @@ class OptimiseConfig:
     # for accelerators). Part of the run's identity: the engines agree on fall flags and to a few
     # per cent on speed, not bit for bit, so a run is resumed only on the engine that began it.
     backend: str = "mujoco"
-    # > 0: the searches also score every candidate on a floor of this higher friction (the worse of
-    # the two runs counts) and the final selection checks it as one more harder condition: a walk
-    # should not need its hooves to slide (evaluate.PhenotypeFitness.grip_friction). 0: off.
-    grip_friction: float = 0.0
+    # Given: the searches score every candidate on a floor of each of these frictions, the worst run
+    # counting, in place of the nominal floor (evaluate.PhenotypeFitness.score_frictions), and the
+    # final selection checks each as a harder condition: a walk should need neither sliding hooves
+    # (it falls on a grippier floor) nor more grip than a field gives. Empty: the nominal floor only.
+    score_frictions: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -95,10 +96,15 @@ class OptimiseConfig:
             raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
-        if not (self.grip_friction == 0.0 or 0.0 < self.grip_friction <= MAX_FRICTION):
+        for mu in self.score_frictions:
+            if not (isinstance(mu, float) and 0.0 < mu <= MAX_FRICTION):
+                raise InputError(
+                    f"expected friction coefficients in (0, {MAX_FRICTION:g}], got {mu!r}",
+                    source="--score-frictions",
+                )
+        if len(self.score_frictions) > 8:
             raise InputError(
-                f"expected 0 (off) or a friction coefficient in (0, {MAX_FRICTION:g}], got {self.grip_friction!r}",
-                source="--grip-friction",
+                f"expected at most 8 frictions, got {len(self.score_frictions)}", source="--score-frictions"
             )
         for dt in self.selection_timesteps:
             if not (isinstance(dt, float) and limits.MIN_TIMESTEP_S <= dt <= limits.MAX_TIMESTEP_S):
@@ -112,8 +118,9 @@ class OptimiseConfig:
         conds: list[dict[str, Any]] = []
         if self.selection_friction > 0:
             conds.append({"friction": float(self.selection_friction)})
-        if self.grip_friction > 0:
-            conds.append({"friction": float(self.grip_friction)})
+        for mu in self.score_frictions:  # the floors the searches scored on, each checked once
+            if mu != DEFAULT_FRICTION and {"friction": mu} not in conds:
+                conds.append({"friction": float(mu)})
         if self.selection_kick_mps > 0:
             conds += [
                 {"kick_mps": v, "kick_cycle": SELECTION_KICK_CYCLE}
@@ -154,8 +161,9 @@ class OptimiseConfig:
             }
             kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
             kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
-            if "selection_timesteps" in d:
-                kw["selection_timesteps"] = tuple(float(x) for x in d["selection_timesteps"])
+            for key in ("selection_timesteps", "score_frictions"):
+                if key in d:
+                    kw[key] = tuple(float(x) for x in d[key])
             return cls(**kw)
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise InputError(

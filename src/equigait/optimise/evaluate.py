@@ -54,10 +54,12 @@ class PhenotypeFitness:
     b: tuple[float, ...]
     gait_config: GaitFitnessConfig
     sd_config: SDFitnessConfig
-    # > 0: every candidate is also simulated on a floor of this (higher) friction and scored by the
-    # worse of the two runs. A walk that falls or changes when the ground grips better depends on
-    # its hooves sliding (the limbs fight and slip relieves them); a real walk does not.
-    grip_friction: float = 0.0
+    # Given: every candidate is simulated on a floor of each of these frictions (in place of the
+    # nominal `sim.friction`; list it to score it too) and scored by its worst run. A walk that falls
+    # when the ground grips better relies on its hooves sliding (the limbs fight and slip relieves
+    # them), one that falls when it grips less needs more grip than a field gives: a real walk does
+    # neither. Empty: the nominal floor only.
+    score_frictions: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -107,8 +109,10 @@ class PhenotypeFitness:
         if not phenotypes:
             return []
         cands = [self.candidate(p) for p in phenotypes]
-        scores = self.score(self.simulate(cands).metrics)
-        if self.grip_friction > 0:
-            grip = self.simulate(cands, sim_config=replace(self.sim, friction=self.grip_friction))
-            scores = np.maximum(scores, self.score(grip.metrics))
-        return [float(v) for v in scores]
+        if not self.score_frictions:
+            return [float(v) for v in self.score(self.simulate(cands).metrics)]
+        runs = [
+            self.score(self.simulate(cands, sim_config=replace(self.sim, friction=mu)).metrics)
+            for mu in self.score_frictions
+        ]
+        return [float(v) for v in np.max(np.stack(runs), axis=0)]

@@ -108,7 +108,7 @@ class Pipeline:
             b=tuple(float(x) for x in np.asarray(b, dtype=np.float64)),
             gait_config=self.config.gait_fitness,
             sd_config=self.config.sd_fitness,
-            grip_friction=self.config.grip_friction,
+            score_frictions=self.config.score_frictions,
         )
 
     # ------------------------------------------------------------------ Fig. 2

@@ -1,7 +1,9 @@
-"""Scoring on a grippier floor (OptimiseConfig.grip_friction): a walk must not need its hooves to slide."""
+"""Scoring on several floors (OptimiseConfig.score_frictions): a walk should need neither sliding hooves nor
+more grip than a field gives."""
 
 from __future__ import annotations
 
+import json
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -9,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from equigait.cli.options import parse_frictions
 from equigait.errors import InputError
 from equigait.ge import Engine, load_params, parse_grammar
 from equigait.optimise.calibration_data import data_path
@@ -23,20 +26,25 @@ def _params():  # type: ignore[no-untyped-def]
     return replace(load_params(data_path("table1.toml")), generations=1, population_size=8, elite_size=1)
 
 
-def test_grip_friction_is_configuration_that_old_run_folders_do_not_see() -> None:
+def test_score_frictions_are_configuration_that_old_run_folders_do_not_see() -> None:
     off = OptimiseConfig(age_days=365.0, params=_params())
-    on = replace(off, grip_friction=1.2)
-    assert "grip_friction" not in off.to_json()  # older config.json files still match
-    assert on.to_json()["grip_friction"] == 1.2
-    assert OptimiseConfig.from_json(on.to_json()) == on
-    assert {"friction": 1.2} in on.selection_conditions()
-    assert {"friction": 1.2} not in off.selection_conditions()
-    with pytest.raises(InputError, match="--grip-friction"):
-        replace(off, grip_friction=-1.0)
+    on = replace(off, score_frictions=(0.6, 1.2))
+    assert "score_frictions" not in off.to_json()  # older config.json files still match
+    assert on.to_json()["score_frictions"] == (0.6, 1.2)
+    assert OptimiseConfig.from_json(json.loads(json.dumps(on.to_json()))) == on
+    # each floor is checked once by the final selection (0.6 is already its low-friction condition)
+    frictions = [c["friction"] for c in on.selection_conditions() if "friction" in c]
+    assert frictions == [0.6, 1.2]
+    assert [c["friction"] for c in off.selection_conditions() if "friction" in c] == [0.6]
+    with pytest.raises(InputError, match="--score-frictions"):
+        replace(off, score_frictions=(-1.0,))
+    assert parse_frictions("0.6,1.2") == (0.6, 1.2) and parse_frictions(None) == ()
+    with pytest.raises(InputError, match="--score-frictions"):
+        parse_frictions("0.6;1.2")
 
 
-def test_a_candidate_scores_the_worse_of_its_nominal_and_grippier_runs() -> None:
-    cfg = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0, grip_friction=1.2)
+def test_a_candidate_scores_its_worst_floor() -> None:
+    cfg = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0, score_frictions=(0.8, 1.2))
     pipe = Pipeline(cfg, Path(tempfile.mkdtemp()) / "run")
     gait = pipe.base_gait
     walk = default_walk(pipe.spec)  # the calibrated gains the default walk walks with
@@ -45,9 +53,9 @@ def test_a_candidate_scores_the_worse_of_its_nominal_and_grippier_runs() -> None
     phenotypes = Engine(parse_grammar(gait_grammar(gait_space(gait))), cfg.params, seed=3).ask()[:4]
     scores = np.array(fitness(phenotypes))
     cands = [fitness.candidate(p) for p in phenotypes]
-    nominal = fitness.score(fitness.simulate(cands).metrics)
+    nominal = fitness.score(fitness.simulate(cands).metrics)  # SimConfig's own floor, 0.8
     grip = fitness.score(fitness.simulate(cands, sim_config=replace(fitness.sim, friction=1.2)).metrics)
     np.testing.assert_array_equal(scores, np.maximum(nominal, grip))
     assert np.any(grip > nominal)  # the grippier floor is a different, here harder, test
-    plain = replace(fitness, grip_friction=0.0)
+    plain = replace(fitness, score_frictions=())
     np.testing.assert_array_equal(np.array(plain(phenotypes)), nominal)
