@@ -253,6 +253,12 @@ def test_every_horse_of_a_four_horse_herd_is_visible(browser, tmp_path_factory, 
         # Each horse is seen, not hidden behind another: a few hundred pixels at the least (the
         # smallest, a foal, covers ~2000 in this 580x520 view).
         assert len(pixels) == 4 and min(pixels) > 300, pixels
+        # every horse is named by its own label, floating above it, at its own place in the herd
+        labels = page.evaluate("() => window.equigaitViewer.labels()")
+        ids = [e["id"] for e in json.loads((herd / "herd.json").read_text())["horses"]]
+        assert [lab["text"] for lab in labels] == ids
+        assert all(lab["position"][1] > lab["horseTop"] for lab in labels), labels
+        assert len({(round(lab["position"][0], 3), round(lab["position"][2], 3)) for lab in labels}) == 4
         ARTIFACTS.mkdir(exist_ok=True)
         shot = ARTIFACTS / f"viewer_herd4_{view}.png"
         page.screenshot(path=str(shot))

@@ -10,7 +10,8 @@
 //
 // For tests and scripts, window.equigaitViewer exposes: ready, error, horseCount, drawnCount,
 // skinnedCount (horses drawn by a skinned mesh), play(), pause(), setTime(seconds), select(index), visiblePixels() (per horse, how
-// many pixels of the current view show it: each horse drawn in its own flat colour, off screen).
+// many pixels of the current view show it: each horse drawn in its own flat colour, off screen),
+// labels() (per horse: label text, label position, top of the horse).
 
 import * as THREE from "three";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
@@ -174,6 +175,7 @@ function makeLabel(text) {
   texture.colorSpace = THREE.SRGBColorSpace;
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false }));
   sprite.userData.aspect = canvas.width / canvas.height;
+  sprite.userData.text = text;
   sprite.renderOrder = 10;
   return sprite;
 }
@@ -384,6 +386,13 @@ api.setTime = (t) => {
 };
 api.select = (i) => select(i);
 api.visiblePixels = () => (api._visible ? api._visible() : []);
+// each horse's name label: its text, where it floats, and the top of the horse it names
+api.labels = () =>
+  state.horses.map((h) => ({
+    text: h.label.userData.text,
+    position: h.label.position.toArray(),
+    horseTop: new THREE.Box3().setFromObject(h.root).max.y,
+  }));
 
 async function main() {
   const params = new URLSearchParams(window.location.search);
