@@ -68,13 +68,19 @@ def test_herd_ages_are_stratified_in_log_age() -> None:
     assert ages != [h.age_days for h in sample_herd(4, (150.0, 3000.0), DEFAULT_VARIATION, 8)]
 
 
-def test_a_four_horse_herd_spreads_its_ages_and_every_horse_is_visible(tmp_path: Path) -> None:
+def test_a_four_horse_herd_spreads_its_ages_and_every_horse_is_visible(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     import json
 
     out = tmp_path / "herd4"
     args = ["herd", "--count", "4", "--ages", "150:3000", "--seed", "7", *TINY, "--out", str(out)]
     assert main([*args, "--formats", "glb,usd"]) == 0
     manifest = json.loads((out / "herd.json").read_text())
+    # a horse whose trunk faces more than 2 deg off its travel is named on stderr, and only such one
+    crabbing = {h["id"] for h in manifest["horses"] if abs(h["trunk_heading_error_deg"]) > 2.0}
+    warned = {
+        line.split(": ")[1] for line in capsys.readouterr().err.splitlines() if line.startswith("warning: ")
+    }
+    assert warned == crabbing, (warned, [h["trunk_heading_error_deg"] for h in manifest["horses"]])
     ages = [h["age_days"] for h in manifest["horses"]]
     print("ages (d):", ages)
     assert _quarters(ages, 150.0, 3000.0) == [0, 1, 2, 3]  # one in each quarter of log-age
@@ -110,3 +116,17 @@ def _check_herd_stage(path: Path, horses: list[dict]) -> None:
     gaps = [np.linalg.norm(a - b) for i, a in enumerate(places) for b in places[i + 1 :]]
     longest = max(h["dimensions"]["body_length_m"] for h in horses)
     assert min(gaps) > longest  # side by side, not inside one another
+
+
+def test_crab_warnings_name_only_horses_past_the_limit() -> None:
+    from equigait.cli.herd_cmd import crab_warnings
+
+    horses = [
+        {"id": "a", "trunk_heading_error_deg": 4.33},
+        {"id": "b", "trunk_heading_error_deg": -2.5},
+        {"id": "c", "trunk_heading_error_deg": 1.99},
+        {"id": "d"},  # an export without the figure (older herd)
+    ]
+    lines = crab_warnings(horses)
+    assert [line.split(": ")[1] for line in lines] == ["a", "b"]
+    assert "+4.3 deg" in lines[0] and "-2.5 deg" in lines[1]

@@ -177,11 +177,30 @@ def herd_command(
         manifest = run_herd(cfg, out, executor=executor, workers=workers, address=address, on_horse=_report)
     stages = "herd.json, herd.usda" if "usd" in cfg.formats and manifest["done"] else "herd.json"
     typer.echo(f"herd of {manifest['done']} horses in {out}: {stages}; look at it with `equigait view {out}`")
+    for line in crab_warnings(manifest["horses"]):
+        typer.echo(line, err=True)
     if manifest["failed_horses"]:
         for f in manifest["failed_horses"]:
             typer.echo(f"{f['id']} failed: {f['error']}", err=True)
         typer.echo("the herd is incomplete: rerun the same command to retry the failed horses", err=True)
         raise typer.Exit(1)
+
+
+CRAB_LIMIT_DEG = 2.0  # the walk checks' |crab angle| limit (fitness/walk_checks.py)
+
+
+def crab_warnings(horses: list[dict]) -> list[str]:  # type: ignore[type-arg]
+    """One line per exported horse whose trunk faces more than CRAB_LIMIT_DEG off the way it walks:
+    the simulated walk steps sideways, which no export rotation can honestly remove."""
+    out = []
+    for h in horses:
+        err = h.get("trunk_heading_error_deg")
+        if isinstance(err, int | float) and abs(err) > CRAB_LIMIT_DEG:
+            out.append(
+                f"warning: {h['id']}: its trunk faces {err:+.1f} deg off its travel (the walk crabs; "
+                f"credible walks keep it within {CRAB_LIMIT_DEG:g} deg): rerun it with a larger --budget"
+            )
+    return out
 
 
 def register(app: typer.Typer) -> None:
