@@ -16,6 +16,8 @@ SMALL = [
     "--generations", "2",
     "--population", "6",
     "--cycles", "2",
+    # the final selection over 3 cycles, not 10: it cost several times the searches here
+    "--validation-cycles", "3",
     "--sweep-steps", "2,2",
     "--workers", "2",
     "--seed", "1",

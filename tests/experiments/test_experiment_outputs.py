@@ -7,15 +7,20 @@ import csv
 import html
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
+
+import pytest
 
 from conftest import SMALL
 from equigait.cli.main import main
+from equigait.errors import InputError
 from equigait.experiments.collect import COLUMNS
-from equigait.experiments.design import ExperimentConfig, run_seed, run_specs
+from equigait.experiments.design import ExperimentConfig, RunSpec, run_seed, run_specs
 from equigait.experiments.figures import FIGURES
 from equigait.experiments.report import ACCOUNTING
-from equigait.optimise.config import SELECTION_CANDIDATES, phase_seed
+from equigait.experiments.runner import prepare
+from equigait.optimise.config import SELECTION_CANDIDATES, VALIDATION_CYCLES, phase_seed
 from equigait.optimise.selection import FINE_CHECKED
 
 
@@ -115,6 +120,8 @@ def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path: Pa
         (["--executor", "slurm"], "--executor"),
         (["--sweep-steps", "8"], "--sweep-steps"),
         (["--address", "localhost:1"], "--address"),
+        (["--validation-cycles", "2"], "--validation-cycles"),  # the selection kicks at cycle 2
+        (["--validation-cycles", "1e9"], "--validation-cycles"),
     ):
         capsys.readouterr()
         assert main(["experiment", "paper", "--out", str(out), *bad]) == 2
@@ -129,7 +136,8 @@ def test_a_failing_run_does_not_stop_the_others(tmp_path: Path, capsys) -> None:
     broken.mkdir(parents=True)
     (broken / "config.json").write_text("{}")  # another run's directory: the pipeline refuses it
     args = ["--runs", "2", "--models", "II", "--approaches", "parallel", "--generations", "1", "--population", "4",
-            "--cycles", "2", "--sweep-steps", "2,2", "--executor", "inprocess", "--seed", "2"]  # fmt: skip
+            "--cycles", "2", "--validation-cycles", "3", "--sweep-steps", "2,2", "--executor", "inprocess",
+            "--seed", "2"]  # fmt: skip
     capsys.readouterr()
     assert main(["experiment", "paper", "--out", str(out), *args]) == 1
     err = capsys.readouterr().err
@@ -138,3 +146,32 @@ def test_a_failing_run_does_not_stop_the_others(tmp_path: Path, capsys) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert (summary["runs_finished"], summary["runs_total"]) == (1, 2)
     assert [r["run_id"] for r in summary["runs"]] == ["II_parallel_2"]
+
+
+def test_validation_cycles_reach_every_run(experiment: Path) -> None:
+    # SMALL gives --validation-cycles 3: the manifest records it and every run's pipeline used it
+    manifest = json.loads((experiment / "manifest.json").read_text())
+    assert manifest["config"]["validation_cycles"] == 3.0
+    for run in manifest["runs"]:
+        assert run["validation_cycles"] == 3.0
+        folder = experiment / "runs" / run["run_id"]
+        assert json.loads((folder / "config.json").read_text())["validation_cycles"] == 3.0
+        assert json.loads((folder / "result.json").read_text())["validation_cycles"] == 3.0
+
+
+def test_a_manifest_from_before_validation_cycles_still_resumes(tmp_path: Path) -> None:
+    default = ExperimentConfig(runs=1, models=("I",), approaches=("sequential",))
+    specs = prepare(default, tmp_path / "exp")
+    manifest = json.loads((tmp_path / "exp" / "manifest.json").read_text())
+    # what manifest.json held before the option: the default, unnamed
+    assert "validation_cycles" not in manifest["config"]
+    assert all("validation_cycles" not in r for r in manifest["runs"])
+    assert prepare(default, tmp_path / "exp") == specs  # the same command resumes it
+    old_spec = RunSpec.from_json(manifest["runs"][0])
+    assert old_spec.optimise_config().validation_cycles == VALIDATION_CYCLES == 10.0
+    shorter = replace(default, validation_cycles=3.0)
+    with pytest.raises(InputError, match="another configuration.*validation_cycles"):
+        prepare(shorter, tmp_path / "exp")
+    for spec in run_specs(shorter):
+        back = RunSpec.from_json(json.loads(json.dumps(spec.to_json())))
+        assert back == spec and back.optimise_config().validation_cycles == 3.0

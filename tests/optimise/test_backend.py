@@ -1,8 +1,8 @@
 """`--backend mujoco|mjx` on optimise, experiment and herd: real MJX on CPU JAX, real run folders.
 
 The MJX run is the smallest the pipeline allows (a 2x2 sweep, 1 generation of 2 per phase, 3-cycle
-evaluations and selection, so both share one compiled program); the configuration tests simulate
-nothing. CPU MJX is ~25x slower than C MuJoCo: these runs show that the backend is wired through,
+evaluations and selection, the selection's harder conditions and finer timesteps off, so every
+simulation shares one compiled program); the configuration tests simulate nothing. CPU MJX is ~25x slower than C MuJoCo: these runs show that the backend is wired through,
 not how fast it is (bench/mjx.py).
 """
 
@@ -25,6 +25,7 @@ from equigait.experiments.runner import prepare
 from equigait.ge import load_params
 from equigait.herd import HerdConfig
 from equigait.herd.config import check_out_dir
+from equigait.herd.deliver import prepare_run
 from equigait.herd.run import herd_jobs
 from equigait.io import data_path
 from equigait.optimise.config import OptimiseConfig
@@ -39,7 +40,8 @@ CYCLES = ["--cycles", "3", "--validation-cycles", "3"]
 
 
 def _config(**kw: object) -> OptimiseConfig:
-    return OptimiseConfig(age_days=365.0, params=load_params(data_path("table1.toml")), **kw)  # type: ignore[arg-type]
+    kw.setdefault("params", load_params(data_path("table1.toml")))
+    return OptimiseConfig(age_days=365.0, **kw)  # type: ignore[arg-type]
 
 
 def _one_line(err: str) -> str:
@@ -52,19 +54,34 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     tmp_path: Path, capsys, monkeypatch
 ) -> None:  # type: ignore[no-untyped-def]
     out = tmp_path / "run"
-    assert main(["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mjx"]) == 0, (
-        capsys.readouterr().err
-    )
-    result = json.loads((out / "result.json").read_text())
-    assert result["backend"] == "mjx"
+    # The run of `optimise --age 365 --generations 1 --population 2 --sweep 2x2 --cycles 3
+    # --validation-cycles 3 --backend mjx`, less the final selection's harder conditions and finer
+    # timesteps (each finer timestep is another step count, i.e. another XLA compile and 2-4x the
+    # steps: they cost more than the rest of the run on CPU JAX); every simulation then has the same
+    # step count and runs one compiled program.
+    params = replace(load_params(data_path("table1.toml")), generations=1, population_size=2, elite_size=1)
+    cfg = _config(
+        params=params, cycles=3.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
+        selection_friction=0.0, selection_kick_mps=0.0, selection_push_n=0.0, selection_timesteps=(),
+    )  # fmt: skip
+    assert cfg.selection_conditions() == []
+    result = Pipeline(cfg, out, nthread=1).run()
+    prepare_run(out)  # model.xml + motion.npz, as `optimise` delivers them
+    assert json.loads((out / "result.json").read_text())["backend"] == result["backend"] == "mjx"
     assert json.loads((out / "config.json").read_text())["backend"] == "mjx"
-    assert RunDir(out).config().backend == "mjx"
+    assert RunDir(out).config() == cfg
     assert result["evaluations_by_kind"]["sweep"] == 4 and result["evaluations_by_kind"]["search"] > 0
+    assert result["evaluations_by_kind"]["selection"] > 0  # the nominal re-check still ran, on MJX
     assert math.isfinite(result["best_fitness"]) and math.isfinite(result["metrics"]["speed_mps"])
     assert result["metrics"]["speed_mps"] > 0  # the optimised walk walks forward on MJX
     assert (out / "motion.npz").is_file()  # delivered (by C MuJoCo, the engine of model.xml)
+    # the same folder on the C engine is another run: refused before anything is simulated, the
+    # engine alone making the difference ...
+    with pytest.raises(InputError, match="another configuration"):
+        Pipeline(replace(cfg, backend="mujoco"), out, nthread=1)
+    RunDir(out).prepare(cfg)  # ... while the run's own configuration resumes it
+    # ... and from the command line, in one line
     capsys.readouterr()
-    # the same folder on the C engine is another run: refused before anything is simulated
     assert main(["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mujoco"]) == 2
     assert "another configuration" in _one_line(capsys.readouterr().err)
     # `play` replays on the run's engine (the search's cycles: the program compiled above)

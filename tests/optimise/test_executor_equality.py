@@ -28,6 +28,8 @@ def test_inprocess_and_local_give_identical_stats(tmp_path: Path) -> None:
         "7",
         "--cycles",
         "2",
+        "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
+        "3",
         "--seed",
         "4",
     ]

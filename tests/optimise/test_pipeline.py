@@ -160,6 +160,8 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
         "6",
         "--cycles",
         "2",
+        "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
+        "3",
         "--seed",
         "4",
     ]

@@ -26,8 +26,24 @@ OPTIMISE = [
     "6",
     "--cycles",
     "2",
+    "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
+    "3",
     "--seed",
     "4",
+]
+
+HERD = [
+    "herd",
+    "--count",
+    "1",
+    "--budget",
+    "1x4",
+    "--cycles",
+    "2",
+    "--validation-cycles",
+    "3",
+    "--sweep",
+    "2x2",
 ]
 
 
@@ -69,7 +85,7 @@ def _hold(folder: Path, command: str) -> subprocess.Popen[str]:
     ("argv", "holder"),
     [
         (OPTIMISE, "equigait optimise"),
-        (["herd", "--count", "1", "--budget", "1x4", "--cycles", "2", "--sweep", "2x2"], "equigait herd"),
+        (HERD, "equigait herd"),
         (["ge", "run", "--generations", "1", "--population", "10", "--quiet"], "equigait ge run"),
     ],
 )

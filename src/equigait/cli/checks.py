@@ -144,6 +144,7 @@ EXPERIMENT_FLAGS = {
     "ExperimentConfig.sweep_steps": "--sweep-steps",
     "ExperimentConfig.base_seed": "--seed",
     "ExperimentConfig.backend": "--backend",
+    "ExperimentConfig.validation_cycles": "--validation-cycles",
     "run_experiment.runner": "--executor",
     "run_experiment.workers": "--workers",
     "run_experiment.address": "--address",

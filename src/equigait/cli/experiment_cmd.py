@@ -13,6 +13,7 @@ from equigait.cli.options import (
     FitnessFile,
     OldSweepSteps,
     Sweep,
+    ValidationCycles,
     address_option,
     alias,
     cycles_option,
@@ -53,6 +54,7 @@ def _design(
     sweep_source: str = "--sweep",
     fitness: Path | None = None,
     backend: str = "mujoco",
+    validation_cycles: float = 10.0,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -78,6 +80,7 @@ def _design(
         limits.check_count(population, 2, limits.MAX_POPULATION, field="--population")
     if cycles is not None:
         check_cycles(cycles)
+    limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     steps = parse_steps(sweep, sweep_source)
     for n in steps:
         limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)
@@ -92,6 +95,7 @@ def _design(
         sweep_steps=steps,
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
+        validation_cycles=validation_cycles,
     )
 
 
@@ -146,6 +150,7 @@ def paper_cmd(
     ] = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
+    validation_cycles: ValidationCycles = 10.0,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
@@ -161,7 +166,7 @@ def paper_cmd(
     with flag_errors(EXPERIMENT_FLAGS):
         cfg = _design(
             scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
-            fitness=fitness, backend=backend,
+            fitness=fitness, backend=backend, validation_cycles=validation_cycles,
         )  # fmt: skip
     console = Console(stderr=True)
 

@@ -19,13 +19,24 @@ import hashlib
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
+from equigait import limits
 from equigait.errors import InputError
 from equigait.experiments.models import MODELS
 from equigait.fitness.config_file import FitnessConfigs
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
-from equigait.optimise.config import OptimiseConfig, without_defaults
+from equigait.optimise.config import (
+    OMITTED_AT_DEFAULT,
+    SELECTION_KICK_CYCLE,
+    VALIDATION_CYCLES,
+    OptimiseConfig,
+    without_defaults,
+)
 from equigait.physics.mjx_backend import BACKENDS
+
+# manifest.json settings added after experiments existed: written only when not at their default,
+# so an experiment made before them still resumes with the same manifest
+MANIFEST_OMITTED_AT_DEFAULT = {**OMITTED_AT_DEFAULT, "validation_cycles": VALIDATION_CYCLES}
 
 
 @dataclass(frozen=True)
@@ -73,8 +84,21 @@ class ExperimentConfig:
     sweep_steps: tuple[int, int] = (8, 4)  # the pipeline's s-d range sweep: k steps x b steps
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
+    validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
 
     def __post_init__(self) -> None:
+        # the final selection kicks and pushes the horse at the start of cycle SELECTION_KICK_CYCLE
+        v = self.validation_cycles
+        if not (
+            isinstance(v, int | float)
+            and not isinstance(v, bool)
+            and SELECTION_KICK_CYCLE < v <= limits.MAX_CYCLES
+        ):
+            raise InputError(
+                f"expected a number of cycles above {SELECTION_KICK_CYCLE:g} (the final selection kicks the "
+                f"horse at cycle {SELECTION_KICK_CYCLE:g}) and at most {limits.MAX_CYCLES:g}, got {v!r}",
+                source="ExperimentConfig.validation_cycles",
+            )
         if self.backend not in BACKENDS:
             raise InputError(
                 f"expected one of {', '.join(BACKENDS)}, got {self.backend!r}",
@@ -122,7 +146,7 @@ class ExperimentConfig:
         d.pop("fitness")
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
-        return without_defaults(d)
+        return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
 
 def table1_params(generations: int, population: int) -> GEParams:
@@ -159,6 +183,7 @@ class RunSpec:
     sweep_steps: tuple[int, int] = (8, 4)
     fitness: FitnessConfigs | None = None
     backend: str = "mujoco"
+    validation_cycles: float = VALIDATION_CYCLES
 
     @property
     def run_id(self) -> str:
@@ -181,6 +206,7 @@ class RunSpec:
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
             backend=self.backend,
+            validation_cycles=self.validation_cycles,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -192,8 +218,9 @@ class RunSpec:
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
         d["optimiser"] = self.series.optimiser
-        # backend only when not C MuJoCo: experiments made before the option resume with the same manifest
-        return without_defaults(d)
+        # backend and validation cycles only when not at their default: experiments made before the
+        # options resume with the same manifest
+        return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
     @staticmethod
     def from_json(d: dict[str, Any]) -> RunSpec:
@@ -211,6 +238,7 @@ class RunSpec:
             if d.get("fitness")
             else None,
             backend=str(d.get("backend", "mujoco")),
+            validation_cycles=float(d.get("validation_cycles", VALIDATION_CYCLES)),
         )
 
 
@@ -229,6 +257,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             sweep_steps=(int(config.sweep_steps[0]), int(config.sweep_steps[1])),
             fitness=config.fitness,
             backend=config.backend,
+            validation_cycles=float(config.validation_cycles),
         )
         for k in range(1, config.runs + 1)
         for m in config.models

@@ -36,6 +36,7 @@ OMITTED_AT_DEFAULT = {
     "score_frictions": (),
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
+VALIDATION_CYCLES = 10.0  # default cycles of the final selection's runs and of the recorded walk
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,7 @@ class OptimiseConfig:
     optimiser: str = "ge"
     seed: int = 1
     cycles: float = 4.0
-    validation_cycles: float = 10.0
+    validation_cycles: float = VALIDATION_CYCLES
     conformation: tuple[tuple[str, float], ...] = ()
     breed_file: str | None = None
     sweep_k_steps: int = 8
@@ -171,10 +172,13 @@ class OptimiseConfig:
             ) from None
 
 
-def without_defaults(doc: Mapping[str, Any]) -> dict[str, Any]:
-    """A config.json document without the `OMITTED_AT_DEFAULT` settings that are at their default
-    (how `to_json` writes it; also applied to a file read back, which may spell a default out)."""
-    return {k: v for k, v in doc.items() if not (k in OMITTED_AT_DEFAULT and v == OMITTED_AT_DEFAULT[k])}
+def without_defaults(
+    doc: Mapping[str, Any], omitted: Mapping[str, Any] = OMITTED_AT_DEFAULT
+) -> dict[str, Any]:
+    """A config.json document without the `omitted` settings that are at their default (how
+    `to_json` writes it; also applied to a file read back, which may spell a default out). Another
+    document (an experiment's manifest.json) passes its own late-added settings as `omitted`."""
+    return {k: v for k, v in doc.items() if not (k in omitted and v == omitted[k])}
 
 
 def phase_seed(seed: int, index: int) -> int:
