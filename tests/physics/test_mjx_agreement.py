@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import jax
 import mujoco
 import numpy as np
 import pytest
@@ -53,6 +54,11 @@ def _candidates(age: float, rng: np.random.Generator):  # type: ignore[no-untype
     return spec, gaits, kp, kv
 
 
+# per age, the tree structure of the simulator's device model (filled by `runs`): jit keys the
+# compiled rollout on it (it holds MJX's numpy model fields), so equal structures share a program
+STRUCTURES: dict[float, object] = {}
+
+
 @pytest.fixture(scope="module")
 def runs():  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(1)
@@ -64,8 +70,18 @@ def runs():  # type: ignore[no-untyped-def]
             spread = [c.run(gaits, kp * (1.0 + s), kv).metrics for s in (SENSITIVITY, -SENSITIVITY)]
         with MjxSimulator(spec, CONFIG, step_bucket=BUCKET) as sim:
             res = sim.run(gaits, kp, kv, record_trajectory=True)
+            STRUCTURES[age] = jax.tree_util.tree_structure(sim._mx)
         out[age] = (spec, gaits, kp, kv, ref, spread, res)
     return out
+
+
+def test_every_age_shares_one_compiled_program(runs) -> None:  # type: ignore[no-untyped-def]
+    """mjx_backend.one_program_for_every_size: the device models of every age differ in no field
+    that is compiled into the program (the model's name, touch-zone sizes and keyframe used to), so
+    one compilation serves every horse; the agreement tests here hold with it."""
+    assert len(STRUCTURES) == len(AGES)
+    first = STRUCTURES[AGES[0]]
+    assert all(s == first for s in STRUCTURES.values())
 
 
 def test_fall_and_divergence_flags_agree(runs) -> None:  # type: ignore[no-untyped-def]

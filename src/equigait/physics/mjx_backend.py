@@ -139,6 +139,38 @@ class _Static:
     record_state: bool
 
 
+TOUCH_ZONE_HALF_M = 0.5  # every touch site's half-size on the device: holds any horse's sole
+
+
+def one_program_for_every_size(mx: Any, m: mujoco.MjModel) -> Any:
+    """The device model with the size-dependent fields that MJX keeps as numpy, and so hashes into
+    the compiled program, set to the same values for every horse: horses of every age and
+    conformation then share one compiled rollout instead of compiling one each (23-31 s apiece on
+    a CPU; once per model of an experiment on a GPU). None changes a step or a sensor:
+    - `site_size`: the horse's only sites are the hooves' touch zones, and a touch sensor counts
+      the contacts of its site's body inside the zone; a hoof body's only colliding geom is its
+      sole, so a zone holding the sole at any age counts the same contacts as the tight one;
+    - `key_qpos`: keyframes are for resets, never read by a step;
+    - `names` and the `name_*adr` addresses (the model's name holds the horse's age): names are
+      looked up on the host (`mj_name2id` on the C model), never in a step;
+    - `geom_rbound_hfield`: sizes height-field collision grids only, and the horse has none."""
+    if m.nsite and not np.all(m.site_type == mujoco.mjtGeom.mjGEOM_BOX):
+        return mx  # not the horse's touch zones: leave the model as it is
+    fixed: dict[str, Any] = {
+        "site_size": np.full_like(mx.site_size, TOUCH_ZONE_HALF_M),
+        "key_qpos": np.zeros_like(mx.key_qpos),
+        "names": b"",
+    }
+    for f in fields(mx):
+        if f.name.startswith("name_") and isinstance(getattr(mx, f.name), np.ndarray):
+            fixed[f.name] = np.zeros_like(getattr(mx, f.name))
+    mx = mx.replace(**fixed)
+    impl = getattr(mx, "_impl", None)
+    if m.nhfield == 0 and impl is not None and hasattr(impl, "geom_rbound_hfield"):
+        mx = mx.replace(_impl=impl.replace(geom_rbound_hfield=np.zeros_like(impl.geom_rbound_hfield)))
+    return mx
+
+
 def _rollout_fn(jax: Any, mjx: Any) -> Callable[..., Any]:
     """The jitted batch rollout (built once per process: jit caches compiled programs by shapes)."""
     jnp = jax.numpy
@@ -272,7 +304,7 @@ class MjxSimulator:
             m = mjx_model(spec_or_model, self.config)
             self._check_same_layout(m)
             try:
-                self._mx = self._mjx.put_model(m, device=self.device)
+                self._mx = one_program_for_every_size(self._mjx.put_model(m, device=self.device), m)
             except NotImplementedError as exc:
                 raise ValueError(f"MJX cannot simulate this model: {exc}") from None
             d0 = self._mjx.make_data(self._mx, device=self.device)
