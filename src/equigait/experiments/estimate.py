@@ -1,16 +1,21 @@
-"""Wall-time estimate of a design, from one measured generation per (model, search mode).
+"""Wall-time estimate of a design, from a few measured generations per (model, search mode).
 
-For each model, one sequential and one parallel pipeline run with zero generations (generation 0
-only: one population of `population` evaluations per phase) are timed here; the s-d sweep and the
-final re-scoring and validation are timed as the per-run overhead. A run of each series is then
+For each model, one sequential and one parallel pipeline run of PROBE_GENERATIONS generations are
+timed here on one thread (an experiment runs one single-threaded run per core). Generation 0 (a
+fresh RampedFullGrow population, every phenotype new) and the later generations (the GE fitness
+cache already answering repeats: measured on a Table-1 run, later s-d generations evaluate ~35 of
+75 and cost ~40 % of generation 0) are timed apart; the s-d sweep, the final selection and the
+delivery are the per-run overhead. With t0 the first generation's time and t the mean of the
+later ones, a run of each series is
 
-    sequential, cmaes      (G + 1) (t_sd + t_gait) + overhead
-    parallel               (G + 1) t_combined + overhead
-    parallel_equal_time    (2G + 1) t_combined + overhead
-    hybrid                 2 (G // 2 + 1) (t_sd + t_gait) + overhead
+    sequential, cmaes      (t0 + G t)_sd + (t0 + G t)_gait + overhead
+    parallel               (t0 + G t)_combined + overhead
+    parallel_equal_time    (t0 + 2G t)_combined + overhead
+    hybrid                 2 [(t0 + (G // 2) t)_sd + (t0 + (G // 2) t)_gait] + overhead
 
-and the design's total is spread over the cores (runs are independent). The GE fitness cache saves
-evaluations in later generations, so this is an upper estimate for GE; CMA-ES has no cache.
+and the design's total is spread over the cores (runs are independent). Generations past the probe
+repeat more phenotypes still as the population converges, so for GE this stays an upper estimate;
+the closing note of the throughput issue compares it with a measured run. CMA-ES has no cache.
 """
 
 from __future__ import annotations
@@ -26,19 +31,25 @@ from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.rundir import stats_rows
 
+PROBE_GENERATIONS = 2  # generations 1..PROBE_GENERATIONS give the later-generation time
+
 
 @dataclass(frozen=True)
 class GenerationTimes:
     model: str
-    sd_s: float
+    sd_s: float  # a later generation of each phase (mean over the probe's generations 1..)
     gait_s: float
     combined_s: float
-    overhead_s: float  # sweep + final scoring + validation, per run
+    overhead_s: float  # sweep + final selection + delivery, per run
+    sd_first_s: float = 0.0  # generation 0 of each phase
+    gait_first_s: float = 0.0
+    combined_first_s: float = 0.0
 
 
 def time_generations(model: str, population: int, cycles: float) -> GenerationTimes:
-    params = table1_params(0, population)
+    params = table1_params(PROBE_GENERATIONS, population)
     times: dict[str, float] = {}
+    first: dict[str, float] = {}
     overheads = []
     with tempfile.TemporaryDirectory(prefix="equigait-estimate-") as tmp:
         for approach in ("sequential", "parallel"):
@@ -51,22 +62,36 @@ def time_generations(model: str, population: int, cycles: float) -> GenerationTi
             total = time.perf_counter() - t0
             gen = 0.0
             for phase_dir in sorted((out / "phases").iterdir()):
-                wall = sum(float(r["wall_s"]) for r in stats_rows(phase_dir / "stats.csv"))
-                times[phase_dir.name.split("_", 1)[1]] = wall
-                gen += wall
+                walls = [float(r["wall_s"]) for r in stats_rows(phase_dir / "stats.csv")]
+                name = phase_dir.name.split("_", 1)[1]
+                first[name] = walls[0]
+                times[name] = sum(walls[1:]) / len(walls[1:])
+                gen += sum(walls)
             overheads.append(total - gen)
     return GenerationTimes(
-        model, times["sd"], times["gait"], times["combined"], sum(overheads) / len(overheads)
+        model,
+        times["sd"],
+        times["gait"],
+        times["combined"],
+        sum(overheads) / len(overheads),
+        first["sd"],
+        first["gait"],
+        first["combined"],
     )
 
 
 def run_seconds(t: GenerationTimes, approach: str, generations: int) -> float:
     g = generations * SERIES[approach].generation_factor
+
+    def phase(t0: float, later: float, n: int) -> float:
+        return t0 + n * later
+
     if approach in ("sequential", "cmaes"):
-        return (g + 1) * (t.sd_s + t.gait_s) + t.overhead_s
+        return phase(t.sd_first_s, t.sd_s, g) + phase(t.gait_first_s, t.gait_s, g) + t.overhead_s
     if approach == "hybrid":
-        return 2 * (max(1, g // 2) + 1) * (t.sd_s + t.gait_s) + t.overhead_s
-    return (g + 1) * t.combined_s + t.overhead_s
+        half = max(1, g // 2)
+        return 2 * (phase(t.sd_first_s, t.sd_s, half) + phase(t.gait_first_s, t.gait_s, half)) + t.overhead_s
+    return phase(t.combined_first_s, t.combined_s, g) + t.overhead_s
 
 
 def estimate(config: ExperimentConfig, cores: int) -> dict[str, object]:
@@ -77,7 +102,15 @@ def estimate(config: ExperimentConfig, cores: int) -> dict[str, object]:
     core_s = config.runs * sum(sum(v.values()) for v in per_run.values())
     return {
         "generation_s": {
-            m: {"sd": t.sd_s, "gait": t.gait_s, "combined": t.combined_s, "overhead": t.overhead_s}
+            m: {
+                "sd": t.sd_s,
+                "gait": t.gait_s,
+                "combined": t.combined_s,
+                "sd_first": t.sd_first_s,
+                "gait_first": t.gait_first_s,
+                "combined_first": t.combined_first_s,
+                "overhead": t.overhead_s,
+            }
             for m, t in per_model.items()
         },
         "run_s": per_run,
