@@ -29,6 +29,7 @@ MAX_RUNS = 10_000  # experiment runs per (model, approach): the paper uses 30
 MAX_HORSES = 10_000  # horses in a herd
 MAX_SWEEP_STEPS = 1_000  # s-d sweep grid steps per axis (the default is 8x4)
 MAX_ROUNDS = 100  # calibration rounds (the shipped calibration used 3)
+MAX_SCORE_FRICTIONS = 8  # floors each candidate is scored on (optimise --score-frictions); each one more run
 MAX_WRAPS = 1_000  # GE genome wraps (Table 1: 3); each wrap re-reads the genome, so this bounds mapping time
 # Worker processes: each holds a MuJoCo model and a Python interpreter (~150 MB); 1024 is past the
 # largest single machine's cores, and more than the OS lets one user start on a small one.

@@ -186,19 +186,19 @@ def herd_command(
         raise typer.Exit(1)
 
 
-CRAB_LIMIT_DEG = 2.0  # the walk checks' |crab angle| limit (fitness/walk_checks.py)
-
-
 def crab_warnings(horses: list[dict]) -> list[str]:  # type: ignore[type-arg]
-    """One line per exported horse whose trunk faces more than CRAB_LIMIT_DEG off the way it walks:
-    the simulated walk steps sideways, which no export rotation can honestly remove."""
+    """One line per exported horse whose trunk faces more than the walk checks' crab limit off the
+    way it walks: the simulated walk steps sideways, which no export rotation can honestly remove."""
+    from equigait.fitness.walk_checks import LIMITS
+
+    limit = LIMITS["crab_deg"]
     out = []
     for h in horses:
         err = h.get("trunk_heading_error_deg")
-        if isinstance(err, int | float) and abs(err) > CRAB_LIMIT_DEG:
+        if isinstance(err, int | float) and abs(err) > limit:
             out.append(
                 f"warning: {h['id']}: its trunk faces {err:+.1f} deg off its travel (the walk crabs; "
-                f"credible walks keep it within {CRAB_LIMIT_DEG:g} deg): rerun it with a larger --budget"
+                f"credible walks keep it within {limit:g} deg): rerun it with a larger --budget"
             )
     return out
 

@@ -15,9 +15,9 @@ checked against fixed limits (the walks issue's list; limits are data, in `LIMIT
 
 Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals stay comparable):
 - walks on a grippier floor, friction 1.2 [ESTIMATE: rubber-like footing]: does not fall, same
-  footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly
-  moves). A walk that falls or stalls when the ground
-  grips better relies on its hooves sliding (its limbs fight each other and slip relieves them).
+  footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly moves).
+  A walk that falls or stalls when the ground grips better relies on its hooves sliding (its
+  limbs fight each other and slip relieves them).
 """
 
 from __future__ import annotations
@@ -152,14 +152,11 @@ def check_walk(
     for sign in (1.0, -1.0):
         p = run(push_n=sign * L["push_n"], push_cycle=at)
         add(f"walks after {sign * L['push_n']:+.0f} N push", _walks(p), f"drift {p.lateral_drift_m[0]:.2f} m")
+    v0 = abs(float(m.speed_mps[0]))
     for dt in (0.001, 0.0005):
         f = run(timestep=dt)
-        same = (
-            _walks(f)
-            and f.footfall_order[0] == m.footfall_order[0]
-            and abs(float(f.speed_mps[0]) - float(m.speed_mps[0]))
-            <= L["dt_speed_rel"] * abs(float(m.speed_mps[0]))
-            and bool(np.all(np.abs(f.duty_factors[0] - duty) <= L["dt_duty"]))
+        same = _same_walk(f, m, L["dt_speed_rel"] * v0) and bool(
+            np.all(np.abs(f.duty_factors[0] - duty) <= L["dt_duty"])
         )
         add(
             f"same walk at {dt * 1000:g} ms",
@@ -167,20 +164,23 @@ def check_walk(
             f"{f.footfall_order[0] or '-'} speed {f.speed_mps[0]:.3f} duty {_fmt(f.duty_factors[0])}",
         )
     grip = run(friction=L["grip_friction"])
-    v0 = abs(float(m.speed_mps[0]))
-    grips = (
-        _walks(grip)
-        and grip.footfall_order[0] == m.footfall_order[0]
-        and abs(float(grip.speed_mps[0]) - float(m.speed_mps[0])) <= max(L["grip_speed_rel"] * v0, 0.02)
-    )
     extra = (
         Check(
             f"same walk at friction {L['grip_friction']:g}",
-            bool(grips),
+            _same_walk(grip, m, max(L["grip_speed_rel"] * v0, 0.02)),
             f"{grip.footfall_order[0] or '-'} speed {grip.speed_mps[0]:.3f}",
         ),
     )
     return WalkReport(tuple(checks), m, extra)
+
+
+def _same_walk(other: Metrics, nominal: Metrics, speed_tol_mps: float) -> bool:
+    """`other` walks (no fall), in the nominal run's footfall order, within `speed_tol_mps` of its speed."""
+    return (
+        _walks(other)
+        and other.footfall_order[0] == nominal.footfall_order[0]
+        and abs(float(other.speed_mps[0]) - float(nominal.speed_mps[0])) <= speed_tol_mps
+    )
 
 
 def _fmt(values: np.ndarray, unit: str = "") -> str:

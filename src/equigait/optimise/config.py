@@ -103,9 +103,10 @@ class OptimiseConfig:
                     f"expected friction coefficients in (0, {MAX_FRICTION:g}], got {mu!r}",
                     source="--score-frictions",
                 )
-        if len(self.score_frictions) > 8:
+        if len(self.score_frictions) > limits.MAX_SCORE_FRICTIONS:
             raise InputError(
-                f"expected at most 8 frictions, got {len(self.score_frictions)}", source="--score-frictions"
+                f"expected at most {limits.MAX_SCORE_FRICTIONS} frictions, got {len(self.score_frictions)}",
+                source="--score-frictions",
             )
         for dt in self.selection_timesteps:
             if not (isinstance(dt, float) and limits.MIN_TIMESTEP_S <= dt <= limits.MAX_TIMESTEP_S):
