@@ -4,9 +4,10 @@
 
 A RUN_DIR is an `equigait optimise` run (config.json, best_gait.toml, best_sd.toml) or a herd folder
 (herd.json; every horse's run under horses/). Each best gait is replayed for 20 cycles nominally, at
-floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (definitions
-and limits: equigait.fitness.walk_checks). Beyond that list, each is also replayed on a grippier floor
-(friction 1.2; `extra_checks_passed`, counted apart). The last line reads
+floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (half and a quarter
+of the run's own timestep; definitions and limits: equigait.fitness.walk_checks). Beyond that list,
+each is also replayed on a grippier floor (friction 1.2) and its slip per stance read at a quarter of
+the run's timestep, where it has converged (`extra_checks_passed`, counted apart). The last line reads
 walk_checks_passed=<passed>/<total>.
 """
 
@@ -22,6 +23,7 @@ from equigait.gait.io import load_gait
 from equigait.optimise.pipeline import OptimiseConfig
 from equigait.optimise.sweep import SweepResult
 from equigait.physics.sd_io import load_sd
+from equigait.physics.sim_config import SimConfig
 
 
 def run_dirs(path: Path) -> list[Path]:
@@ -58,6 +60,7 @@ def main() -> None:
                 kv,
                 cycles=args.cycles,
                 froude=cfg.gait_fitness.froude,
+                base=SimConfig(timestep=cfg.timestep),
                 sweep_on_edge=on_edge,
             )
             print(f"\n## {run}  (age {cfg.age_days:g} d, conformation {dict(cfg.conformation) or '-'})")

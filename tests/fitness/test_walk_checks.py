@@ -9,6 +9,7 @@ from equigait.fitness.walk_checks import check_walk
 from equigait.gait import Gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.default_walk import default_walk, scaled_gait
+from equigait.physics.sim_config import SimConfig
 
 
 def test_checks_fail_for_a_walk_that_falls() -> None:
@@ -35,7 +36,10 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     # the shipped default walk at 365 d walks at friction 0.8 and falls at 1.0 and 1.2: it relies on
     # its hooves sliding (measured: `equigait simulate --age 365 --cycles 20 --friction 1.2`)
     sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
-    assert [c.name for c in sliding.extra] == ["same walk at friction 1.2"]
+    assert [c.name for c in sliding.extra] == [
+        "same walk at friction 1.2",
+        "slip per stance <= 3 cm at 0.5 ms",
+    ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert not sliding.extra[0].passed
     # a horse standing square (every target its standing angle) stands at any friction
@@ -43,3 +47,18 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     still = check_walk(spec, standing, w.kp, w.kv, cycles=4.0)
     assert {c.name: c for c in still.checks}["never falls"].passed
     assert still.extra[0].passed
+
+
+def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:
+    """A walk optimised at 1 ms is checked at 0.5 and 0.25 ms, and its converged slip at 0.25 ms:
+    neither timestep check may be the nominal run again."""
+    spec = build_spec(365.0)
+    w = default_walk(spec)
+    report = check_walk(spec, w.gait, w.kp, w.kv, cycles=3.0, base=SimConfig(timestep=0.001))
+    names = [c.name for c in report.checks]
+    assert "same walk at 0.5 ms" in names and "same walk at 0.25 ms" in names
+    assert "same walk at 1 ms" not in names and report.total == 19
+    slip = report.extra[-1]
+    assert slip.name == "slip per stance <= 3 cm at 0.25 ms"
+    # the shipped 365-day walk slides more than 3 cm per stance on some hoof once converged
+    assert not slip.passed and max(float(x) for x in slip.value.split()[:4]) > 3.0

@@ -77,7 +77,7 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     assert (out / "motion.npz").is_file()  # delivered (by C MuJoCo, the engine of model.xml)
     # the same folder on the C engine is another run: refused before anything is simulated, the
     # engine alone making the difference ...
-    with pytest.raises(InputError, match="another configuration"):
+    with pytest.raises(InputError, match=r"another configuration \(backend differ\)"):
         Pipeline(replace(cfg, backend="mujoco"), out, nthread=1)
     RunDir(out).prepare(cfg)  # ... while the run's own configuration resumes it
     # ... and from the command line, in one line

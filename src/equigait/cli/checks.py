@@ -129,6 +129,7 @@ HERD_FLAGS = {
     "HerdConfig.cycles": "--cycles",
     "HerdConfig.budget": "--budget",
     "HerdConfig.backend": "--backend",
+    "HerdConfig.timestep": "--timestep",
     "run_herd.executor": "--executor",
     "run_herd.workers": "--workers",
     "run_herd.address": "--address",

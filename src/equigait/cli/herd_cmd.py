@@ -17,6 +17,7 @@ from equigait.cli.options import (
     Growth,
     OldBreed,
     OldBudget,
+    RunTimestep,
     Sweep,
     ValidationCycles,
     Workers,
@@ -63,6 +64,7 @@ def herd_config(
     calibration: Path | None = None,
     fitness: Path | None = None,
     backend: str = "mujoco",
+    timestep: float = 0.002,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -88,6 +90,7 @@ def herd_config(
         calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
+        timestep=float(timestep),
     )
 
 
@@ -145,6 +148,7 @@ def herd_command(
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
+    timestep: RunTimestep = 0.002,
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
@@ -167,6 +171,7 @@ def herd_command(
             calibration=calibration,
             fitness=fitness,
             backend=backend,
+            timestep=timestep,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR

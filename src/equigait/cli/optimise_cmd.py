@@ -31,6 +31,7 @@ from equigait.cli.options import (
     Growth,
     Params,
     Population,
+    RunTimestep,
     ScoreFrictions,
     Seed,
     SimCycles,
@@ -132,6 +133,7 @@ def optimise_command(
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
     score_frictions: ScoreFrictions = None,
+    timestep: RunTimestep = 0.002,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -142,7 +144,7 @@ def optimise_command(
     from equigait.optimise.pipeline import Pipeline
     from equigait.optimise.search import open_executor
 
-    check_cycles(cycles)
+    check_cycles(cycles, timestep=timestep)
     # the delivery records the last whole validation cycle after the start-up one (herd/deliver.py)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     backend = parse_backend(backend)
@@ -164,6 +166,7 @@ def optimise_command(
         breed_file=str(growth) if growth else None,
         backend=backend,
         score_frictions=parse_frictions(score_frictions),
+        timestep=float(timestep),
         **calibration_fields(calibration),
     )
     with flag_errors(AGE_FLAGS):
@@ -185,6 +188,11 @@ def optimise_command(
     print_result(console, result, out)
 
 
+def _num(x: float | None) -> str:
+    """A figure of result.json, '-' where it is None (not measured: a fallen walk has no cost of transport)."""
+    return "-" if x is None else f"{x:.3f}"
+
+
 def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-untyped-def]
     from rich.table import Table
 
@@ -202,7 +210,7 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         f"{target['relative_stride_length']:.2f}",
     )
     t.add_row("footfall", ",".join(m["footfall_order"]), ",".join(v["footfall_order"]), "LH,LF,RH,RF")
-    t.add_row("cost of transport", f"{m['cost_of_transport']:.3f}", f"{v['cost_of_transport']:.3f}", "")
+    t.add_row("cost of transport", _num(m["cost_of_transport"]), _num(v["cost_of_transport"]), "")
     t.add_row("fallen", str(m["fallen"]), str(v["fallen"]), "False")
     console.print(t)
     console.print(
@@ -242,6 +250,7 @@ def calibrate_command(
     executor: Executor = "inprocess",
     workers: Workers = None,
     address: Address = None,
+    timestep: RunTimestep = 0.002,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -252,7 +261,7 @@ def calibrate_command(
 
     p = load_run_params(params, generations, population)
     check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
-    check_cycles(cycles)
+    check_cycles(cycles, timestep=timestep)
     writable_dir(out)
     check_run_files(out)
     check_workers(workers)
@@ -261,13 +270,23 @@ def calibrate_command(
     try:
         with RichProgress() as bars:
             c = calibrate(
-                out, p, rounds=rounds, seed=seed, cycles=cycles, executor=ex, nthread=nthread, progress=bars
+                out,
+                p,
+                rounds=rounds,
+                seed=seed,
+                cycles=cycles,
+                executor=ex,
+                nthread=nthread,
+                progress=bars,
+                timestep=float(timestep),
             )
     finally:
         if ex is not None:
             ex.close()
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
+    if timestep != 0.002:
+        command += f" --timestep {timestep:g}"
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

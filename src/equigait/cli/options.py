@@ -176,6 +176,17 @@ ScoreFrictions = Annotated[
 ]
 
 
+RunTimestep = Annotated[
+    float,
+    typer.Option(
+        "--timestep",
+        help="Physics timestep in seconds of every simulation of the run. 2 ms is the default; the fore "
+        "hooves' toe drag at lift-off shows only at 1 ms and below (bench/slip_profile.py), which costs "
+        "about twice the physics.",
+    ),
+]
+
+
 def parse_frictions(text: str | None) -> tuple[float, ...]:
     """'0.6,1.2' -> (0.6, 1.2); None -> () (the nominal floor only)."""
     if text is None or not text.strip():

@@ -11,13 +11,18 @@ checked against fixed limits (the walks issue's list; limits are data, in `LIMIT
 - still walks (does not fall) at floor friction 0.6, after a +-0.1 m/s lateral kick and after a
   +-300 N x 0.2 s lateral push (at cycle 2);
 - at 1 ms and 0.5 ms: does not fall, same footfall order, speed within 5 % and every duty factor
-  within 0.03 of the 2 ms run.
+  within 0.03 of the 2 ms run. (Generally at a half and a quarter of the run's own timestep: a run
+  optimised at 1 ms is checked at 0.5 and 0.25 ms, so neither check is the nominal run again.)
 
 Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals stay comparable):
 - walks on a grippier floor, friction 1.2 [ESTIMATE: rubber-like footing]: does not fall, same
   footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly moves).
   A walk that falls or stalls when the ground grips better relies on its hooves sliding (its
   limbs fight each other and slip relieves them).
+- slip per stance <= 3 cm at a quarter of the run's timestep (0.5 ms for a 2 ms run): the figure
+  the nominal check reads at the run's timestep, where it has converged. At 2 ms a loaded hoof's
+  contact point oscillates back and forth, and the fore hooves' drag at lift-off is not resolved
+  (bench/slip_profile.py), so the 2 ms slip is not the walk's slip.
 """
 
 from __future__ import annotations
@@ -153,8 +158,9 @@ def check_walk(
         p = run(push_n=sign * L["push_n"], push_cycle=at)
         add(f"walks after {sign * L['push_n']:+.0f} N push", _walks(p), f"drift {p.lateral_drift_m[0]:.2f} m")
     v0 = abs(float(m.speed_mps[0]))
-    for dt in (0.001, 0.0005):
-        f = run(timestep=dt)
+    finest = m
+    for dt in (base.timestep / 2.0, base.timestep / 4.0):
+        f = finest = run(timestep=dt)
         same = _same_walk(f, m, L["dt_speed_rel"] * v0) and bool(
             np.all(np.abs(f.duty_factors[0] - duty) <= L["dt_duty"])
         )
@@ -169,6 +175,11 @@ def check_walk(
             f"same walk at friction {L['grip_friction']:g}",
             _same_walk(grip, m, max(L["grip_speed_rel"] * v0, 0.02)),
             f"{grip.footfall_order[0] or '-'} speed {grip.speed_mps[0]:.3f}",
+        ),
+        Check(
+            f"slip per stance <= 3 cm at {base.timestep / 4.0 * 1000:g} ms",
+            _walks(finest) and bool(np.all(finest.slip_per_stance_m[0] <= L["slip_m"])),
+            _fmt(finest.slip_per_stance_m[0] * 100.0, "cm"),
         ),
     )
     return WalkReport(tuple(checks), m, extra)

@@ -48,6 +48,7 @@ class HerdConfig:
     calibration: tuple[str, str] | None = None
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
+    timestep: float = 0.002  # every horse's physics timestep (OptimiseConfig.timestep)
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -72,6 +73,7 @@ class HerdConfig:
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
             backend=self.backend,
+            timestep=self.timestep,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -94,6 +96,8 @@ class HerdConfig:
             **({"calibration": list(self.calibration)} if self.calibration else {}),
             **({"fitness": self.fitness.to_json()} if self.fitness is not None else {}),
             **({"backend": self.backend} if self.backend != "mujoco" else {}),
+            # herds made before the option ran at 2 ms
+            **({"timestep": self.timestep} if self.timestep != 0.002 else {}),
         }
 
 
@@ -155,6 +159,13 @@ def check_herd(cfg: HerdConfig) -> None:
     if cfg.backend not in BACKENDS:
         raise InputError(
             f"expected one of {', '.join(BACKENDS)}, got {cfg.backend!r}", source="HerdConfig.backend"
+        )
+    if not (
+        isinstance(cfg.timestep, float) and limits.MIN_TIMESTEP_S <= cfg.timestep <= limits.MAX_TIMESTEP_S
+    ):
+        raise InputError(
+            f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {cfg.timestep!r}",
+            source="HerdConfig.timestep",
         )
 
 

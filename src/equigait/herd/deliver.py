@@ -157,7 +157,13 @@ def record_motion(run_dir: str | Path, horse_id: str | None = None) -> tuple[str
     spec = horse.spec()
     gait = load_gait(run / "best_gait.toml")
     kp, kv = load_sd(run / "best_sd.toml")
-    sim = SimConfig(cycles=float(result["validation_cycles"]), nthread=1, frame_rate=FPS)
+    # the run's own timestep (config.json leaves out the 2 ms default)
+    sim = SimConfig(
+        cycles=float(result["validation_cycles"]),
+        timestep=float(config.get("timestep", SimConfig.timestep)),
+        nthread=1,
+        frame_rate=FPS,
+    )
     res = simulate(spec, [gait], kp[None], kv[None], sim, record_qpos=True)
     assert res.qpos is not None and res.frame_times is not None and res.frames_valid is not None
     n = int(res.frames_valid[0])

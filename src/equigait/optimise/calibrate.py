@@ -79,9 +79,11 @@ def calibrate(
     nthread: int = 0,
     progress: Callable[[Progress], None] | None = None,
     seed_walk: Gait | None = None,
+    timestep: float = 0.002,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and the first GE round starts from (default: the
-    reconstructed walk seed, `gait.seed.seed_gait()`)."""
+    reconstructed walk seed, `gait.seed.seed_gait()`); `timestep`: of every simulation of the
+    calibration (OptimiseConfig.timestep)."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -92,6 +94,7 @@ def calibrate(
         cycles=cycles,
         sweep_k_steps=11,
         sweep_b_steps=4,
+        timestep=timestep,
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk

@@ -34,6 +34,7 @@ OMITTED_AT_DEFAULT = {
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
+    "timestep": 0.002,
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 VALIDATION_CYCLES = 10.0  # default cycles of the final selection's runs and of the recorded walk
@@ -81,6 +82,12 @@ class OptimiseConfig:
     # final selection checks each as a harder condition: a walk should need neither sliding hooves
     # (it falls on a grippier floor) nor more grip than a field gives. Empty: the nominal floor only.
     score_frictions: tuple[float, ...] = ()
+    # The physics timestep of every simulation of the run (searches, sweep, final selection, the
+    # recorded walk). 2 ms is the paper-scale default; the fore hooves' toe drag at lift-off is only
+    # resolved at 1 ms and below (bench/slip_profile.py: fore slip per stance 5 cm at 2 ms, 8-9 cm at
+    # 1 and 0.5 ms), so a search at 2 ms cannot see it. 1 ms costs about twice the physics. The final
+    # selection's timestep checks use only its timesteps finer than this one.
+    timestep: float = 0.002
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -108,12 +115,24 @@ class OptimiseConfig:
                 f"expected at most {limits.MAX_SCORE_FRICTIONS} frictions, got {len(self.score_frictions)}",
                 source="--score-frictions",
             )
+        if not (
+            isinstance(self.timestep, float)
+            and limits.MIN_TIMESTEP_S <= self.timestep <= limits.MAX_TIMESTEP_S
+        ):
+            raise InputError(
+                f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {self.timestep!r}",
+                source="--timestep",
+            )
         for dt in self.selection_timesteps:
             if not (isinstance(dt, float) and limits.MIN_TIMESTEP_S <= dt <= limits.MAX_TIMESTEP_S):
                 raise InputError(
                     f"selection_timesteps: expected seconds in [{limits.MIN_TIMESTEP_S:g}, "
                     f"{limits.MAX_TIMESTEP_S:g}], got {dt!r}"
                 )
+
+    def finer_timesteps(self) -> tuple[float, ...]:
+        """The final selection's timesteps finer than the run's own: the same walk is asked of each."""
+        return tuple(dt for dt in self.selection_timesteps if dt < self.timestep)
 
     def selection_conditions(self) -> list[dict[str, Any]]:
         """The harder conditions a final candidate must also walk (SimConfig overrides)."""

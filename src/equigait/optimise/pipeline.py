@@ -79,10 +79,10 @@ class Pipeline:
         self.out = self.dir.root
         self.executor = executor
         self.progress = progress
-        self.sim = SimConfig(cycles=config.cycles, nthread=nthread, backend=config.backend)
-        self.sim_validation = SimConfig(
-            cycles=config.validation_cycles, nthread=nthread, backend=config.backend
+        self.sim = SimConfig(
+            cycles=config.cycles, timestep=config.timestep, nthread=nthread, backend=config.backend
         )
+        self.sim_validation = replace(self.sim, cycles=config.validation_cycles)
         self.spec = config.horse.spec()
         self.base_range = base_range or load_base_range(
             Path(config.base_range_file) if config.base_range_file else None
@@ -225,7 +225,7 @@ class Pipeline:
         ]
         finer = [
             self.evaluator(o.mode, gait, k, b, sim=replace(self.sim_validation, timestep=dt))
-            for dt in self.config.selection_timesteps
+            for dt in self.config.finer_timesteps()
         ]
         chosen, doc = select_robust(
             o, archive, val, self.config.validation_cycles, harder=harder, finer=finer

@@ -64,9 +64,17 @@ class RunDir:
         path = self.file("config.json")
         if path.exists():
             old = read_json(path)
-            if not isinstance(old, dict) or without_defaults(old) != jsonable(config.to_json()):
+            new = jsonable(config.to_json())
+            if not isinstance(old, dict) or without_defaults(old) != new:
+                differ = (
+                    sorted(k for k in set(old) | set(new) if without_defaults(old).get(k) != new.get(k))
+                    if isinstance(old, dict)
+                    else []
+                )
+                what = f" ({', '.join(differ[:3])} differ)" if differ else ""
                 raise InputError(
-                    "holds a run with another configuration; resume it with the same options or use another --out",
+                    f"holds a run with another configuration{what}; resume it with the same options or use "
+                    "another --out",
                     source=str(self.root),
                 )
         else:

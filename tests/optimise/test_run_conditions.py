@@ -1,5 +1,5 @@
-"""Scoring on several floors (OptimiseConfig.score_frictions): a walk should need neither sliding hooves nor
-more grip than a field gives."""
+"""Run conditions of OptimiseConfig and HerdConfig: scoring on several floors (a walk should need
+neither sliding hooves nor more grip than a field gives) and the physics timestep."""
 
 from __future__ import annotations
 
@@ -59,3 +59,30 @@ def test_a_candidate_scores_its_worst_floor() -> None:
     assert np.any(grip > nominal)  # the grippier floor is a different, here harder, test
     plain = replace(fitness, score_frictions=())
     np.testing.assert_array_equal(np.array(plain(phenotypes)), nominal)
+
+
+def test_run_timestep_is_configuration_that_old_run_folders_do_not_see() -> None:
+    """`--timestep`: config.json leaves out the 2 ms default (older folders still resume) and records
+    any other; the final selection asks the same walk only at its timesteps finer than the run's."""
+    off = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
+    assert "timestep" not in off.to_json() and off.finer_timesteps() == (0.001, 0.0005)
+    on = replace(off, timestep=0.001)
+    assert on.to_json()["timestep"] == 0.001
+    assert OptimiseConfig.from_json(on.to_json()) == on
+    assert on.finer_timesteps() == (0.0005,)
+    with pytest.raises(InputError, match="--timestep"):
+        replace(off, timestep=0.5)
+
+
+def test_herd_hands_its_timestep_to_every_horse(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from equigait.herd import HerdConfig
+    from equigait.herd.config import check_out_dir
+
+    fine = HerdConfig(count=2, ages=(300.0, 400.0), timestep=0.001)
+    assert {fine.optimise_config(h).timestep for h in fine.horses()} == {0.001}
+    assert fine.to_json()["timestep"] == 0.001
+    plain = HerdConfig(count=2, ages=(300.0, 400.0))
+    assert "timestep" not in plain.to_json()  # herds made before the option resume
+    check_out_dir(tmp_path / "h0", plain)
+    with pytest.raises(InputError, match="another configuration.*timestep"):
+        check_out_dir(tmp_path / "h0", fine)
