@@ -21,6 +21,8 @@ SMALL = [
     "--sweep-steps", "2,2",
     "--workers", "2",
     "--seed", "1",
+    # 2 ms: the experiment's mechanics do not depend on the timestep (half the steps of the default)
+    "--timestep", "0.002",
 ]  # fmt: skip
 
 

@@ -72,7 +72,8 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
         "friction 0.6",
         "kicks of ±0.1 m/s",
         "pushes of ±300 N",
-        f"The {FINE_CHECKED} leaders are then re-run at finer timesteps (1 ms and 0.5 ms)",
+        f"The {FINE_CHECKED} leaders are then re-run at those of the timesteps 1 ms and 0.5 ms that are "
+        "finer than the run's own (0.5 ms at the 1 ms default)",
         "the one passing the most conditions is kept, ties going to the best validation fitness",
         "the selection's validation runs",
     ):

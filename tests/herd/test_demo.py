@@ -12,12 +12,12 @@ import pytest
 
 from equigait.cli.main import main
 
-from .conftest import TINY
+from .conftest import TINY_BUDGET
 
 
 def test_demo_runs_exports_and_says_how_to_look(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "demo"
-    args = ["demo", "--out", str(out), *TINY]
+    args = ["demo", "--out", str(out), *TINY_BUDGET]
     # GLFW without a display: MuJoCo imports, but its renderer cannot make an OpenGL context.
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["MUJOCO_GL"] = "glfw"

@@ -112,7 +112,12 @@ def test_bvh_reads_back_to_the_simulated_joint_angles(herd_dir: Path, manifest: 
     kp, kv = load_sd(run / "best_sd.toml")
     cycles = json.loads((run / "result.json").read_text())["validation_cycles"]
     res = simulate(
-        horse.spec(), [gait], kp[None], kv[None], SimConfig(cycles=cycles, nthread=1), record_qpos=True
+        horse.spec(),
+        [gait],
+        kp[None],
+        kv[None],
+        SimConfig(cycles=cycles, timestep=config.get("timestep", 0.002), nthread=1),
+        record_qpos=True,
     )
     n = int(res.frames_valid[0])
     # Frame k of the clip is the simulation at k / N of the gait period (keys on whole frames).

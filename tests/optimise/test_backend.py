@@ -58,11 +58,13 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     # --validation-cycles 3 --backend mjx`, less the final selection's harder conditions and finer
     # timesteps (each finer timestep is another step count, i.e. another XLA compile and 2-4x the
     # steps: they cost more than the rest of the run on CPU JAX); every simulation then has the same
-    # step count and runs one compiled program.
+    # step count and runs one compiled program. At 2 ms, half the steps of the 1 ms default: the
+    # engine's plumbing under test does not depend on the timestep.
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=2, elite_size=1)
     cfg = _config(
         params=params, cycles=3.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
         selection_friction=0.0, selection_kick_mps=0.0, selection_push_n=0.0, selection_timesteps=(),
+        timestep=0.002,
     )  # fmt: skip
     assert cfg.selection_conditions() == []
     result = Pipeline(cfg, out, nthread=1).run()
@@ -82,8 +84,9 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     RunDir(out).prepare(cfg)  # ... while the run's own configuration resumes it
     # ... and from the command line, in one line
     capsys.readouterr()
-    assert main(["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mujoco"]) == 2
-    assert "another configuration" in _one_line(capsys.readouterr().err)
+    argv = ["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mujoco", "--timestep", "0.002"]
+    assert main(argv) == 2
+    assert "another configuration (backend, " in _one_line(capsys.readouterr().err)  # the engine first
     # `play` replays on the run's engine (the search's cycles: the program compiled above)
     phenotype = str(out / "best_phenotype.txt")
     assert main(["play", str(out), phenotype, "--cycles", "3", "--json"]) == 0

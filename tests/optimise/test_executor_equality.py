@@ -32,6 +32,8 @@ def test_inprocess_and_local_give_identical_stats(tmp_path: Path) -> None:
         "3",
         "--seed",
         "4",
+        "--timestep",  # the executors' equality does not depend on the timestep: half the default's steps
+        "0.002",
     ]
     assert main([*common, "--out", str(tmp_path / "a"), "--executor", "inprocess"]) == 0
     assert main([*common, "--out", str(tmp_path / "b"), "--executor", "local", "--workers", "2"]) == 0

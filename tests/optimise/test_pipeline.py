@@ -24,7 +24,8 @@ from equigait.physics.sd_io import load_sd
 
 REPO = Path(__file__).resolve().parents[2]
 AGE = 365.0
-TINY = ["--generations", "1", "--population", "6", "--cycles", "2"]
+# at 2 ms: resuming, locks and errors do not depend on the timestep (half the steps of the 1 ms default)
+TINY = ["--generations", "1", "--population", "6", "--cycles", "2", "--timestep", "0.002"]
 
 
 def tiny_config(**kw: object) -> OptimiseConfig:
@@ -72,19 +73,19 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     walks = [c["walks_validation"] for c in sel["candidates"]]
     robust = [c["robust"] for c in sel["candidates"]]
     # of the candidates that walk the validation run, the one passing the most conditions (harder
-    # floors, kicks, pushes, the same walk at 1 and 0.5 ms), then with the best validation fitness
+    # floors, kicks, pushes, the same walk at 0.5 ms: the selection's timesteps finer than the run's
+    # 1 ms), then with the best validation fitness
     assert sel["conditions"] == [
         {"friction": 0.6},
         {"kick_mps": 0.1},
         {"kick_mps": -0.1},
         {"push_n": 300.0},
         {"push_n": -300.0},
-        {"timestep": 0.001, "same_walk": True},
         {"timestep": 0.0005, "same_walk": True},
     ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)
     passed = [c["conditions_passed"] for c in sel["candidates"]]
-    assert all(len(p) == 7 and None not in p[:5] for p in passed)
+    assert all(len(p) == 6 and None not in p[:5] for p in passed)
     # the finer timesteps are run for the (at most 3) leaders after the harder conditions only
     assert sum(p[5] is not None for p in passed) == min(3, sum(walks))
     if any(walks):
@@ -141,7 +142,7 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
 def test_other_approaches_complete_in_the_same_units(tmp_path: Path, approach: str, optimiser: str) -> None:
     params = replace(load_params(data_path("table1.toml")), generations=2, population_size=4, elite_size=1)
     result = Pipeline(
-        tiny_config(approach=approach, optimiser=optimiser, params=params), tmp_path / "r"
+        tiny_config(approach=approach, optimiser=optimiser, params=params, timestep=0.002), tmp_path / "r"
     ).run()
     assert [p["name"] for p in result["phases"]] == [n for n, _, _ in phase_plan(approach, 2)]
     for key in ("gait_fitness", "sd_fitness", "combined_fitness", "base_gait_fitness"):
@@ -164,6 +165,8 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
         "3",
         "--seed",
         "4",
+        "--timestep",  # resuming does not depend on the timestep: half the steps of the 1 ms default
+        "0.002",
     ]
     ref = tmp_path / "ref"
     assert main([*args, "--out", str(ref)]) == 0

@@ -62,27 +62,44 @@ def test_a_candidate_scores_its_worst_floor() -> None:
 
 
 def test_run_timestep_is_configuration_that_old_run_folders_do_not_see() -> None:
-    """`--timestep`: config.json leaves out the 2 ms default (older folders still resume) and records
-    any other; the final selection asks the same walk only at its timesteps finer than the run's."""
-    off = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
-    assert "timestep" not in off.to_json() and off.finer_timesteps() == (0.001, 0.0005)
-    on = replace(off, timestep=0.001)
-    assert on.to_json()["timestep"] == 0.001
-    assert OptimiseConfig.from_json(on.to_json()) == on
-    assert on.finer_timesteps() == (0.0005,)
+    """`--timestep`: runs are at 1 ms, recorded in config.json; a config.json without the setting (every
+    run before it) reads back as the 2 ms it ran at, and 2 ms is left out, so those folders resume
+    with `--timestep 0.002`. The final selection asks the same walk only at its timesteps finer than
+    the run's."""
+    new = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
+    assert new.timestep == 0.001 and new.to_json()["timestep"] == 0.001
+    assert OptimiseConfig.from_json(new.to_json()) == new
+    assert new.finer_timesteps() == (0.0005,)
+    old = replace(new, timestep=0.002)
+    assert "timestep" not in old.to_json() and old.finer_timesteps() == (0.001, 0.0005)
+    legacy = {k: v for k, v in new.to_json().items() if k != "timestep"}  # a config.json of before
+    assert OptimiseConfig.from_json(legacy).timestep == 0.002
     with pytest.raises(InputError, match="--timestep"):
-        replace(off, timestep=0.5)
+        replace(new, timestep=0.5)
 
 
 def test_herd_hands_its_timestep_to_every_horse(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from equigait.herd import HerdConfig
     from equigait.herd.config import check_out_dir
 
-    fine = HerdConfig(count=2, ages=(300.0, 400.0), timestep=0.001)
+    fine = HerdConfig(count=2, ages=(300.0, 400.0))
     assert {fine.optimise_config(h).timestep for h in fine.horses()} == {0.001}
     assert fine.to_json()["timestep"] == 0.001
-    plain = HerdConfig(count=2, ages=(300.0, 400.0))
-    assert "timestep" not in plain.to_json()  # herds made before the option resume
-    check_out_dir(tmp_path / "h0", plain)
+    old = HerdConfig(count=2, ages=(300.0, 400.0), timestep=0.002)
+    assert "timestep" not in old.to_json()  # herds made before the option resume with --timestep 0.002
+    check_out_dir(tmp_path / "h0", old)
     with pytest.raises(InputError, match="another configuration.*timestep"):
         check_out_dir(tmp_path / "h0", fine)
+
+
+def test_experiment_runs_carry_their_timestep_and_old_manifests_read_as_2_ms() -> None:
+    from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
+
+    spec = run_specs(ExperimentConfig(runs=1, models=("I",), approaches=("sequential",)))[0]
+    assert spec.timestep == 0.001 and spec.optimise_config().timestep == 0.001
+    assert spec.to_json()["timestep"] == 0.001 and RunSpec.from_json(spec.to_json()) == spec
+    old = replace(spec, timestep=0.002)
+    assert "timestep" not in old.to_json()  # as manifest.json held it before the option
+    assert RunSpec.from_json(old.to_json()).optimise_config().timestep == 0.002
+    with pytest.raises(InputError, match="ExperimentConfig.timestep"):
+        ExperimentConfig(timestep=1.0)

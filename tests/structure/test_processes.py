@@ -30,6 +30,8 @@ OPTIMISE = [
     "3",
     "--seed",
     "4",
+    "--timestep",  # processes and locks do not depend on the timestep: half the steps of the default
+    "0.002",
 ]
 
 HERD = [

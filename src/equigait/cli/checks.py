@@ -146,6 +146,7 @@ EXPERIMENT_FLAGS = {
     "ExperimentConfig.base_seed": "--seed",
     "ExperimentConfig.backend": "--backend",
     "ExperimentConfig.validation_cycles": "--validation-cycles",
+    "ExperimentConfig.timestep": "--timestep",
     "run_experiment.runner": "--executor",
     "run_experiment.workers": "--workers",
     "run_experiment.address": "--address",

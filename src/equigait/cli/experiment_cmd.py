@@ -12,6 +12,7 @@ from equigait.cli.options import (
     Backend,
     FitnessFile,
     OldSweepSteps,
+    RunTimestep,
     Sweep,
     ValidationCycles,
     address_option,
@@ -55,6 +56,7 @@ def _design(
     fitness: Path | None = None,
     backend: str = "mujoco",
     validation_cycles: float = 10.0,
+    timestep: float = 0.001,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -81,6 +83,7 @@ def _design(
     if cycles is not None:
         check_cycles(cycles)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
+    limits.check_range(timestep, limits.MIN_TIMESTEP_S, limits.MAX_TIMESTEP_S, field="--timestep", unit=" s")
     steps = parse_steps(sweep, sweep_source)
     for n in steps:
         limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)
@@ -96,6 +99,7 @@ def _design(
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
         validation_cycles=validation_cycles,
+        timestep=float(timestep),
     )
 
 
@@ -151,6 +155,7 @@ def paper_cmd(
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
     validation_cycles: ValidationCycles = 10.0,
+    timestep: RunTimestep = 0.001,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
@@ -166,7 +171,7 @@ def paper_cmd(
     with flag_errors(EXPERIMENT_FLAGS):
         cfg = _design(
             scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
-            fitness=fitness, backend=backend, validation_cycles=validation_cycles,
+            fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
         )  # fmt: skip
     console = Console(stderr=True)
 
@@ -216,6 +221,7 @@ def estimate_cmd(
     cores: Annotated[
         int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")
     ] = None,
+    timestep: RunTimestep = 0.001,
 ) -> None:
     """Time one generation per model and search mode here and extrapolate the design's wall time."""
     import json
@@ -224,7 +230,7 @@ def estimate_cmd(
     from equigait.experiments.runner import available_cpus
 
     with flag_errors(EXPERIMENT_FLAGS):
-        cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1)
+        cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1, timestep=timestep)
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
     typer.echo(json.dumps(estimate(cfg, cores or available_cpus()), indent=2))

@@ -64,7 +64,7 @@ def herd_config(
     calibration: Path | None = None,
     fitness: Path | None = None,
     backend: str = "mujoco",
-    timestep: float = 0.002,
+    timestep: float = 0.001,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -148,7 +148,7 @@ def herd_command(
     calibration: CalibrationDir = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
-    timestep: RunTimestep = 0.002,
+    timestep: RunTimestep = 0.001,
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:

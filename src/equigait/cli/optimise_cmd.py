@@ -133,7 +133,7 @@ def optimise_command(
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
     score_frictions: ScoreFrictions = None,
-    timestep: RunTimestep = 0.002,
+    timestep: RunTimestep = 0.001,
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -223,6 +223,7 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         "model.xml + motion.npz"
     )
     engine = "" if result.get("backend", "mujoco") == "mujoco" else f" --backend {result['backend']}"
+    engine += f" --timestep {result.get('timestep', 0.002):g}"  # the run's own (result.json before: 2 ms)
     console.print(
         f"play it: equigait simulate --age {result['age_days']:g} --gait {out / 'best_gait.toml'} "
         f"--sd {out / 'best_sd.toml'}{engine}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"
@@ -250,7 +251,7 @@ def calibrate_command(
     executor: Executor = "inprocess",
     workers: Workers = None,
     address: Address = None,
-    timestep: RunTimestep = 0.002,
+    timestep: RunTimestep = 0.001,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -285,8 +286,7 @@ def calibrate_command(
             ex.close()
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
-    if timestep != 0.002:
-        command += f" --timestep {timestep:g}"
+    command += f" --timestep {timestep:g}"
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

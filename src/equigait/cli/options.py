@@ -180,9 +180,9 @@ RunTimestep = Annotated[
     float,
     typer.Option(
         "--timestep",
-        help="Physics timestep in seconds of every simulation of the run. 2 ms is the default; the fore "
-        "hooves' toe drag at lift-off shows only at 1 ms and below (bench/slip_profile.py), which costs "
-        "about twice the physics.",
+        help="Physics timestep in seconds of every simulation of the run. At 2 ms (runs before 2026-12-19) "
+        "gaits rank unlike a 0.5 ms reference and the fore hooves' drag at lift-off does not show; 1 ms "
+        "costs about twice the physics of 2 ms.",
     ),
 ]
 

@@ -85,8 +85,17 @@ class ExperimentConfig:
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
     validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
+    timestep: float = 0.001  # every run's physics timestep (OptimiseConfig.timestep)
 
     def __post_init__(self) -> None:
+        if not (
+            isinstance(self.timestep, float)
+            and limits.MIN_TIMESTEP_S <= self.timestep <= limits.MAX_TIMESTEP_S
+        ):
+            raise InputError(
+                f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {self.timestep!r}",
+                source="ExperimentConfig.timestep",
+            )
         # the final selection kicks and pushes the horse at the start of cycle SELECTION_KICK_CYCLE
         v = self.validation_cycles
         if not (
@@ -184,6 +193,7 @@ class RunSpec:
     fitness: FitnessConfigs | None = None
     backend: str = "mujoco"
     validation_cycles: float = VALIDATION_CYCLES
+    timestep: float = 0.001
 
     @property
     def run_id(self) -> str:
@@ -207,6 +217,7 @@ class RunSpec:
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
             backend=self.backend,
             validation_cycles=self.validation_cycles,
+            timestep=self.timestep,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -218,8 +229,8 @@ class RunSpec:
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
         d["optimiser"] = self.series.optimiser
-        # backend and validation cycles only when not at their default: experiments made before the
-        # options resume with the same manifest
+        # backend and validation cycles only when not at their default, the timestep when not 2 ms:
+        # experiments made before the options resume with the same manifest
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
     @staticmethod
@@ -239,6 +250,7 @@ class RunSpec:
             else None,
             backend=str(d.get("backend", "mujoco")),
             validation_cycles=float(d.get("validation_cycles", VALIDATION_CYCLES)),
+            timestep=float(d.get("timestep", 0.002)),  # runs before the setting were at 2 ms
         )
 
 
@@ -258,6 +270,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             fitness=config.fitness,
             backend=config.backend,
             validation_cycles=float(config.validation_cycles),
+            timestep=float(config.timestep),
         )
         for k in range(1, config.runs + 1)
         for m in config.models

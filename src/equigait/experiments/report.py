@@ -190,6 +190,7 @@ def _accounting() -> str:
     the runs did and changes when the selection does."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
+    finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])
     return (
         "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred "
         "base gait, the swept s-d values) in their first generation, both report the best they ever "
@@ -199,7 +200,8 @@ def _accounting() -> str:
         f"(floor friction {f['selection_friction']:g}, lateral kicks of ±{f['selection_kick_mps']:g} m/s "
         f"and pushes of ±{f['selection_push_n']:g} N at cycle {SELECTION_KICK_CYCLE:g}); a candidate passes "
         f"a condition when it walks it without falling or diverging. The {FINE_CHECKED} leaders are then re-run at "
-        f"finer timesteps ({steps}) and pass each one where they walk the same walk (same footfall order, "
+        f"those of the timesteps {steps} that are finer than the run's own ({finer} at the "
+        f"{f['timestep'] * 1000:g} ms default) and pass each one where they walk the same walk (same footfall order, "
         f"speed within {LIMITS['dt_speed_rel']:.0%}, duty factors within {LIMITS['dt_duty']:g}). Of the candidates that walk the nominal run, the "
         "one passing the most conditions is kept, ties going to the best validation fitness; the "
         "search's best if none walks. Evaluation counts in the figures and claims are the searches' "

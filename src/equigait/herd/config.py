@@ -48,7 +48,7 @@ class HerdConfig:
     calibration: tuple[str, str] | None = None
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
-    timestep: float = 0.002  # every horse's physics timestep (OptimiseConfig.timestep)
+    timestep: float = 0.001  # every horse's physics timestep (OptimiseConfig.timestep)
 
     def __post_init__(self) -> None:
         check_herd(self)

@@ -79,7 +79,7 @@ def calibrate(
     nthread: int = 0,
     progress: Callable[[Progress], None] | None = None,
     seed_walk: Gait | None = None,
-    timestep: float = 0.002,
+    timestep: float = 0.001,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and the first GE round starts from (default: the
     reconstructed walk seed, `gait.seed.seed_gait()`); `timestep`: of every simulation of the

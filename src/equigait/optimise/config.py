@@ -28,13 +28,14 @@ APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
 SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
-# settings left out of config.json at their default (added after run folders existed: see above)
+# settings left out of config.json at the value every run had before the setting existed (its
+# default then; added after run folders existed: see above), and read back as that value when absent
 OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
-    "timestep": 0.002,
+    "timestep": 0.002,  # runs before the setting were at 2 ms; the default is now 1 ms (below)
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 VALIDATION_CYCLES = 10.0  # default cycles of the final selection's runs and of the recorded walk
@@ -83,11 +84,13 @@ class OptimiseConfig:
     # (it falls on a grippier floor) nor more grip than a field gives. Empty: the nominal floor only.
     score_frictions: tuple[float, ...] = ()
     # The physics timestep of every simulation of the run (searches, sweep, final selection, the
-    # recorded walk). 2 ms is the paper-scale default; the fore hooves' toe drag at lift-off is only
-    # resolved at 1 ms and below (bench/slip_profile.py: fore slip per stance 5 cm at 2 ms, 8-9 cm at
-    # 1 and 0.5 ms), so a search at 2 ms cannot see it. 1 ms costs about twice the physics. The final
-    # selection's timestep checks use only its timesteps finer than this one.
-    timestep: float = 0.002
+    # recorded walk). 1 ms, measured (bench/results/timestep_2026-12-19.md): at 2 ms the gait fitness
+    # ranks perturbed gaits unlike a 0.5 ms reference (Spearman 0.66-0.82 for models II, I and the
+    # adult; the walks issue asks >= 0.9), at 1 ms 0.90-0.92; and the fore hooves' drag at lift-off
+    # shows only at 1 ms and below (bench/slip_profile.py), so 2 ms searches found walks that slide
+    # or fall once integrated finely. It costs about twice the physics. The final selection's
+    # timestep checks use only its timesteps finer than this one.
+    timestep: float = 0.001
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -185,6 +188,8 @@ class OptimiseConfig:
             for key in ("selection_timesteps", "score_frictions"):
                 if key in d:
                     kw[key] = tuple(float(x) for x in d[key])
+            for key, value in OMITTED_AT_DEFAULT.items():  # left out: the value it had then
+                kw.setdefault(key, value)
             return cls(**kw)
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise InputError(

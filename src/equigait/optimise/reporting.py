@@ -119,6 +119,7 @@ def write_result(
         "approach": cfg.approach,
         "optimiser": cfg.optimiser,
         "backend": cfg.backend,
+        "timestep": cfg.timestep,
         "seed": cfg.seed,
         "mass_kg": spec.mass_kg,
         "hip_height_m": spec.hip_height_m,
