@@ -16,7 +16,6 @@ grip check).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -24,12 +23,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import build_spec  # noqa: E402
-from equigait.gait.io import load_gait  # noqa: E402
-from equigait.optimise.config import OptimiseConfig  # noqa: E402
 from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.rollout import simulate  # noqa: E402
-from equigait.physics.sd_io import load_sd  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
+from run_walk import best_walk  # noqa: E402
 
 BAND = (0.6, 1.2)
 
@@ -37,9 +34,8 @@ BAND = (0.6, 1.2)
 def walks_of(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     if args.dirs:
         for d in args.dirs:
-            cfg = OptimiseConfig.from_json(json.loads((d / "config.json").read_text(encoding="utf-8")))
-            kp, kv = load_sd(d / "best_sd.toml")
-            yield str(d), cfg.horse.spec(), load_gait(d / "best_gait.toml"), kp, kv
+            cfg, gait, kp, kv = best_walk(d)
+            yield str(d), cfg.horse.spec(), gait, kp, kv
     else:
         for age in (float(a) for a in args.ages.split(",")):
             spec = build_spec(age)

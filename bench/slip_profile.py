@@ -24,7 +24,6 @@ slip_converged=<passed>/<total>.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -33,15 +32,16 @@ import numpy as np
 
 from equigait.anatomy import build_spec, names
 from equigait.gait import Gait
-from equigait.gait.io import load_gait
+from equigait.optimise.config import LEGACY_TIMESTEP_S
 from equigait.optimise.default_walk import default_walk
-from equigait.optimise.pipeline import OptimiseConfig
 from equigait.physics.metrics import _debounce  # the metrics' own stance rule, reused on purpose
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
-from equigait.physics.sd_io import load_sd
 from equigait.physics.sim_config import SimConfig
 from equigait.physics.walk_metrics import contact_point_speed
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import best_walk  # noqa: E402
 
 CONVERGED_M = 0.01
 
@@ -138,11 +138,11 @@ def cases(args: argparse.Namespace) -> list[tuple[str, object, Gait, np.ndarray,
     for age in (float(a) for a in args.ages.split(",") if a):
         spec = build_spec(age)
         w = default_walk(spec)
-        out.append((f"default walk {age:g} d", spec, w.gait, w.kp, w.kv, 0.002))
+        # the shipped calibration, which the default walk is, was made at 2 ms
+        out.append((f"default walk {age:g} d", spec, w.gait, w.kp, w.kv, LEGACY_TIMESTEP_S))
     for run in args.runs:
-        cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
-        kp, kv = load_sd(run / "best_sd.toml")
-        out.append((str(run), cfg.horse.spec(), load_gait(run / "best_gait.toml"), kp, kv, cfg.timestep))
+        cfg, gait, kp, kv = best_walk(run)
+        out.append((str(run), cfg.horse.spec(), gait, kp, kv, cfg.timestep))
     return out
 
 

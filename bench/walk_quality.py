@@ -19,11 +19,11 @@ import sys
 from pathlib import Path
 
 from equigait.fitness.walk_checks import check_walk
-from equigait.gait.io import load_gait
-from equigait.optimise.pipeline import OptimiseConfig
 from equigait.optimise.sweep import SweepResult
-from equigait.physics.sd_io import load_sd
 from equigait.physics.sim_config import SimConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import best_walk  # noqa: E402
 
 
 def run_dirs(path: Path) -> list[Path]:
@@ -44,9 +44,7 @@ def main() -> None:
     extra_passed = extra_total = 0
     for d in args.dirs:
         for run in run_dirs(d):
-            cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
-            gait = load_gait(run / "best_gait.toml")
-            kp, kv = load_sd(run / "best_sd.toml")
+            cfg, gait, kp, kv = best_walk(run)
             sweep = run / "sweep.json"
             on_edge = (
                 SweepResult.from_json(json.loads(sweep.read_text(encoding="utf-8"))).on_edge

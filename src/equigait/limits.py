@@ -55,6 +55,11 @@ def check_range(value: float, low: float, high: float, *, field: str, unit: str 
     return value
 
 
+def check_timestep(value: float, *, field: str) -> float:
+    """`value` if it is a physics timestep in [MIN_TIMESTEP_S, MAX_TIMESTEP_S] seconds; else an InputError."""
+    return check_range(value, MIN_TIMESTEP_S, MAX_TIMESTEP_S, field=field, unit=" s")
+
+
 def check_count(value: int, low: int, high: int, *, field: str) -> int:
     """`value` if it is a whole number in [low, high]; else an InputError naming the field and bound."""
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:

@@ -83,7 +83,7 @@ def _design(
     if cycles is not None:
         check_cycles(cycles)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
-    limits.check_range(timestep, limits.MIN_TIMESTEP_S, limits.MAX_TIMESTEP_S, field="--timestep", unit=" s")
+    limits.check_timestep(timestep, field="--timestep")
     steps = parse_steps(sweep, sweep_source)
     for n in steps:
         limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)

@@ -196,6 +196,8 @@ def _num(x: float | None) -> str:
 def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-untyped-def]
     from rich.table import Table
 
+    from equigait.optimise.config import LEGACY_TIMESTEP_S
+
     m, v = result["metrics"], result["validation"]
     t = Table("", "optimised run", f"{result['validation_cycles']:g}-cycle check", "Froude target")
     target = result["froude_target"]
@@ -223,7 +225,7 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         "model.xml + motion.npz"
     )
     engine = "" if result.get("backend", "mujoco") == "mujoco" else f" --backend {result['backend']}"
-    engine += f" --timestep {result.get('timestep', 0.002):g}"  # the run's own (result.json before: 2 ms)
+    engine += f" --timestep {result.get('timestep', LEGACY_TIMESTEP_S):g}"  # the run's own
     console.print(
         f"play it: equigait simulate --age {result['age_days']:g} --gait {out / 'best_gait.toml'} "
         f"--sd {out / 'best_sd.toml'}{engine}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"

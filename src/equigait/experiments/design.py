@@ -26,8 +26,10 @@ from equigait.fitness.config_file import FitnessConfigs
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.config import (
+    LEGACY_TIMESTEP_S,
     OMITTED_AT_DEFAULT,
     SELECTION_KICK_CYCLE,
+    TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
     without_defaults,
@@ -85,17 +87,10 @@ class ExperimentConfig:
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
     validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
-    timestep: float = 0.001  # every run's physics timestep (OptimiseConfig.timestep)
+    timestep: float = TIMESTEP_S  # every run's physics timestep (OptimiseConfig.timestep)
 
     def __post_init__(self) -> None:
-        if not (
-            isinstance(self.timestep, float)
-            and limits.MIN_TIMESTEP_S <= self.timestep <= limits.MAX_TIMESTEP_S
-        ):
-            raise InputError(
-                f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {self.timestep!r}",
-                source="ExperimentConfig.timestep",
-            )
+        limits.check_timestep(self.timestep, field="ExperimentConfig.timestep")
         # the final selection kicks and pushes the horse at the start of cycle SELECTION_KICK_CYCLE
         v = self.validation_cycles
         if not (
@@ -193,7 +188,7 @@ class RunSpec:
     fitness: FitnessConfigs | None = None
     backend: str = "mujoco"
     validation_cycles: float = VALIDATION_CYCLES
-    timestep: float = 0.001
+    timestep: float = TIMESTEP_S
 
     @property
     def run_id(self) -> str:
@@ -250,7 +245,7 @@ class RunSpec:
             else None,
             backend=str(d.get("backend", "mujoco")),
             validation_cycles=float(d.get("validation_cycles", VALIDATION_CYCLES)),
-            timestep=float(d.get("timestep", 0.002)),  # runs before the setting were at 2 ms
+            timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
         )
 
 

@@ -24,7 +24,7 @@ from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
 from equigait.io import read_json_object, write_json
-from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
+from equigait.optimise.config import ADULT_AGE_DAYS, LEGACY_TIMESTEP_S, TIMESTEP_S, OptimiseConfig
 from equigait.physics.mjx_backend import BACKENDS
 
 CONFIG_FILE = "herd_config.json"
@@ -48,7 +48,7 @@ class HerdConfig:
     calibration: tuple[str, str] | None = None
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
-    timestep: float = 0.001  # every horse's physics timestep (OptimiseConfig.timestep)
+    timestep: float = TIMESTEP_S  # every horse's physics timestep (OptimiseConfig.timestep)
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -97,7 +97,7 @@ class HerdConfig:
             **({"fitness": self.fitness.to_json()} if self.fitness is not None else {}),
             **({"backend": self.backend} if self.backend != "mujoco" else {}),
             # herds made before the option ran at 2 ms
-            **({"timestep": self.timestep} if self.timestep != 0.002 else {}),
+            **({"timestep": self.timestep} if self.timestep != LEGACY_TIMESTEP_S else {}),
         }
 
 
@@ -160,13 +160,7 @@ def check_herd(cfg: HerdConfig) -> None:
         raise InputError(
             f"expected one of {', '.join(BACKENDS)}, got {cfg.backend!r}", source="HerdConfig.backend"
         )
-    if not (
-        isinstance(cfg.timestep, float) and limits.MIN_TIMESTEP_S <= cfg.timestep <= limits.MAX_TIMESTEP_S
-    ):
-        raise InputError(
-            f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {cfg.timestep!r}",
-            source="HerdConfig.timestep",
-        )
+    limits.check_timestep(cfg.timestep, field="HerdConfig.timestep")
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

@@ -28,6 +28,7 @@ from equigait.export.motion import Motion, motion_from_qpos
 from equigait.export.motion_io import MODEL_FILE, MOTION_FILE, load_motion, save_motion
 from equigait.gait.io import load_gait
 from equigait.io import atomic_write_text
+from equigait.optimise.config import LEGACY_TIMESTEP_S
 from equigait.optimise.horse import HorseRef
 from equigait.physics.model import GRAVITY, build_mjcf
 from equigait.physics.rollout import simulate
@@ -157,10 +158,10 @@ def record_motion(run_dir: str | Path, horse_id: str | None = None) -> tuple[str
     spec = horse.spec()
     gait = load_gait(run / "best_gait.toml")
     kp, kv = load_sd(run / "best_sd.toml")
-    # the run's own timestep (config.json leaves out the 2 ms default)
+    # the run's own timestep (config.json leaves out the 2 ms of runs made before the setting)
     sim = SimConfig(
         cycles=float(result["validation_cycles"]),
-        timestep=float(config.get("timestep", SimConfig.timestep)),
+        timestep=float(config.get("timestep", LEGACY_TIMESTEP_S)),
         nthread=1,
         frame_rate=FPS,
     )

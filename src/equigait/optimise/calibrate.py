@@ -30,7 +30,7 @@ from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
 from equigait.optimise.calibration_data import BaseRange
-from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig
+from equigait.optimise.config import ADULT_AGE_DAYS, TIMESTEP_S, OptimiseConfig
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
@@ -79,7 +79,7 @@ def calibrate(
     nthread: int = 0,
     progress: Callable[[Progress], None] | None = None,
     seed_walk: Gait | None = None,
-    timestep: float = 0.001,
+    timestep: float = TIMESTEP_S,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and the first GE round starts from (default: the
     reconstructed walk seed, `gait.seed.seed_gait()`); `timestep`: of every simulation of the

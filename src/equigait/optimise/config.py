@@ -27,6 +27,8 @@ from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_FRICTION
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
+TIMESTEP_S = 0.001  # every run's physics timestep (OptimiseConfig.timestep, why there)
+LEGACY_TIMESTEP_S = 0.002  # the timestep of every run, herd and experiment made before the setting
 SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
 # settings left out of config.json at the value every run had before the setting existed (its
 # default then; added after run folders existed: see above), and read back as that value when absent
@@ -35,7 +37,7 @@ OMITTED_AT_DEFAULT = {
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
-    "timestep": 0.002,  # runs before the setting were at 2 ms; the default is now 1 ms (below)
+    "timestep": LEGACY_TIMESTEP_S,
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 VALIDATION_CYCLES = 10.0  # default cycles of the final selection's runs and of the recorded walk
@@ -90,7 +92,7 @@ class OptimiseConfig:
     # shows only at 1 ms and below (bench/slip_profile.py), so 2 ms searches found walks that slide
     # or fall once integrated finely. It costs about twice the physics. The final selection's
     # timestep checks use only its timesteps finer than this one.
-    timestep: float = 0.001
+    timestep: float = TIMESTEP_S
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -118,20 +120,9 @@ class OptimiseConfig:
                 f"expected at most {limits.MAX_SCORE_FRICTIONS} frictions, got {len(self.score_frictions)}",
                 source="--score-frictions",
             )
-        if not (
-            isinstance(self.timestep, float)
-            and limits.MIN_TIMESTEP_S <= self.timestep <= limits.MAX_TIMESTEP_S
-        ):
-            raise InputError(
-                f"expected seconds in [{limits.MIN_TIMESTEP_S:g}, {limits.MAX_TIMESTEP_S:g}], got {self.timestep!r}",
-                source="--timestep",
-            )
+        limits.check_timestep(self.timestep, field="--timestep")
         for dt in self.selection_timesteps:
-            if not (isinstance(dt, float) and limits.MIN_TIMESTEP_S <= dt <= limits.MAX_TIMESTEP_S):
-                raise InputError(
-                    f"selection_timesteps: expected seconds in [{limits.MIN_TIMESTEP_S:g}, "
-                    f"{limits.MAX_TIMESTEP_S:g}], got {dt!r}"
-                )
+            limits.check_timestep(dt, field="selection_timesteps")
 
     def finer_timesteps(self) -> tuple[float, ...]:
         """The final selection's timesteps finer than the run's own: the same walk is asked of each."""

@@ -65,11 +65,10 @@ class RunDir:
         if path.exists():
             old = read_json(path)
             new = jsonable(config.to_json())
-            if not isinstance(old, dict) or without_defaults(old) != new:
+            stored = without_defaults(old) if isinstance(old, dict) else None
+            if stored != new:
                 differ = (
-                    sorted(k for k in set(old) | set(new) if without_defaults(old).get(k) != new.get(k))
-                    if isinstance(old, dict)
-                    else []
+                    [] if stored is None else sorted(k for k in stored | new if stored.get(k) != new.get(k))
                 )
                 what = f" ({', '.join(differ[:3])} differ)" if differ else ""
                 raise InputError(

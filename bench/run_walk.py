@@ -1,0 +1,20 @@
+"""What the benches replay from a finished `equigait optimise` run: its configuration, best gait and gains."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from equigait.gait import Gait
+from equigait.gait.io import load_gait
+from equigait.optimise.config import OptimiseConfig
+from equigait.physics.sd_io import load_sd
+
+
+def best_walk(run: Path) -> tuple[OptimiseConfig, Gait, np.ndarray, np.ndarray]:
+    """config.json, best_gait.toml and best_sd.toml (kp, kv) of the run folder `run`."""
+    cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
+    kp, kv = load_sd(run / "best_sd.toml")
+    return cfg, load_gait(run / "best_gait.toml"), kp, kv
