@@ -157,6 +157,8 @@ ROWS: list[tuple[list[str], str]] = [
     (["optimise", "--age", "365", "--out", "{tmp}/o13", "--timestep", "nan"], "--timestep"),
     (["herd", "--out", "{tmp}/h12", "--count", "1", "--timestep", "0.5"], "--timestep"),
     (["calibrate", "--out", "{tmp}/c12", "--timestep", "-1"], "--timestep"),
+    (["calibrate", "--out", "{tmp}/c13", "--start-gait", "{tmp}/no_gait.toml"], "no_gait.toml"),
+    (["calibrate", "--out", "{tmp}/c14", "--start-gait", "{latin1_txt}"], "latin1.txt"),
     (["optimise", "--age", "365", "--out", "{tmp}/o2", "--validation-cycles", "2"], "--validation-cycles"),
     (["optimise", "--age", "365", "--out", "{tmp}/o3", "--sweep", "1x4"], "--sweep"),
     (["play", "{sweep_corrupt}", "{latin1_txt}"], "sweep.json: not UTF-8"),

@@ -20,7 +20,12 @@ from equigait.experiments.design import ExperimentConfig, RunSpec, run_seed, run
 from equigait.experiments.figures import FIGURES
 from equigait.experiments.report import ACCOUNTING
 from equigait.experiments.runner import prepare
-from equigait.optimise.config import SELECTION_CANDIDATES, VALIDATION_CYCLES, phase_seed
+from equigait.optimise.config import (
+    LEGACY_VALIDATION_CYCLES,
+    SELECTION_CANDIDATES,
+    VALIDATION_CYCLES,
+    phase_seed,
+)
 from equigait.optimise.selection import FINE_CHECKED
 
 
@@ -161,18 +166,25 @@ def test_validation_cycles_reach_every_run(experiment: Path) -> None:
 
 
 def test_a_manifest_from_before_validation_cycles_still_resumes(tmp_path: Path) -> None:
-    default = ExperimentConfig(runs=1, models=("I",), approaches=("sequential",))
-    specs = prepare(default, tmp_path / "exp")
+    # experiments made before the option ran the then default, 10 cycles, and did not name it
+    old = ExperimentConfig(
+        runs=1, models=("I",), approaches=("sequential",), validation_cycles=LEGACY_VALIDATION_CYCLES
+    )
+    specs = prepare(old, tmp_path / "exp")
     manifest = json.loads((tmp_path / "exp" / "manifest.json").read_text())
-    # what manifest.json held before the option: the default, unnamed
     assert "validation_cycles" not in manifest["config"]
     assert all("validation_cycles" not in r for r in manifest["runs"])
-    assert prepare(default, tmp_path / "exp") == specs  # the same command resumes it
+    assert prepare(old, tmp_path / "exp") == specs  # the same command resumes it
     old_spec = RunSpec.from_json(manifest["runs"][0])
-    assert old_spec.optimise_config().validation_cycles == VALIDATION_CYCLES == 10.0
-    shorter = replace(default, validation_cycles=3.0)
+    assert old_spec.optimise_config().validation_cycles == LEGACY_VALIDATION_CYCLES == 10.0
+    # today's default (20 cycles) is written, and is another configuration for the old folder
+    default = replace(old, validation_cycles=VALIDATION_CYCLES)
+    assert VALIDATION_CYCLES == 20.0
+    with pytest.raises(InputError, match="another configuration.*validation_cycles"):
+        prepare(default, tmp_path / "exp")
+    shorter = replace(old, validation_cycles=3.0)
     with pytest.raises(InputError, match="another configuration.*validation_cycles"):
         prepare(shorter, tmp_path / "exp")
-    for spec in run_specs(shorter):
+    for spec in run_specs(default) + run_specs(shorter):
         back = RunSpec.from_json(json.loads(json.dumps(spec.to_json())))
-        assert back == spec and back.optimise_config().validation_cycles == 3.0
+        assert back == spec and back.optimise_config().validation_cycles == spec.validation_cycles

@@ -9,6 +9,7 @@ from equigait.fitness.walk_checks import check_walk
 from equigait.gait import Gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.default_walk import default_walk, scaled_gait
+from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 
@@ -60,5 +61,8 @@ def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:
     assert "same walk at 1 ms" not in names and report.total == 19
     slip = report.extra[-1]
     assert slip.name == "slip per stance <= 3 cm at 0.25 ms"
-    # the shipped 365-day walk slides more than 3 cm per stance on some hoof once converged
-    assert not slip.passed and max(float(x) for x in slip.value.split()[:4]) > 3.0
+    # the check reads the walk simulated at 0.25 ms, not the nominal 1 ms run
+    fine = simulate(spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=3.0, timestep=0.00025)).metrics
+    assert slip.value.split()[:4] == [f"{x:.2f}" for x in fine.slip_per_stance_m[0] * 100.0]
+    walks = not (fine.fallen[0] or fine.diverged[0])
+    assert slip.passed == (walks and bool(np.all(fine.slip_per_stance_m[0] <= 0.03)))

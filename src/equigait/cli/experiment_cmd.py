@@ -55,7 +55,7 @@ def _design(
     sweep_source: str = "--sweep",
     fitness: Path | None = None,
     backend: str = "mujoco",
-    validation_cycles: float = 10.0,
+    validation_cycles: float = 20.0,
     timestep: float = 0.001,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
@@ -154,7 +154,7 @@ def paper_cmd(
     ] = None,
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
-    validation_cycles: ValidationCycles = 10.0,
+    validation_cycles: ValidationCycles = 20.0,
     timestep: RunTimestep = 0.001,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the

@@ -133,7 +133,7 @@ def herd_command(
         int | None, population_option("Population of each search (default 20; Table 1: 75).")
     ] = None,
     cycles: Cycles = 4.0,
-    validation_cycles: ValidationCycles = 10.0,
+    validation_cycles: ValidationCycles = 20.0,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,

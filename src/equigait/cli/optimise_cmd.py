@@ -120,7 +120,7 @@ def optimise_command(
     generations: Generations = None,
     population: Population = None,
     cycles: Cycles = 4.0,
-    validation_cycles: ValidationCycles = 10.0,
+    validation_cycles: ValidationCycles = 20.0,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -254,10 +254,19 @@ def calibrate_command(
     workers: Workers = None,
     address: Address = None,
     timestep: RunTimestep = 0.001,
+    start_gait: Annotated[
+        Path | None,
+        typer.Option(
+            "--start-gait",
+            help="Gait TOML the first round starts from (default: the reconstructed walk seed, which the "
+            "s-d sweep always plays); e.g. a base_gait.toml, to go on from an earlier calibration.",
+        ),
+    ] = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
 
+    from equigait.gait.io import load_gait
     from equigait.optimise.calibrate import calibrate, write_calibration
     from equigait.optimise.calibration_data import user_data_dir
     from equigait.optimise.search import open_executor
@@ -268,6 +277,7 @@ def calibrate_command(
     writable_dir(out)
     check_run_files(out)
     check_workers(workers)
+    start = load_gait(start_gait) if start_gait is not None else None
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
@@ -282,6 +292,7 @@ def calibrate_command(
                 nthread=nthread,
                 progress=bars,
                 timestep=float(timestep),
+                start_gait=start,
             )
     finally:
         if ex is not None:
@@ -289,6 +300,8 @@ def calibrate_command(
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
     command += f" --timestep {timestep:g}"
+    if start_gait is not None:
+        command += f" --start-gait {start_gait}"
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

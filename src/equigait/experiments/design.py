@@ -27,6 +27,7 @@ from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.config import (
     LEGACY_TIMESTEP_S,
+    LEGACY_VALIDATION_CYCLES,
     OMITTED_AT_DEFAULT,
     SELECTION_KICK_CYCLE,
     TIMESTEP_S,
@@ -38,7 +39,7 @@ from equigait.physics.mjx_backend import BACKENDS
 
 # manifest.json settings added after experiments existed: written only when not at their default,
 # so an experiment made before them still resumes with the same manifest
-MANIFEST_OMITTED_AT_DEFAULT = {**OMITTED_AT_DEFAULT, "validation_cycles": VALIDATION_CYCLES}
+MANIFEST_OMITTED_AT_DEFAULT = {**OMITTED_AT_DEFAULT, "validation_cycles": LEGACY_VALIDATION_CYCLES}
 
 
 @dataclass(frozen=True)
@@ -244,7 +245,7 @@ class RunSpec:
             if d.get("fitness")
             else None,
             backend=str(d.get("backend", "mujoco")),
-            validation_cycles=float(d.get("validation_cycles", VALIDATION_CYCLES)),
+            validation_cycles=float(d.get("validation_cycles", LEGACY_VALIDATION_CYCLES)),
             timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
         )
 

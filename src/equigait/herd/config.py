@@ -24,7 +24,13 @@ from equigait.herd.budget import budget_params
 from equigait.herd.sample import HorseDraw, sample_herd
 from equigait.herd.variation import Spread, variation_json
 from equigait.io import read_json_object, write_json
-from equigait.optimise.config import ADULT_AGE_DAYS, LEGACY_TIMESTEP_S, TIMESTEP_S, OptimiseConfig
+from equigait.optimise.config import (
+    ADULT_AGE_DAYS,
+    LEGACY_TIMESTEP_S,
+    TIMESTEP_S,
+    VALIDATION_CYCLES,
+    OptimiseConfig,
+)
 from equigait.physics.mjx_backend import BACKENDS
 
 CONFIG_FILE = "herd_config.json"
@@ -40,7 +46,7 @@ class HerdConfig:
     seed: int = 7
     budget: str = "quick"
     cycles: float = 4.0
-    validation_cycles: float = 10.0
+    validation_cycles: float = VALIDATION_CYCLES
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves

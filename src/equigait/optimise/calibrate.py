@@ -10,7 +10,9 @@
    double sits on the wide box's edge: the box would then be cutting off the optimum.
 2. Base-model gait: GE gait optimisation of the seed walk on the adult, with the sweep's most
    stable double, in `rounds` successive GE runs (Table 1 each); every round's grammar is written
-   around the best gait so far, so the gait may move further than one +-25 % box.
+   around the best gait so far, so the gait may move further than one +-25 % box. Each round's
+   answer is chosen by the final selection of an optimise run (`selection.select_robust`: walks
+   the validation cycles under the harder conditions and at the finer timesteps).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +33,7 @@ from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
 from equigait.optimise.calibration_data import BaseRange
-from equigait.optimise.config import ADULT_AGE_DAYS, TIMESTEP_S, OptimiseConfig
+from equigait.optimise.config import ADULT_AGE_DAYS, TIMESTEP_S, VALIDATION_CYCLES, OptimiseConfig
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
@@ -79,11 +82,15 @@ def calibrate(
     nthread: int = 0,
     progress: Callable[[Progress], None] | None = None,
     seed_walk: Gait | None = None,
+    start_gait: Gait | None = None,
     timestep: float = TIMESTEP_S,
+    validation_cycles: float = VALIDATION_CYCLES,
 ) -> Calibration:
-    """`seed_walk`: the gait the sweep plays and the first GE round starts from (default: the
-    reconstructed walk seed, `gait.seed.seed_gait()`); `timestep`: of every simulation of the
-    calibration (OptimiseConfig.timestep)."""
+    """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
+    starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
+    first round's centre instead, e.g. an earlier calibration's base gait to go on from;
+    `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
+    `validation_cycles`: of each round's final selection."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -95,10 +102,14 @@ def calibrate(
         sweep_k_steps=11,
         sweep_b_steps=4,
         timestep=timestep,
+        validation_cycles=validation_cycles,
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk
-        return _calibrate(out_dir, cfg, params, rounds, seed, cycles, executor, nthread, progress, walk)
+        start = walk if start_gait is None else start_gait
+        return _calibrate(
+            out_dir, cfg, params, rounds, seed, cycles, executor, nthread, progress, walk, start
+        )
 
 
 def _calibrate(
@@ -112,6 +123,7 @@ def _calibrate(
     nthread: int,
     progress: Callable[[Progress], None] | None,
     seed_walk: Gait,
+    start_gait: Gait,
 ) -> Calibration:
     pipe = Pipeline(
         cfg,
@@ -146,14 +158,32 @@ def _calibrate(
             "edge: the box cuts off the optimum",
             source=str(out_dir),
         )
-    gait, k, b = seed_walk, np.array(sw.k), np.array(sw.b)
+    gait, k, b = start_gait, np.array(sw.k), np.array(sw.b)
+    best_key: tuple[float, ...] = (np.inf,)
     best, best_gait = np.inf, gait
+    chosen: list[dict[str, Any]] = []
     for r in range(rounds):
-        o = pipe.run_phase(r, f"gait_{r + 1}", "gait", params.generations, best_gait, k, b)
+        name = f"gait_{r + 1}"
+        o = pipe.run_phase(r, name, "gait", params.generations, best_gait, k, b)
+        # Each round's answer is its final selection's, as an optimise run's is: the best of the
+        # round's near-best gaits that walks the validation cycles under the harder conditions and
+        # at the finer timestep. Its own best alone was tuned to the search's few cycles at one
+        # timestep (a 1 ms round's best fell within 20 cycles at 0.5 ms and at 2 ms).
+        o = pipe.select(r, o, best_gait, k, b)
+        doc = pipe.dir.selection(r, name)
+        assert doc is not None  # select() wrote it
+        cand = doc["candidates"][doc["chosen_rank"]] if doc["candidates"] else None
+        walks = bool(cand and cand["walks_validation"])
+        passed = sum(bool(x) for x in cand["conditions_passed"]) if cand else 0
+        chosen.append(
+            {"round": r + 1, "fitness": o.best_fitness, "walks": walks, "conditions_passed": passed}
+        )
         # A round starts from a random population around the best so far and may end worse than
-        # it: the next round is centred on the best of all rounds.
-        if o.best_fitness < best:
-            best = o.best_fitness
+        # it: the next round is centred on the best of all rounds (walks, then most conditions
+        # passed, then fitness).
+        key = (0.0 if walks else 1.0, -float(passed), o.best_fitness)
+        if key < best_key:
+            best_key, best = key, o.best_fitness
             best_gait = gait_of(
                 parse_phenotype(o.best_phenotype), limb_phases=gait.limb_phases, fallback=best_gait
             )
@@ -169,6 +199,7 @@ def _calibrate(
             "sd_multipliers": list(result.sd_multipliers),
             "best_fitness": result.best_fitness,
             "rounds": rounds,
+            "round_selections": chosen,
             "cycles": cycles,
             "seed": seed,
         },

@@ -29,7 +29,11 @@ OPTIMISERS = ("ge", "cmaes")
 ADULT_AGE_DAYS = 10_000.0  # past every growth curve's maturity: the base model
 TIMESTEP_S = 0.001  # every run's physics timestep (OptimiseConfig.timestep, why there)
 LEGACY_TIMESTEP_S = 0.002  # the timestep of every run, herd and experiment made before the setting
-SELECTION_CANDIDATES = 8  # best distinct phenotypes of the last search re-checked over the validation cycles
+# best distinct phenotypes of the last search re-checked over the validation cycles: near-best gaits
+# differ in whether they stay up past the search's few cycles (of a 120-day run's 48 best, 4 walk 20
+# cycles, at ranks 8, 13, 20 and 47, within 0.03 of the best fitness), so the 8 checked before
+# 2026-12-19 could all fall
+SELECTION_CANDIDATES = 24
 # settings left out of config.json at the value every run had before the setting existed (its
 # default then; added after run folders existed: see above), and read back as that value when absent
 OMITTED_AT_DEFAULT = {
@@ -40,7 +44,10 @@ OMITTED_AT_DEFAULT = {
     "timestep": LEGACY_TIMESTEP_S,
 }
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
-VALIDATION_CYCLES = 10.0  # default cycles of the final selection's runs and of the recorded walk
+# default cycles of the final selection's runs and of the recorded walk: the walk checks' 20-cycle
+# replay, since an open-loop walk that stands 10 cycles can roll over at 14 (a 120-day run, 1 ms)
+VALIDATION_CYCLES = 20.0
+LEGACY_VALIDATION_CYCLES = 10.0  # the default before 2026-12-19: what a manifest without the key ran
 
 
 @dataclass(frozen=True)
