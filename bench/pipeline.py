@@ -52,6 +52,7 @@ def main() -> None:
     ap.add_argument("--population", type=int, default=None)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--validation-cycles", type=float, default=None, help="default: OptimiseConfig's")
     args = ap.parse_args()
     params = load_params(data_path("table1.toml"))
     if args.generations is not None:  # 0 is meaningful: generation 0 only, no search
@@ -63,6 +64,8 @@ def main() -> None:
     cfg = OptimiseConfig(
         age_days=args.age, params=params, approach=args.approach, optimiser=args.optimiser, seed=args.seed
     )
+    if args.validation_cycles is not None:
+        cfg = replace(cfg, validation_cycles=args.validation_cycles)
     out = args.out or Path(f"runs/bench_{args.approach}_{args.optimiser}_{args.age:g}")
     t0 = time.perf_counter()
     r = Pipeline(cfg, out).run()

@@ -17,6 +17,7 @@ from equigait.optimise.calibration_data import (
     load_base_range,
     load_sd_multipliers,
 )
+from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline
 
 
@@ -34,6 +35,8 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
         "4",
         "--cycles",
         "2",
+        "--validation-cycles",  # each round's final selection over 3 cycles: a test-sized run
+        "3",
     ]
     assert main(argv) == 0
     base_range = load_base_range(out / "sd_base_range.toml")
@@ -43,6 +46,27 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
     assert gait.name == "base_gait" and gait.period_s > 0
     assert (out / "calibration.json").is_file()
     assert (out / "grammars" / "gait_1.bnf").is_file() and (out / "grammars" / "gait_2.bnf").is_file()
+    # each round's answer is its final selection's, and the base gait is the best round's
+    doc = json.loads((out / "calibration.json").read_text())
+    answers = []
+    for r in doc["round_selections"]:
+        sel = json.loads(
+            (out / "phases" / f"{r['round'] - 1}_gait_{r['round']}" / "selection.json").read_text()
+        )
+        assert (
+            sel["validation_cycles"] == 3.0 and len(sel["conditions"]) == 6
+        )  # 0.6, 2 kicks, 2 pushes, 0.5 ms
+        pick = sel["candidates"][sel["chosen_rank"]]
+        assert r["walks"] == pick["walks_validation"]
+        assert r["conditions_passed"] == sum(bool(x) for x in pick["conditions_passed"])
+        assert r["fitness"] == pick["fitness"] == sel["outcome"]["best_fitness"]
+        answers.append(
+            (0 if r["walks"] else 1, -r["conditions_passed"], r["fitness"], sel["outcome"]["best_phenotype"])
+        )
+    assert [r["round"] for r in doc["round_selections"]] == [1, 2]
+    best = min(answers)
+    assert doc["best_fitness"] == best[2]
+    assert gait.curves == gait_of(parse_phenotype(best[3]), limb_phases=gait.limb_phases).curves
     # rerun: finished phases are not redone, files are the same
     before = (out / "base_gait.toml").read_text()
     assert main(argv) == 0
@@ -56,7 +80,7 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     shipped = {n: data_path(n).read_bytes() for n in ("sd_base_range.toml", "base_gait.toml")}
     user = tmp_path / "user-data"
     monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
-    tiny = ["--generations", "1", "--population", "4", "--cycles", "2"]
+    tiny = ["--generations", "1", "--population", "4", "--cycles", "2", "--validation-cycles", "3"]
     assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *tiny, "--write-data"]) == 0
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (

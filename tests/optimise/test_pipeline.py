@@ -18,6 +18,7 @@ from equigait.cli.main import main
 from equigait.gait.io import load_gait
 from equigait.ge import load_params
 from equigait.optimise.calibration_data import data_path
+from equigait.optimise.config import SELECTION_CANDIDATES
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline, phase_plan
 from equigait.optimise.reporting import result_field
 from equigait.physics.sd_io import load_sd
@@ -25,7 +26,18 @@ from equigait.physics.sd_io import load_sd
 REPO = Path(__file__).resolve().parents[2]
 AGE = 365.0
 # at 2 ms: resuming, locks and errors do not depend on the timestep (half the steps of the 1 ms default)
-TINY = ["--generations", "1", "--population", "6", "--cycles", "2", "--timestep", "0.002"]
+TINY = [
+    "--generations",
+    "1",
+    "--population",
+    "6",
+    "--cycles",
+    "2",
+    "--timestep",
+    "0.002",
+    "--validation-cycles",
+    "3",
+]
 
 
 def tiny_config(**kw: object) -> OptimiseConfig:
@@ -67,7 +79,9 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert [p["name"] for p in saved["phases"]] == ["sd", "gait"]
     # the final answer is re-checked over the validation cycles among the search's best phenotypes
     sel = saved["selection"]
-    assert 1 <= len(sel["candidates"]) <= 8 and 0 <= sel["chosen_rank"] < len(sel["candidates"])
+    assert 1 <= len(sel["candidates"]) <= SELECTION_CANDIDATES and 0 <= sel["chosen_rank"] < len(
+        sel["candidates"]
+    )
     fits = [c["fitness"] for c in sel["candidates"]]
     assert fits == sorted(fits) and saved["best_fitness"] == fits[sel["chosen_rank"]]
     walks = [c["walks_validation"] for c in sel["candidates"]]

@@ -242,6 +242,7 @@ def calibrate_command(
     population: Population = None,
     seed: Seed = 1,
     cycles: Cycles = 6.0,
+    validation_cycles: ValidationCycles = 20.0,
     write_data: Annotated[
         bool,
         typer.Option(
@@ -274,6 +275,7 @@ def calibrate_command(
     p = load_run_params(params, generations, population)
     check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
     check_cycles(cycles, timestep=timestep)
+    limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     writable_dir(out)
     check_run_files(out)
     check_workers(workers)
@@ -293,6 +295,7 @@ def calibrate_command(
                 progress=bars,
                 timestep=float(timestep),
                 start_gait=start,
+                validation_cycles=float(validation_cycles),
             )
     finally:
         if ex is not None:
@@ -300,6 +303,8 @@ def calibrate_command(
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
     command += f" --timestep {timestep:g}"
+    if validation_cycles != 20.0:
+        command += f" --validation-cycles {validation_cycles:g}"
     if start_gait is not None:
         command += f" --start-gait {start_gait}"
     paths = list(write_calibration(c, out, command=command))

@@ -58,7 +58,7 @@ def optimise(
     population: int | None = None,
     seed: int = 1,
     cycles: float = 4.0,
-    validation_cycles: float = 10.0,
+    validation_cycles: float = 20.0,  # OptimiseConfig's VALIDATION_CYCLES, as `equigait optimise`
     params: str | Path | None = None,
     executor: str = "inprocess",
     workers: int | None = None,
