@@ -16,7 +16,8 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.timeout(300)
 def test_improvement_check_fails_without_generations(tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
-    cmd = [sys.executable, str(REPO / "bench" / "pipeline.py"), "--generations", "0", "--population", "4"]
+    cmd = [sys.executable, str(REPO / "bench" / "pipeline.py"), "--generations", "0", "--population", "4",
+           "--validation-cycles", "3"]  # fmt: skip
     r = subprocess.run(
         [*cmd, "--out", str(tmp_path / "run")], capture_output=True, text=True, env=env, timeout=280
     )

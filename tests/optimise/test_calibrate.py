@@ -37,6 +37,8 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
         "2",
         "--validation-cycles",  # each round's final selection over 3 cycles: a test-sized run
         "3",
+        "--timestep",  # at 2 ms: the calibration's files and rounds do not depend on the timestep
+        "0.002",
     ]
     assert main(argv) == 0
     base_range = load_base_range(out / "sd_base_range.toml")
@@ -54,8 +56,8 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
             (out / "phases" / f"{r['round'] - 1}_gait_{r['round']}" / "selection.json").read_text()
         )
         assert (
-            sel["validation_cycles"] == 3.0 and len(sel["conditions"]) == 6
-        )  # 0.6, 2 kicks, 2 pushes, 0.5 ms
+            sel["validation_cycles"] == 3.0 and len(sel["conditions"]) == 7
+        )  # 0.6, 2 kicks, 2 pushes, 1 and 0.5 ms
         pick = sel["candidates"][sel["chosen_rank"]]
         assert r["walks"] == pick["walks_validation"]
         assert r["conditions_passed"] == sum(bool(x) for x in pick["conditions_passed"])
@@ -80,7 +82,18 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     shipped = {n: data_path(n).read_bytes() for n in ("sd_base_range.toml", "base_gait.toml")}
     user = tmp_path / "user-data"
     monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
-    tiny = ["--generations", "1", "--population", "4", "--cycles", "2", "--validation-cycles", "3"]
+    tiny = [
+        "--generations",
+        "1",
+        "--population",
+        "4",
+        "--cycles",
+        "2",
+        "--validation-cycles",
+        "3",
+        "--timestep",
+        "0.002",
+    ]
     assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *tiny, "--write-data"]) == 0
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (
