@@ -41,6 +41,7 @@ def main() -> None:
         else {"base_gait_file": cal / "base_gait.toml", "base_range_file": cal / "sd_base_range.toml"}
     )
     fit = GaitFitnessConfig()
+    measured = int(round(a.cycles - SimConfig().warmup_cycles))  # as the searches count them
     walks = total = 0
     print(
         "| age d | timestep ms | falls | speed (target) m/s | duty LF RF LH RH | slip cm | planted | fitness |"
@@ -57,7 +58,6 @@ def main() -> None:
             fell = bool(m.fallen[0] or m.diverged[0])
             walks += not fell
             total += 1
-            measured = int(round(a.cycles - SimConfig().warmup_cycles))  # as the searches count them
             score = float(gait_fitness(m, fit, cycles=measured)[0])
             print(
                 f"| {age:g} | {dt * 1000:g} | {'yes' if fell else 'no'} | {m.speed_mps[0]:.3f} ({target:.3f}) | "

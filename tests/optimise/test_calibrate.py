@@ -20,26 +20,25 @@ from equigait.optimise.calibration_data import (
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline
 
+# a test-sized calibration: each round's final selection over 3 cycles, and at 2 ms (the
+# calibration's files and rounds do not depend on the timestep)
+TINY = [
+    "--generations",
+    "1",
+    "--population",
+    "4",
+    "--cycles",
+    "2",
+    "--validation-cycles",
+    "3",
+    "--timestep",
+    "0.002",
+]
+
 
 def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: Path) -> None:
     out = tmp_path / "cal"
-    argv = [
-        "calibrate",
-        "--out",
-        str(out),
-        "--rounds",
-        "2",
-        "--generations",
-        "1",
-        "--population",
-        "4",
-        "--cycles",
-        "2",
-        "--validation-cycles",  # each round's final selection over 3 cycles: a test-sized run
-        "3",
-        "--timestep",  # at 2 ms: the calibration's files and rounds do not depend on the timestep
-        "0.002",
-    ]
+    argv = ["calibrate", "--out", str(out), "--rounds", "2", *TINY]
     assert main(argv) == 0
     base_range = load_base_range(out / "sd_base_range.toml")
     lo, hi = base_range.k_multiplier
@@ -82,19 +81,7 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     shipped = {n: data_path(n).read_bytes() for n in ("sd_base_range.toml", "base_gait.toml")}
     user = tmp_path / "user-data"
     monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
-    tiny = [
-        "--generations",
-        "1",
-        "--population",
-        "4",
-        "--cycles",
-        "2",
-        "--validation-cycles",
-        "3",
-        "--timestep",
-        "0.002",
-    ]
-    assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *tiny, "--write-data"]) == 0
+    assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *TINY, "--write-data"]) == 0
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (
         (user / "sd_base_range.toml").resolve(),
