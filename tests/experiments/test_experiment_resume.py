@@ -35,6 +35,19 @@ def _state(out: Path) -> tuple[list[Path], list[Path]]:
     return finished, midway
 
 
+def _inside_a_phase(out: Path) -> bool:
+    """Some unfinished run is inside a GE phase (a checkpoint whose phase has not written
+    `phase.json`): it has that phase's remaining generations and the final selection still to go,
+    so it cannot finish in the moment between this look and the kill (a run seen only in its last
+    instants, e.g. writing `result.json`, could, and then nothing is left midway)."""
+    runs = sorted((out / "runs").glob("*")) if (out / "runs").exists() else []
+    return any(
+        not (r / "result.json").exists() and not (c.parent / "phase.json").exists()
+        for r in runs
+        for c in (r / "phases").glob("*/checkpoint.json")
+    )
+
+
 def _wait_gone(pgid: int, timeout: float) -> None:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -54,8 +67,8 @@ def test_kill_and_rerun_gives_the_uninterrupted_csv(experiment: Path, tmp_path: 
     deadline = time.monotonic() + 180
     try:
         while True:
-            finished, midway = _state(out)
-            if finished and midway:
+            finished, _ = _state(out)
+            if finished and _inside_a_phase(out):
                 break
             assert proc.poll() is None, (
                 f"the experiment ended before it could be killed: {proc.stderr.read()!r}"
