@@ -80,7 +80,7 @@ Backend = Annotated[
     str,
     typer.Option(
         "--backend",
-        help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX, for a GPU; pip install '.[mjx]'). "
+        help="Physics engine: mujoco (C MuJoCo) or mjx (MuJoCo MJX on JAX, for a GPU; pip install '.\\[mjx]'). "
         "Part of a run's configuration: a run resumes on the engine that began it.",
     ),
 ]
@@ -152,7 +152,7 @@ FitnessFile = Annotated[
     Path | None,
     typer.Option(
         "--fitness",
-        help="TOML of gait and s-d fitness weights ([gait], [sd]; every key optional, see "
+        help="TOML of gait and s-d fitness weights (\\[gait], \\[sd]; every key optional, see "
         "equigait.fitness.config_file); recorded in the run's config.",
     ),
 ]

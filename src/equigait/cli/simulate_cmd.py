@@ -52,7 +52,7 @@ def simulate_cmd(
         Path | None,
         typer.Option(
             "--sd",
-            help="Spring-damper TOML with per-joint k and b ([joints.<name>] k=.. b=..); default: the horse's "
+            help="Spring-damper TOML with per-joint k and b (\\[joints.<name>] k=.. b=..); default: the horse's "
             "own mass-scaled gains times the calibrated multipliers.",
         ),
     ] = None,
