@@ -28,6 +28,9 @@ MAX_GENERATIONS = 100_000
 MAX_RUNS = 10_000  # experiment runs per (model, approach): the paper uses 30
 MAX_HORSES = 10_000  # horses in a herd
 MAX_SWEEP_STEPS = 1_000  # s-d sweep grid steps per axis (the default is 8x4)
+MAX_SELECTION_CANDIDATES = (
+    10_000  # gaits the final selection re-checks (default 24), each a few validation runs
+)
 MAX_ROUNDS = 100  # calibration rounds (the shipped calibration used 3)
 MAX_SCORE_FRICTIONS = 8  # floors each candidate is scored on (optimise --score-frictions); each one more run
 MAX_WRAPS = 1_000  # GE genome wraps (Table 1: 3); each wrap re-reads the genome, so this bounds mapping time

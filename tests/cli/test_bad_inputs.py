@@ -161,6 +161,16 @@ ROWS: list[tuple[list[str], str]] = [
     (["calibrate", "--out", "{tmp}/c14", "--start-gait", "{latin1_txt}"], "latin1.txt"),
     (["optimise", "--age", "365", "--out", "{tmp}/o2", "--validation-cycles", "2"], "--validation-cycles"),
     (["optimise", "--age", "365", "--out", "{tmp}/o3", "--sweep", "1x4"], "--sweep"),
+    (
+        ["optimise", "--age", "365", "--out", "{tmp}/o14", "--selection-candidates", "0"],
+        "--selection-candidates",
+    ),
+    (["calibrate", "--out", "{tmp}/c15", "--selection-candidates", "100000000"], "--selection-candidates"),
+    (
+        ["herd", "--out", "{tmp}/h13", "--count", "1", "--selection-candidates", "-2"],
+        "--selection-candidates",
+    ),
+    (["experiment", "paper", "--out", "{tmp}/e6", "--selection-candidates", "0"], "--selection-candidates"),
     (["play", "{sweep_corrupt}", "{latin1_txt}"], "sweep.json: not UTF-8"),
     (["herd", "--out", "{herd_horse}", "--count", "1"], "phase.json: line 1"),
     (["calibrate", "--out", "{tmp}/c1", "--cycles", "0"], "--cycles"),

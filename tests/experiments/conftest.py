@@ -8,6 +8,8 @@ import pytest
 
 from equigait.cli.main import main
 
+SMALL_CANDIDATES = 4
+
 # Small enough for the test budget; still every stage of the pipeline, both models, both approaches.
 SMALL = [
     "--runs", "2",
@@ -18,6 +20,8 @@ SMALL = [
     "--cycles", "2",
     # the final selection over 3 cycles, not 10: it cost several times the searches here
     "--validation-cycles", "3",
+    # and over 4 candidates, not 24 (what the selection does is tested in tests/optimise)
+    "--selection-candidates", str(SMALL_CANDIDATES),
     "--sweep-steps", "2,2",
     "--workers", "2",
     "--seed", "1",

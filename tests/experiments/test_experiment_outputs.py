@@ -12,17 +12,17 @@ from pathlib import Path
 
 import pytest
 
-from conftest import SMALL
+from conftest import SMALL, SMALL_CANDIDATES
 from equigait.cli.main import main
 from equigait.errors import InputError
 from equigait.experiments.collect import COLUMNS
 from equigait.experiments.design import ExperimentConfig, RunSpec, run_seed, run_specs
 from equigait.experiments.figures import FIGURES
-from equigait.experiments.report import ACCOUNTING
+from equigait.experiments.report import accounting
 from equigait.experiments.runner import prepare
 from equigait.optimise.config import (
+    LEGACY_SELECTION_CANDIDATES,
     LEGACY_VALIDATION_CYCLES,
-    SELECTION_CANDIDATES,
     VALIDATION_CYCLES,
     phase_seed,
 )
@@ -71,9 +71,9 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
     assert summary["runs_finished"] == summary["runs_total"] == 8
     assert set(summary["averaged_sd"]) == {"I", "II"}
     # The method section states the final selection the runs went through, and how it is counted.
-    assert html.escape(ACCOUNTING) in text
+    assert html.escape(accounting(SMALL_CANDIDATES)) in text
     for words in (
-        f"{SELECTION_CANDIDATES} best distinct phenotypes",
+        f"{SMALL_CANDIDATES} best distinct phenotypes",
         "friction 0.6",
         "kicks of ±0.1 m/s",
         "pushes of ±300 N",
@@ -82,7 +82,7 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
         "the one passing the most conditions is kept, ties going to the best validation fitness",
         "the selection's validation runs",
     ):
-        assert words in ACCOUNTING, words
+        assert words in accounting(SMALL_CANDIDATES), words
 
 
 def test_claims_with_two_runs_are_not_testable(experiment: Path) -> None:
@@ -166,17 +166,26 @@ def test_validation_cycles_reach_every_run(experiment: Path) -> None:
 
 
 def test_a_manifest_from_before_validation_cycles_still_resumes(tmp_path: Path) -> None:
-    # experiments made before the option ran the then default, 10 cycles, and did not name it
+    # experiments made before the options ran the then defaults, 10 cycles and 8 candidates, and
+    # did not name them
     old = ExperimentConfig(
-        runs=1, models=("I",), approaches=("sequential",), validation_cycles=LEGACY_VALIDATION_CYCLES
+        runs=1,
+        models=("I",),
+        approaches=("sequential",),
+        validation_cycles=LEGACY_VALIDATION_CYCLES,
+        selection_candidates=LEGACY_SELECTION_CANDIDATES,
     )
     specs = prepare(old, tmp_path / "exp")
     manifest = json.loads((tmp_path / "exp" / "manifest.json").read_text())
-    assert "validation_cycles" not in manifest["config"]
-    assert all("validation_cycles" not in r for r in manifest["runs"])
+    for key in ("validation_cycles", "selection_candidates"):
+        assert key not in manifest["config"]
+        assert all(key not in r for r in manifest["runs"])
     assert prepare(old, tmp_path / "exp") == specs  # the same command resumes it
     old_spec = RunSpec.from_json(manifest["runs"][0])
     assert old_spec.optimise_config().validation_cycles == LEGACY_VALIDATION_CYCLES == 10.0
+    assert old_spec.optimise_config().selection_candidates == LEGACY_SELECTION_CANDIDATES == 8
+    with pytest.raises(InputError, match="another configuration.*selection_candidates"):
+        prepare(replace(old, selection_candidates=24), tmp_path / "exp")
     # today's default (20 cycles) is written, and is another configuration for the old folder
     default = replace(old, validation_cycles=VALIDATION_CYCLES)
     assert VALIDATION_CYCLES == 20.0

@@ -69,7 +69,7 @@ def test_optimise_records_the_weights_in_config_json(tmp_path: Path, capsys) -> 
     out = tmp_path / "run"
     code = main(
         ["optimise", "--age", "300", "--out", str(out), "--generations", "1", "--population", "4",
-         "--cycles", "2", "--validation-cycles", "3", "--fitness", str(f)]
+         "--cycles", "2", "--validation-cycles", "3", "--selection-candidates", "4", "--fitness", str(f)]
     )  # fmt: skip
     assert code == 0, capsys.readouterr().err
     cfg = json.loads((out / "config.json").read_text())

@@ -10,7 +10,18 @@ import pytest
 from equigait.cli.main import main
 
 # Tiny budget: one generation of 6 on a 2x2 s-d sweep, 2-cycle evaluations, a 3-cycle recorded walk.
-TINY_BUDGET = ["--budget", "1x6", "--cycles", "2", "--validation-cycles", "3", "--sweep", "2x2"]
+TINY_BUDGET = [
+    "--budget",
+    "1x6",
+    "--cycles",
+    "2",
+    "--validation-cycles",
+    "3",
+    "--selection-candidates",
+    "4",
+    "--sweep",
+    "2x2",
+]
 # ... at 2 ms: the herd mechanics under test do not depend on the timestep (half the steps of the
 # 1 ms default; the demo and tests/herd/test_deliver.py run at the default)
 TINY = [*TINY_BUDGET, "--timestep", "0.002"]

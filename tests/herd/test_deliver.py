@@ -22,7 +22,7 @@ def test_optimise_run_dirs_export_and_render_directly(
 ) -> None:
     run = tmp_path / "run"
     args = ["optimise", "--age", "300", "--generations", "1", "--population", "4", "--cycles", "2",
-            "--validation-cycles", "3"]  # fmt: skip
+            "--validation-cycles", "3", "--selection-candidates", "4"]  # fmt: skip
     assert main([*args, "--out", str(run)]) == 0
     model, motion = load_run(run)
     result = json.loads((run / "result.json").read_text())
@@ -73,7 +73,7 @@ def test_two_identical_runs_export_identical_files(
 ) -> None:
     """The same command twice: different wall times in result.json, the same bytes delivered."""
     args = ["optimise", "--age", "400", "--generations", "1", "--population", "4", "--cycles", "2",
-            "--validation-cycles", "3"]  # fmt: skip
+            "--validation-cycles", "3", "--selection-candidates", "4"]  # fmt: skip
     runs = [tmp_path / "a", tmp_path / "b"]
     for run in runs:
         assert main([*args, "--out", str(run)]) == 0

@@ -36,7 +36,7 @@ from equigait.physics.mjx_backend import CPU_MAX_CHUNK, make_simulator
 from equigait.physics.sim_config import SimConfig
 
 TINY = ["--age", "365", "--generations", "1", "--population", "2", "--sweep", "2x2"]
-CYCLES = ["--cycles", "3", "--validation-cycles", "3"]
+CYCLES = ["--cycles", "3", "--validation-cycles", "3", "--selection-candidates", "4"]
 
 
 def _config(**kw: object) -> OptimiseConfig:
@@ -62,7 +62,7 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     # engine's plumbing under test does not depend on the timestep.
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=2, elite_size=1)
     cfg = _config(
-        params=params, cycles=3.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
+        params=params, cycles=3.0, validation_cycles=3.0, selection_candidates=4, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
         selection_friction=0.0, selection_kick_mps=0.0, selection_push_n=0.0, selection_timesteps=(),
         timestep=0.002,
     )  # fmt: skip

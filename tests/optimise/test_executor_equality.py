@@ -30,6 +30,8 @@ def test_inprocess_and_local_give_identical_stats(tmp_path: Path) -> None:
         "2",
         "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
         "3",
+        "--selection-candidates",  # 4 of the best gaits, not 24: a test-sized selection
+        "4",
         "--seed",
         "4",
         "--timestep",  # the executors' equality does not depend on the timestep: half the default's steps

@@ -37,13 +37,21 @@ TINY = [
     "0.002",
     "--validation-cycles",
     "3",
+    "--selection-candidates",  # 4 of the best gaits, not 24: a test-sized selection
+    "4",
 ]
 
 
 def tiny_config(**kw: object) -> OptimiseConfig:
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=6, elite_size=1)
     base = dict(
-        age_days=AGE, params=params, cycles=2.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2
+        age_days=AGE,
+        params=params,
+        cycles=2.0,
+        validation_cycles=3.0,
+        selection_candidates=4,
+        sweep_k_steps=2,
+        sweep_b_steps=2,
     )
     base.update(kw)
     return OptimiseConfig(**base)  # type: ignore[arg-type]
@@ -177,6 +185,8 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
         "2",
         "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
         "3",
+        "--selection-candidates",  # 4 of the best gaits, not 24: a test-sized selection
+        "4",
         "--seed",
         "4",
         "--timestep",  # resuming does not depend on the timestep: half the steps of the 1 ms default

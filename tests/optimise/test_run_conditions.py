@@ -103,3 +103,40 @@ def test_experiment_runs_carry_their_timestep_and_old_manifests_read_as_2_ms() -
     assert RunSpec.from_json(old.to_json()).optimise_config().timestep == 0.002
     with pytest.raises(InputError, match="ExperimentConfig.timestep"):
         ExperimentConfig(timestep=1.0)
+
+
+def test_selection_size_is_configuration_that_old_run_folders_read_as_8(tmp_path: Path) -> None:
+    """`--selection-candidates` (24 by default): recorded in config.json, herd_config.json and
+    manifest.json; a file without it (every run, herd and experiment before the option) reads back as
+    the 8 candidates it checked, so a resumed run selects from the candidates it began with."""
+    from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
+    from equigait.herd import HerdConfig
+    from equigait.herd.config import check_out_dir
+
+    new = OptimiseConfig(age_days=365.0, params=_params())
+    assert new.selection_candidates == 24 and new.to_json()["selection_candidates"] == 24
+    assert OptimiseConfig.from_json(json.loads(json.dumps(new.to_json()))) == new
+    legacy = {k: v for k, v in new.to_json().items() if k != "selection_candidates"}
+    assert OptimiseConfig.from_json(legacy).selection_candidates == 8
+    assert "selection_candidates" not in replace(new, selection_candidates=8).to_json()
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(InputError, match="--selection-candidates"):
+            replace(new, selection_candidates=bad)
+
+    herd = HerdConfig(count=2, ages=(300.0, 400.0), selection_candidates=5)
+    assert {herd.optimise_config(h).selection_candidates for h in herd.horses()} == {5}
+    old_herd = replace(herd, selection_candidates=8)
+    assert "selection_candidates" not in old_herd.to_json()
+    check_out_dir(tmp_path / "h0", old_herd)
+    with pytest.raises(InputError, match="another configuration.*selection_candidates"):
+        check_out_dir(tmp_path / "h0", replace(herd, selection_candidates=24))
+    with pytest.raises(InputError, match="HerdConfig.selection_candidates"):
+        replace(herd, selection_candidates=0)
+
+    spec = run_specs(
+        ExperimentConfig(runs=1, models=("I",), approaches=("sequential",), selection_candidates=6)
+    )[0]
+    assert spec.optimise_config().selection_candidates == 6 and RunSpec.from_json(spec.to_json()) == spec
+    assert RunSpec.from_json(replace(spec, selection_candidates=8).to_json()).selection_candidates == 8
+    with pytest.raises(InputError, match="ExperimentConfig.selection_candidates"):
+        ExperimentConfig(selection_candidates=0)

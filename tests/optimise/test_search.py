@@ -21,7 +21,13 @@ KINDS = {"sweep", "search", "selection", "report"}
 def _config(**kw: object) -> OptimiseConfig:
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=4, elite_size=1)
     base: dict[str, object] = dict(
-        age_days=365.0, params=params, cycles=2.0, validation_cycles=3.0, sweep_k_steps=2, sweep_b_steps=2
+        age_days=365.0,
+        params=params,
+        cycles=2.0,
+        validation_cycles=3.0,
+        selection_candidates=4,
+        sweep_k_steps=2,
+        sweep_b_steps=2,
     )
     base.update(kw)
     return OptimiseConfig(**base)  # type: ignore[arg-type]

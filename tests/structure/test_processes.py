@@ -28,6 +28,8 @@ OPTIMISE = [
     "2",
     "--validation-cycles",  # the final selection over 3 cycles, not 10: a test-sized run
     "3",
+    "--selection-candidates",  # 4 of the best gaits, not 24: a test-sized selection
+    "4",
     "--seed",
     "4",
     "--timestep",  # processes and locks do not depend on the timestep: half the steps of the default
@@ -44,6 +46,8 @@ HERD = [
     "2",
     "--validation-cycles",
     "3",
+    "--selection-candidates",  # 4 of the best gaits, not 24: a test-sized selection
+    "4",
     "--sweep",
     "2x2",
 ]

@@ -13,6 +13,7 @@ from equigait.cli.options import (
     FitnessFile,
     OldSweepSteps,
     RunTimestep,
+    SelectionCandidates,
     Sweep,
     ValidationCycles,
     address_option,
@@ -57,6 +58,7 @@ def _design(
     backend: str = "mujoco",
     validation_cycles: float = 20.0,
     timestep: float = 0.001,
+    selection_candidates: int = 24,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -100,6 +102,7 @@ def _design(
         backend=parse_backend(backend),
         validation_cycles=validation_cycles,
         timestep=float(timestep),
+        selection_candidates=selection_candidates,
     )
 
 
@@ -155,6 +158,7 @@ def paper_cmd(
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
     validation_cycles: ValidationCycles = 20.0,
+    selection_candidates: SelectionCandidates = 24,
     timestep: RunTimestep = 0.001,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
@@ -172,6 +176,7 @@ def paper_cmd(
         cfg = _design(
             scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
             fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
+            selection_candidates=selection_candidates,
         )  # fmt: skip
     console = Console(stderr=True)
 

@@ -18,6 +18,7 @@ from equigait.cli.options import (
     OldBreed,
     OldBudget,
     RunTimestep,
+    SelectionCandidates,
     Sweep,
     ValidationCycles,
     Workers,
@@ -65,6 +66,7 @@ def herd_config(
     fitness: Path | None = None,
     backend: str = "mujoco",
     timestep: float = 0.001,
+    selection_candidates: int = 24,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -84,6 +86,7 @@ def herd_config(
         budget=budget,
         cycles=cycles,
         validation_cycles=validation_cycles,
+        selection_candidates=selection_candidates,
         sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
@@ -134,6 +137,7 @@ def herd_command(
     ] = None,
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 20.0,
+    selection_candidates: SelectionCandidates = 24,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -166,6 +170,7 @@ def herd_command(
             budget=budget_text(generations, population, budget, default=QUICK),
             cycles=cycles,
             validation_cycles=validation_cycles,
+            selection_candidates=selection_candidates,
             sweep=sweep,
             formats=formats,
             calibration=calibration,

@@ -34,6 +34,7 @@ from equigait.cli.options import (
     RunTimestep,
     ScoreFrictions,
     Seed,
+    SelectionCandidates,
     SimCycles,
     Sweep,
     ValidationCycles,
@@ -121,6 +122,7 @@ def optimise_command(
     population: Population = None,
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 20.0,
+    selection_candidates: SelectionCandidates = 24,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -160,6 +162,7 @@ def optimise_command(
         seed=seed,
         cycles=cycles,
         validation_cycles=validation_cycles,
+        selection_candidates=selection_candidates,
         sweep_k_steps=k_steps,
         sweep_b_steps=b_steps,
         conformation=tuple(sorted(parse_conformation(conformation).items())),
@@ -243,6 +246,7 @@ def calibrate_command(
     seed: Seed = 1,
     cycles: Cycles = 6.0,
     validation_cycles: ValidationCycles = 20.0,
+    selection_candidates: SelectionCandidates = 24,
     write_data: Annotated[
         bool,
         typer.Option(
@@ -276,6 +280,9 @@ def calibrate_command(
     check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
     check_cycles(cycles, timestep=timestep)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
+    limits.check_count(
+        selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
+    )
     writable_dir(out)
     check_run_files(out)
     check_workers(workers)
@@ -296,6 +303,7 @@ def calibrate_command(
                 timestep=float(timestep),
                 start_gait=start,
                 validation_cycles=float(validation_cycles),
+                selection_candidates=selection_candidates,
             )
     finally:
         if ex is not None:
@@ -305,6 +313,8 @@ def calibrate_command(
     command += f" --timestep {timestep:g}"
     if validation_cycles != 20.0:
         command += f" --validation-cycles {validation_cycles:g}"
+    if selection_candidates != 24:
+        command += f" --selection-candidates {selection_candidates}"
     if start_gait is not None:
         command += f" --start-gait {start_gait}"
     paths = list(write_calibration(c, out, command=command))

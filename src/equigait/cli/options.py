@@ -64,6 +64,14 @@ SimCycles = Annotated[float, cycles_option("Gait cycles to simulate; the first i
 ValidationCycles = Annotated[
     float, typer.Option("--validation-cycles", help="Cycles of the final check and the recorded walk.")
 ]
+SelectionCandidates = Annotated[
+    int,
+    typer.Option(
+        "--selection-candidates",
+        help="Best distinct gaits the final selection re-checks over the validation cycles and its harder "
+        "conditions; the walk it records is the best of them that walks.",
+    ),
+]
 Generations = Annotated[int | None, generations_option()]
 Population = Annotated[int | None, population_option()]
 Params = Annotated[

@@ -26,9 +26,11 @@ from equigait.fitness.config_file import FitnessConfigs
 from equigait.ge import GEParams, load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.config import (
+    LEGACY_SELECTION_CANDIDATES,
     LEGACY_TIMESTEP_S,
     LEGACY_VALIDATION_CYCLES,
     OMITTED_AT_DEFAULT,
+    SELECTION_CANDIDATES,
     SELECTION_KICK_CYCLE,
     TIMESTEP_S,
     VALIDATION_CYCLES,
@@ -89,9 +91,16 @@ class ExperimentConfig:
     backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
     validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
     timestep: float = TIMESTEP_S  # every run's physics timestep (OptimiseConfig.timestep)
+    selection_candidates: int = SELECTION_CANDIDATES  # every run's final selection (OptimiseConfig)
 
     def __post_init__(self) -> None:
         limits.check_timestep(self.timestep, field="ExperimentConfig.timestep")
+        limits.check_count(
+            self.selection_candidates,
+            1,
+            limits.MAX_SELECTION_CANDIDATES,
+            field="ExperimentConfig.selection_candidates",
+        )
         # the final selection kicks and pushes the horse at the start of cycle SELECTION_KICK_CYCLE
         v = self.validation_cycles
         if not (
@@ -190,6 +199,7 @@ class RunSpec:
     backend: str = "mujoco"
     validation_cycles: float = VALIDATION_CYCLES
     timestep: float = TIMESTEP_S
+    selection_candidates: int = SELECTION_CANDIDATES
 
     @property
     def run_id(self) -> str:
@@ -214,6 +224,7 @@ class RunSpec:
             backend=self.backend,
             validation_cycles=self.validation_cycles,
             timestep=self.timestep,
+            selection_candidates=self.selection_candidates,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -247,6 +258,7 @@ class RunSpec:
             backend=str(d.get("backend", "mujoco")),
             validation_cycles=float(d.get("validation_cycles", LEGACY_VALIDATION_CYCLES)),
             timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
+            selection_candidates=int(d.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
         )
 
 
@@ -267,6 +279,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             backend=config.backend,
             validation_cycles=float(config.validation_cycles),
             timestep=float(config.timestep),
+            selection_candidates=int(config.selection_candidates),
         )
         for k in range(1, config.runs + 1)
         for m in config.models

@@ -28,7 +28,12 @@ from equigait.experiments.sd_average import averaged_sd_scores
 from equigait.experiments.tables import COST, QUALITY, labels, table
 from equigait.fitness.walk_checks import LIMITS
 from equigait.io import atomic_write_text, jsonable, write_json
-from equigait.optimise.config import SELECTION_CANDIDATES, SELECTION_KICK_CYCLE, OptimiseConfig
+from equigait.optimise.config import (
+    LEGACY_SELECTION_CANDIDATES,
+    SELECTION_CANDIDATES,
+    SELECTION_KICK_CYCLE,
+    OptimiseConfig,
+)
 from equigait.optimise.selection import FINE_CHECKED
 
 SUMMARY = "summary.json"
@@ -184,10 +189,11 @@ def _img(path: Path) -> str:
     )
 
 
-def _accounting() -> str:
+def accounting(candidates: int = SELECTION_CANDIDATES) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
-    `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`), so the text says what
-    the runs did and changes when the selection does."""
+    `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
+    candidates, the experiment's own (`candidates`), so the text says what the runs did and
+    changes when the selection does."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])
@@ -195,7 +201,7 @@ def _accounting() -> str:
         "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred "
         "base gait, the swept s-d values) in their first generation, both report the best they ever "
         "evaluated, and the final answer of both is chosen by the same selection: the "
-        f"{SELECTION_CANDIDATES} best distinct phenotypes of the last search's archive (from every "
+        f"{candidates} best distinct phenotypes of the last search's archive (from every "
         "generation) are re-simulated over the validation cycles, nominally and under harder conditions "
         f"(floor friction {f['selection_friction']:g}, lateral kicks of ±{f['selection_kick_mps']:g} m/s "
         f"and pushes of ±{f['selection_push_n']:g} N at cycle {SELECTION_KICK_CYCLE:g}); a candidate passes "
@@ -210,9 +216,6 @@ def _accounting() -> str:
         "(every candidate's nominal and harder runs and the leaders' finer-timestep runs) and the "
         "report's runs."
     )
-
-
-ACCOUNTING = _accounting()
 
 
 def _simulations(records: Sequence[RunRecord]) -> int:
@@ -231,7 +234,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
-        f"<p>{_e(ACCOUNTING)} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
+        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]

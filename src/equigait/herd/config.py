@@ -26,7 +26,9 @@ from equigait.herd.variation import Spread, variation_json
 from equigait.io import read_json_object, write_json
 from equigait.optimise.config import (
     ADULT_AGE_DAYS,
+    LEGACY_SELECTION_CANDIDATES,
     LEGACY_TIMESTEP_S,
+    SELECTION_CANDIDATES,
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
@@ -47,6 +49,7 @@ class HerdConfig:
     budget: str = "quick"
     cycles: float = 4.0
     validation_cycles: float = VALIDATION_CYCLES
+    selection_candidates: int = SELECTION_CANDIDATES  # every horse's final selection (OptimiseConfig)
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
@@ -70,6 +73,7 @@ class HerdConfig:
             seed=horse.seed,
             cycles=self.cycles,
             validation_cycles=self.validation_cycles,
+            selection_candidates=self.selection_candidates,
             conformation=horse.conformation,
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
@@ -104,6 +108,12 @@ class HerdConfig:
             **({"backend": self.backend} if self.backend != "mujoco" else {}),
             # herds made before the option ran at 2 ms
             **({"timestep": self.timestep} if self.timestep != LEGACY_TIMESTEP_S else {}),
+            # herds made before the option checked 8
+            **(
+                {"selection_candidates": self.selection_candidates}
+                if self.selection_candidates != LEGACY_SELECTION_CANDIDATES
+                else {}
+            ),
         }
 
 
@@ -167,6 +177,9 @@ def check_herd(cfg: HerdConfig) -> None:
             f"expected one of {', '.join(BACKENDS)}, got {cfg.backend!r}", source="HerdConfig.backend"
         )
     limits.check_timestep(cfg.timestep, field="HerdConfig.timestep")
+    limits.check_count(
+        cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
+    )
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

@@ -33,7 +33,13 @@ from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
 from equigait.optimise.calibration_data import BaseRange
-from equigait.optimise.config import ADULT_AGE_DAYS, TIMESTEP_S, VALIDATION_CYCLES, OptimiseConfig
+from equigait.optimise.config import (
+    ADULT_AGE_DAYS,
+    SELECTION_CANDIDATES,
+    TIMESTEP_S,
+    VALIDATION_CYCLES,
+    OptimiseConfig,
+)
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
@@ -85,12 +91,13 @@ def calibrate(
     start_gait: Gait | None = None,
     timestep: float = TIMESTEP_S,
     validation_cycles: float = VALIDATION_CYCLES,
+    selection_candidates: int = SELECTION_CANDIDATES,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
     first round's centre instead, e.g. an earlier calibration's base gait to go on from;
     `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
-    `validation_cycles`: of each round's final selection."""
+    `validation_cycles`, `selection_candidates`: of each round's final selection."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -103,6 +110,7 @@ def calibrate(
         sweep_b_steps=4,
         timestep=timestep,
         validation_cycles=validation_cycles,
+        selection_candidates=selection_candidates,
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk

@@ -34,10 +34,12 @@ LEGACY_TIMESTEP_S = 0.002  # the timestep of every run, herd and experiment made
 # cycles, at ranks 8, 13, 20 and 47, within 0.03 of the best fitness), so the 8 checked before
 # 2026-12-19 could all fall
 SELECTION_CANDIDATES = 24
+LEGACY_SELECTION_CANDIDATES = 8  # what every run, herd and experiment made before the setting checked
 # settings left out of config.json at the value every run had before the setting existed (its
 # default then; added after run folders existed: see above), and read back as that value when absent
 OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
+    "selection_candidates": LEGACY_SELECTION_CANDIDATES,
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
@@ -83,6 +85,10 @@ class OptimiseConfig:
     selection_kick_mps: float = 0.1
     selection_push_n: float = 300.0
     selection_timesteps: tuple[float, ...] = (0.001, 0.0005)
+    # How many of the best distinct phenotypes the final selection re-checks (SELECTION_CANDIDATES,
+    # why 24 there). Part of the run's identity: a run resumed after the default changed still
+    # selects from the candidates it began with.
+    selection_candidates: int = SELECTION_CANDIDATES
     # The physics engine of every simulation of the run: "mujoco" (C MuJoCo) or "mjx" (MuJoCo MJX,
     # for accelerators). Part of the run's identity: the engines agree on fall flags and to a few
     # per cent on speed, not bit for bit, so a run is resumed only on the engine that began it.
@@ -128,6 +134,9 @@ class OptimiseConfig:
                 source="--score-frictions",
             )
         limits.check_timestep(self.timestep, field="--timestep")
+        limits.check_count(
+            self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
+        )
         for dt in self.selection_timesteps:
             limits.check_timestep(dt, field="selection_timesteps")
 

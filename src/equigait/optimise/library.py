@@ -59,6 +59,7 @@ def optimise(
     seed: int = 1,
     cycles: float = 4.0,
     validation_cycles: float = 20.0,  # OptimiseConfig's VALIDATION_CYCLES, as `equigait optimise`
+    selection_candidates: int = 24,  # OptimiseConfig's SELECTION_CANDIDATES, likewise
     params: str | Path | None = None,
     executor: str = "inprocess",
     workers: int | None = None,
@@ -89,6 +90,7 @@ def optimise(
         seed=seed,
         cycles=cycles,
         validation_cycles=validation_cycles,
+        selection_candidates=selection_candidates,
         conformation=ref.conformation,
         breed_file=ref.breed_file,
         backend=backend,

@@ -228,7 +228,13 @@ class Pipeline:
             for dt in self.config.finer_timesteps()
         ]
         chosen, doc = select_robust(
-            o, archive, val, self.config.validation_cycles, harder=harder, finer=finer
+            o,
+            archive,
+            val,
+            self.config.validation_cycles,
+            harder=harder,
+            finer=finer,
+            candidates=self.config.selection_candidates,
         )
         self.dir.write_selection(index, o.name, doc)
         return chosen

@@ -40,10 +40,12 @@ def select_robust(
     *,
     harder: Sequence[PhenotypeFitness] = (),
     finer: Sequence[PhenotypeFitness] = (),
+    candidates: int = SELECTION_CANDIDATES,
 ) -> tuple[PhaseOutcome, dict[str, Any]]:
-    """(the chosen outcome, the selection document for selection.json)."""
+    """(the chosen outcome, the selection document for selection.json); `candidates`: how many of
+    the archive's best distinct phenotypes are re-checked (OptimiseConfig.selection_candidates)."""
     t0 = time.perf_counter()
-    ranked = archive.best(SELECTION_CANDIDATES)
+    ranked = archive.best(candidates)
     n_cond = len(harder) + len(finer)
     passed = np.zeros((len(ranked), n_cond), dtype=bool)
     checked = np.zeros((len(ranked), n_cond), dtype=bool)
