@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from equigait.anatomy import build_spec
-from equigait.fitness.walk_checks import check_walk
+from equigait.fitness import predict
+from equigait.fitness.walk_checks import check_walk, nominal_passes
 from equigait.gait import Gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.default_walk import default_walk, scaled_gait
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
+
+from .conftest import CYCLES, HIP, ideal_metrics
 
 
 def test_checks_fail_for_a_walk_that_falls() -> None:
@@ -66,3 +71,44 @@ def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:
     assert slip.value.split()[:4] == [f"{x:.2f}" for x in fine.slip_per_stance_m[0] * 100.0]
     walks = not (fine.fallen[0] or fine.diverged[0])
     assert slip.passed == (walks and bool(np.all(fine.slip_per_stance_m[0] <= 0.03)))
+
+
+def test_nominal_passes_known_answers() -> None:
+    """Each nominal check on hand-made metrics: the ideal walk passes all ten, and each candidate
+    spoilt in one figure, just past its limit, fails that check and only it (candidates are rows)."""
+    target = predict(HIP).speed_mps
+    spoilt = {
+        "lateral footfall": {"footfall_order": "LH,RF,RH,LF"},
+        "duty factor 0.55-0.70": {"duty_factors": [0.6, 0.6, 0.549, 0.6]},
+        "speed within 10% of Froude": {"speed_mps": target * 0.899},
+        "1 touchdown per hoof per cycle": {"touchdowns_per_cycle": [1.0, 1.0, 1.0, 1.1]},
+        "planted duty >= 0.50": {"planted_duty_factors": [0.6, 0.499, 0.6, 0.6]},
+        "slip per stance <= 3 cm": {"slip_per_stance_m": [0.0, 0.0, 0.0301, 0.0]},
+        "drift <= 0.3 m / 20 cycles": {"lateral_drift_m": -0.151},  # per 10 cycles
+        "|crab| <= 2 deg": {"crab_angle_deg": 2.01},
+        "peak fore load <= 10 N/kg": {"peak_hoof_load_n_per_kg": [10.01, 4.0]},
+        "per-joint CoT <= 0.6": {"cost_of_transport": 0.61},
+    }
+    n = len(spoilt) + 1
+    m = ideal_metrics(n, duty_factors=np.full((n, 4), 0.6))
+    arrays = {
+        k: np.array(getattr(m, k)) for k in {f for v in spoilt.values() for f in v} - {"footfall_order"}
+    }
+    orders = list(m.footfall_order)
+    for row, change in enumerate(spoilt.values(), start=1):
+        for field, value in change.items():
+            if field == "footfall_order":
+                orders[row] = value
+            else:
+                arrays[field][row] = value
+    m = dataclasses.replace(m, footfall_order=tuple(orders), **arrays)
+    ok = nominal_passes(m, target_speed_mps=target, measured_cycles=CYCLES)
+    assert list(ok) == list(spoilt)
+    assert all(bool(v[0]) for v in ok.values())  # the ideal walk
+    for row, name in enumerate(spoilt, start=1):
+        assert [k for k, v in ok.items() if not v[row]] == [name], name
+    # nothing measured fails
+    nan = dataclasses.replace(m, slip_per_stance_m=np.full((n, 4), np.nan))
+    assert not nominal_passes(nan, target_speed_mps=target, measured_cycles=CYCLES)[
+        "slip per stance <= 3 cm"
+    ].any()

@@ -110,10 +110,16 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert all(len(p) == 6 and None not in p[:5] for p in passed)
     # the finer timesteps are run for the (at most 3) leaders after the harder conditions only
     assert sum(p[5] is not None for p in passed) == min(3, sum(walks))
+    # and the walk checks of each nominal validation run count as conditions too (a candidate
+    # that falls passes none of them)
+    assert len(sel["walk_checks"]) == 10 and "slip per stance <= 3 cm" in sel["walk_checks"]
+    failed = [c["walk_checks_failed"] for c in sel["candidates"]]
+    assert all(set(f) <= set(sel["walk_checks"]) for f in failed)
+    assert all(len(f) == 10 for f, w in zip(failed, walks, strict=True) if not w)
     if any(walks):
         key = [
-            (-sum(bool(x) for x in p), c["validation_fitness"], i)
-            for i, (p, c) in enumerate(zip(passed, sel["candidates"], strict=True))
+            (-sum(bool(x) for x in p) - (10 - len(f)), c["validation_fitness"], i)
+            for i, (p, f, c) in enumerate(zip(passed, failed, sel["candidates"], strict=True))
             if c["walks_validation"]
         ]
         assert sel["chosen_rank"] == min(key)[2]

@@ -119,14 +119,24 @@ def test_selection_size_is_configuration_that_old_run_folders_read_as_8(tmp_path
     legacy = {k: v for k, v in new.to_json().items() if k != "selection_candidates"}
     assert OptimiseConfig.from_json(legacy).selection_candidates == 8
     assert "selection_candidates" not in replace(new, selection_candidates=8).to_json()
+    # likewise the walk checks the selection counts: on, written; a config.json without it, off
+    assert new.selection_walk_checks and new.to_json()["selection_walk_checks"] is True
+    old = {k: v for k, v in legacy.items() if k != "selection_walk_checks"}
+    assert OptimiseConfig.from_json(old).selection_walk_checks is False
+    assert "selection_walk_checks" not in replace(new, selection_walk_checks=False).to_json()
+    with pytest.raises(InputError, match="--selection-walk-checks"):
+        replace(new, selection_walk_checks=1)  # type: ignore[arg-type]
     for bad in (0, -3, 2.5, True):
         with pytest.raises(InputError, match="--selection-candidates"):
             replace(new, selection_candidates=bad)
 
     herd = HerdConfig(count=2, ages=(300.0, 400.0), selection_candidates=5)
     assert {herd.optimise_config(h).selection_candidates for h in herd.horses()} == {5}
-    old_herd = replace(herd, selection_candidates=8)
-    assert "selection_candidates" not in old_herd.to_json()
+    old_herd = replace(herd, selection_candidates=8, selection_walk_checks=False)
+    assert (
+        "selection_candidates" not in old_herd.to_json() and "selection_walk_checks" not in old_herd.to_json()
+    )
+    assert not any(old_herd.optimise_config(h).selection_walk_checks for h in old_herd.horses())
     check_out_dir(tmp_path / "h0", old_herd)
     with pytest.raises(InputError, match="another configuration.*selection_candidates"):
         check_out_dir(tmp_path / "h0", replace(herd, selection_candidates=24))
@@ -138,5 +148,8 @@ def test_selection_size_is_configuration_that_old_run_folders_read_as_8(tmp_path
     )[0]
     assert spec.optimise_config().selection_candidates == 6 and RunSpec.from_json(spec.to_json()) == spec
     assert RunSpec.from_json(replace(spec, selection_candidates=8).to_json()).selection_candidates == 8
+    assert spec.selection_walk_checks and spec.to_json()["selection_walk_checks"] is True
+    old_spec = RunSpec.from_json(replace(spec, selection_walk_checks=False).to_json())
+    assert old_spec.optimise_config().selection_walk_checks is False
     with pytest.raises(InputError, match="ExperimentConfig.selection_candidates"):
         ExperimentConfig(selection_candidates=0)

@@ -14,6 +14,7 @@ from equigait.cli.options import (
     OldSweepSteps,
     RunTimestep,
     SelectionCandidates,
+    SelectionWalkChecks,
     Sweep,
     ValidationCycles,
     address_option,
@@ -59,6 +60,7 @@ def _design(
     validation_cycles: float = 20.0,
     timestep: float = 0.001,
     selection_candidates: int = 24,
+    selection_walk_checks: bool = True,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -103,6 +105,7 @@ def _design(
         validation_cycles=validation_cycles,
         timestep=float(timestep),
         selection_candidates=selection_candidates,
+        selection_walk_checks=selection_walk_checks,
     )
 
 
@@ -159,6 +162,7 @@ def paper_cmd(
     backend: Backend = "mujoco",
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
+    selection_walk_checks: SelectionWalkChecks = True,
     timestep: RunTimestep = 0.001,
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
@@ -177,6 +181,7 @@ def paper_cmd(
             scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
             fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
             selection_candidates=selection_candidates,
+            selection_walk_checks=selection_walk_checks,
         )  # fmt: skip
     console = Console(stderr=True)
 

@@ -19,6 +19,7 @@ from equigait.cli.options import (
     OldBudget,
     RunTimestep,
     SelectionCandidates,
+    SelectionWalkChecks,
     Sweep,
     ValidationCycles,
     Workers,
@@ -67,6 +68,7 @@ def herd_config(
     backend: str = "mujoco",
     timestep: float = 0.001,
     selection_candidates: int = 24,
+    selection_walk_checks: bool = True,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -87,6 +89,7 @@ def herd_config(
         cycles=cycles,
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
+        selection_walk_checks=selection_walk_checks,
         sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
@@ -138,6 +141,7 @@ def herd_command(
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
+    selection_walk_checks: SelectionWalkChecks = True,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -171,6 +175,7 @@ def herd_command(
             cycles=cycles,
             validation_cycles=validation_cycles,
             selection_candidates=selection_candidates,
+            selection_walk_checks=selection_walk_checks,
             sweep=sweep,
             formats=formats,
             calibration=calibration,

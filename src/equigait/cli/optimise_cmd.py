@@ -35,6 +35,7 @@ from equigait.cli.options import (
     ScoreFrictions,
     Seed,
     SelectionCandidates,
+    SelectionWalkChecks,
     SimCycles,
     Sweep,
     ValidationCycles,
@@ -123,6 +124,7 @@ def optimise_command(
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
+    selection_walk_checks: SelectionWalkChecks = True,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -163,6 +165,7 @@ def optimise_command(
         cycles=cycles,
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
+        selection_walk_checks=selection_walk_checks,
         sweep_k_steps=k_steps,
         sweep_b_steps=b_steps,
         conformation=tuple(sorted(parse_conformation(conformation).items())),
@@ -247,6 +250,7 @@ def calibrate_command(
     cycles: Cycles = 6.0,
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
+    selection_walk_checks: SelectionWalkChecks = True,
     write_data: Annotated[
         bool,
         typer.Option(
@@ -304,6 +308,7 @@ def calibrate_command(
                 start_gait=start,
                 validation_cycles=float(validation_cycles),
                 selection_candidates=selection_candidates,
+                selection_walk_checks=selection_walk_checks,
             )
     finally:
         if ex is not None:
@@ -315,6 +320,8 @@ def calibrate_command(
         command += f" --validation-cycles {validation_cycles:g}"
     if selection_candidates != 24:
         command += f" --selection-candidates {selection_candidates}"
+    if not selection_walk_checks:
+        command += " --no-selection-walk-checks"
     if start_gait is not None:
         command += f" --start-gait {start_gait}"
     paths = list(write_calibration(c, out, command=command))

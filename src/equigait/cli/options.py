@@ -72,6 +72,15 @@ SelectionCandidates = Annotated[
         "conditions; the walk it records is the best of them that walks.",
     ),
 ]
+SelectionWalkChecks = Annotated[
+    bool,
+    typer.Option(
+        "--selection-walk-checks/--no-selection-walk-checks",
+        help="The final selection also counts the walk checks each candidate's nominal validation run "
+        "passes (duty band, Froude speed, planted stance, slip, drift, ...); runs made before 2026-12-20 "
+        "did not (resume them with --no-selection-walk-checks --selection-candidates 8).",
+    ),
+]
 Generations = Annotated[int | None, generations_option()]
 Population = Annotated[int | None, population_option()]
 Params = Annotated[

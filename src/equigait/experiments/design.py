@@ -92,6 +92,7 @@ class ExperimentConfig:
     validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
     timestep: float = TIMESTEP_S  # every run's physics timestep (OptimiseConfig.timestep)
     selection_candidates: int = SELECTION_CANDIDATES  # every run's final selection (OptimiseConfig)
+    selection_walk_checks: bool = True  # likewise
 
     def __post_init__(self) -> None:
         limits.check_timestep(self.timestep, field="ExperimentConfig.timestep")
@@ -200,6 +201,7 @@ class RunSpec:
     validation_cycles: float = VALIDATION_CYCLES
     timestep: float = TIMESTEP_S
     selection_candidates: int = SELECTION_CANDIDATES
+    selection_walk_checks: bool = True
 
     @property
     def run_id(self) -> str:
@@ -225,6 +227,7 @@ class RunSpec:
             validation_cycles=self.validation_cycles,
             timestep=self.timestep,
             selection_candidates=self.selection_candidates,
+            selection_walk_checks=self.selection_walk_checks,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -259,6 +262,7 @@ class RunSpec:
             validation_cycles=float(d.get("validation_cycles", LEGACY_VALIDATION_CYCLES)),
             timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
             selection_candidates=int(d.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
+            selection_walk_checks=bool(d.get("selection_walk_checks", False)),  # before the setting
         )
 
 
@@ -280,6 +284,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             validation_cycles=float(config.validation_cycles),
             timestep=float(config.timestep),
             selection_candidates=int(config.selection_candidates),
+            selection_walk_checks=bool(config.selection_walk_checks),
         )
         for k in range(1, config.runs + 1)
         for m in config.models

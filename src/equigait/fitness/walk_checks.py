@@ -93,6 +93,34 @@ def _walks(m: Metrics) -> bool:
     return not (bool(m.fallen[0]) or bool(m.diverged[0]))
 
 
+def nominal_passes(m: Metrics, *, target_speed_mps: float, measured_cycles: float) -> dict[str, np.ndarray]:
+    """Per candidate of the batch `m` (B,), whether it passes each check of the list that reads the
+    nominal run's metrics alone (names as `check_walk` prints them; NaN, nothing measured, fails):
+    footfall, duty band, Froude speed, touchdowns, planted stance, slip, drift, crab, fore load and
+    cost of transport. `check_walk` takes its nominal verdicts from here, and the final selection
+    (optimise/selection.py) counts them, so both judge a walk alike."""
+    L = LIMITS
+    duty = np.asarray(m.duty_factors, dtype=np.float64)
+    speed = np.asarray(m.speed_mps, dtype=np.float64)
+    td = np.asarray(m.touchdowns_per_cycle, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        return {
+            "lateral footfall": np.array([o == LATERAL_SEQUENCE for o in m.footfall_order], dtype=bool),
+            "duty factor 0.55-0.70": np.all((duty >= L["duty_low"]) & (duty <= L["duty_high"]), axis=1),
+            "speed within 10% of Froude": np.abs(speed - target_speed_mps) / target_speed_mps
+            <= L["speed_rel"],
+            "1 touchdown per hoof per cycle": np.all(np.abs(td - 1.0) < 0.5 / measured_cycles, axis=1),
+            "planted duty >= 0.50": np.all(np.asarray(m.planted_duty_factors) >= L["planted"], axis=1),
+            "slip per stance <= 3 cm": np.all(np.asarray(m.slip_per_stance_m) <= L["slip_m"], axis=1),
+            # lateral_drift_m is per 10 cycles
+            "drift <= 0.3 m / 20 cycles": np.abs(np.asarray(m.lateral_drift_m)) * 2.0 <= L["drift_m_per_20"],
+            "|crab| <= 2 deg": np.abs(np.asarray(m.crab_angle_deg)) <= L["crab_deg"],
+            "peak fore load <= 10 N/kg": np.asarray(m.peak_hoof_load_n_per_kg)[:, 0]
+            <= L["fore_load_n_per_kg"],
+            "per-joint CoT <= 0.6": np.asarray(m.cost_of_transport) <= L["cot"],
+        }
+
+
 def check_walk(
     spec: HorseSpec,
     gait: Gait,
@@ -118,27 +146,40 @@ def check_walk(
         checks.append(Check(name, bool(ok), value))
 
     target = predict(m.hip_height_m, froude).speed_mps
-    n_cycles = cycles - base.warmup_cycles
+    ok = {
+        k: bool(v[0])
+        for k, v in nominal_passes(
+            m, target_speed_mps=target, measured_cycles=cycles - base.warmup_cycles
+        ).items()
+    }
     add("never falls", _walks(m), f"fallen={bool(m.fallen[0])} diverged={bool(m.diverged[0])}")
-    add("lateral footfall", m.footfall_order[0] == LATERAL_SEQUENCE, m.footfall_order[0] or "-")
+    add("lateral footfall", ok["lateral footfall"], m.footfall_order[0] or "-")
     duty = m.duty_factors[0]
-    add("duty factor 0.55-0.70", bool(np.all((duty >= L["duty_low"]) & (duty <= L["duty_high"]))), _fmt(duty))
-    rel = abs(float(m.speed_mps[0]) - target) / target
-    add("speed within 10% of Froude", rel <= L["speed_rel"], f"{m.speed_mps[0]:.3f} vs {target:.3f} m/s")
-    td = m.touchdowns_per_cycle[0]
-    add("1 touchdown per hoof per cycle", bool(np.all(np.abs(td - 1.0) < 0.5 / n_cycles)), _fmt(td))
-    planted = m.planted_duty_factors[0]
-    add("planted duty >= 0.50", bool(np.all(planted >= L["planted"])), _fmt(planted))
-    slip = m.slip_per_stance_m[0]
-    add("slip per stance <= 3 cm", bool(np.all(slip <= L["slip_m"])), _fmt(slip * 100.0, "cm"))
-    drift20 = abs(float(m.lateral_drift_m[0])) * 2.0
-    add("drift <= 0.3 m / 20 cycles", drift20 <= L["drift_m_per_20"], f"{drift20:.3f} m")
-    crab = float(m.crab_angle_deg[0])
-    add("|crab| <= 2 deg", abs(crab) <= L["crab_deg"], f"{crab:.2f} deg")
-    fore = float(m.peak_hoof_load_n_per_kg[0, 0])
-    add("peak fore load <= 10 N/kg", fore <= L["fore_load_n_per_kg"], f"{fore:.2f} N/kg")
-    cot = float(m.cost_of_transport[0])
-    add("per-joint CoT <= 0.6", cot <= L["cot"], f"{cot:.3f}")
+    add("duty factor 0.55-0.70", ok["duty factor 0.55-0.70"], _fmt(duty))
+    add(
+        "speed within 10% of Froude",
+        ok["speed within 10% of Froude"],
+        f"{m.speed_mps[0]:.3f} vs {target:.3f} m/s",
+    )
+    add(
+        "1 touchdown per hoof per cycle",
+        ok["1 touchdown per hoof per cycle"],
+        _fmt(m.touchdowns_per_cycle[0]),
+    )
+    add("planted duty >= 0.50", ok["planted duty >= 0.50"], _fmt(m.planted_duty_factors[0]))
+    add("slip per stance <= 3 cm", ok["slip per stance <= 3 cm"], _fmt(m.slip_per_stance_m[0] * 100.0, "cm"))
+    add(
+        "drift <= 0.3 m / 20 cycles",
+        ok["drift <= 0.3 m / 20 cycles"],
+        f"{abs(float(m.lateral_drift_m[0])) * 2.0:.3f} m",
+    )
+    add("|crab| <= 2 deg", ok["|crab| <= 2 deg"], f"{float(m.crab_angle_deg[0]):.2f} deg")
+    add(
+        "peak fore load <= 10 N/kg",
+        ok["peak fore load <= 10 N/kg"],
+        f"{float(m.peak_hoof_load_n_per_kg[0, 0]):.2f} N/kg",
+    )
+    add("per-joint CoT <= 0.6", ok["per-joint CoT <= 0.6"], f"{float(m.cost_of_transport[0]):.3f}")
     wdt = omega_dt(build_model(spec), kp, base.timestep)
     add("omega*dt <= 1 every joint", float(wdt.max()) <= L["omega_dt"], f"max {wdt.max():.2f}")
     if sweep_on_edge is not None:

@@ -50,6 +50,7 @@ class HerdConfig:
     cycles: float = 4.0
     validation_cycles: float = VALIDATION_CYCLES
     selection_candidates: int = SELECTION_CANDIDATES  # every horse's final selection (OptimiseConfig)
+    selection_walk_checks: bool = True  # likewise
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
@@ -74,6 +75,7 @@ class HerdConfig:
             cycles=self.cycles,
             validation_cycles=self.validation_cycles,
             selection_candidates=self.selection_candidates,
+            selection_walk_checks=self.selection_walk_checks,
             conformation=horse.conformation,
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
@@ -114,6 +116,8 @@ class HerdConfig:
                 if self.selection_candidates != LEGACY_SELECTION_CANDIDATES
                 else {}
             ),
+            # herds made before the option did not count the walk checks
+            **({"selection_walk_checks": True} if self.selection_walk_checks else {}),
         }
 
 

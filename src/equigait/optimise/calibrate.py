@@ -92,12 +92,14 @@ def calibrate(
     timestep: float = TIMESTEP_S,
     validation_cycles: float = VALIDATION_CYCLES,
     selection_candidates: int = SELECTION_CANDIDATES,
+    selection_walk_checks: bool = True,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
     first round's centre instead, e.g. an earlier calibration's base gait to go on from;
     `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
-    `validation_cycles`, `selection_candidates`: of each round's final selection."""
+    `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
+    selection."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -111,6 +113,7 @@ def calibrate(
         timestep=timestep,
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
+        selection_walk_checks=selection_walk_checks,
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk

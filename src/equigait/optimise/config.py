@@ -40,6 +40,7 @@ LEGACY_SELECTION_CANDIDATES = 8  # what every run, herd and experiment made befo
 OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
     "selection_candidates": LEGACY_SELECTION_CANDIDATES,
+    "selection_walk_checks": False,
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
@@ -89,6 +90,13 @@ class OptimiseConfig:
     # why 24 there). Part of the run's identity: a run resumed after the default changed still
     # selects from the candidates it began with.
     selection_candidates: int = SELECTION_CANDIDATES
+    # The final selection also counts, per candidate, the walk checks its nominal validation run
+    # passes (fitness.walk_checks.nominal_passes: footfall, duty band, Froude speed, touchdowns,
+    # planted stance, slip, drift, crab, fore load, cost of transport) with the harder conditions
+    # it walks, so it keeps the candidate that passes the most of the walk checks' list; the
+    # search's fitness trades these against each other, the checks are pass/fail. Runs made
+    # before the setting counted the harder conditions only (read back as False).
+    selection_walk_checks: bool = True
     # The physics engine of every simulation of the run: "mujoco" (C MuJoCo) or "mjx" (MuJoCo MJX,
     # for accelerators). Part of the run's identity: the engines agree on fall flags and to a few
     # per cent on speed, not bit for bit, so a run is resumed only on the engine that began it.
@@ -137,6 +145,11 @@ class OptimiseConfig:
         limits.check_count(
             self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
         )
+        if not isinstance(self.selection_walk_checks, bool):
+            raise InputError(
+                f"expected true or false, got {self.selection_walk_checks!r}",
+                source="--selection-walk-checks",
+            )
         for dt in self.selection_timesteps:
             limits.check_timestep(dt, field="selection_timesteps")
 

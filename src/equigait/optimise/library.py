@@ -60,6 +60,7 @@ def optimise(
     cycles: float = 4.0,
     validation_cycles: float = 20.0,  # OptimiseConfig's VALIDATION_CYCLES, as `equigait optimise`
     selection_candidates: int = 24,  # OptimiseConfig's SELECTION_CANDIDATES, likewise
+    selection_walk_checks: bool = True,  # OptimiseConfig's default, likewise
     params: str | Path | None = None,
     executor: str = "inprocess",
     workers: int | None = None,
@@ -91,6 +92,7 @@ def optimise(
         cycles=cycles,
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
+        selection_walk_checks=selection_walk_checks,
         conformation=ref.conformation,
         breed_file=ref.breed_file,
         backend=backend,

@@ -235,6 +235,7 @@ class Pipeline:
             harder=harder,
             finer=finer,
             candidates=self.config.selection_candidates,
+            walk_checks=self.config.selection_walk_checks,
         )
         self.dir.write_selection(index, o.name, doc)
         return chosen

@@ -4,8 +4,11 @@ over the validation cycles, nominally, under each harder condition (lower floor 
 kicks and pushes: `OptimiseConfig.selection_conditions`) and at finer timesteps. A candidate passes
 a harder condition when it walks it without falling or diverging, and a finer timestep when it
 walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
-its nominal run: `walk_checks.LIMITS`). Of the candidates that walk the nominal run, those passing
-the most conditions are kept, and of them the one with the best gait fitness over the nominal
+its nominal run: `walk_checks.LIMITS`). With `walk_checks` (the default), each of the walk
+checks its nominal validation run passes (`walk_checks.nominal_passes`: footfall, duty band, Froude
+speed, touchdowns, planted stance, slip, drift, crab, fore load, cost of transport) counts as one
+more condition passed, so the count is the walk checks' own. Of the candidates that walk the
+nominal run, those passing the most conditions are kept, and of them the one with the best gait fitness over the nominal
 validation run is the run's answer; the search's best if none walks. Only the `FINE_CHECKED`
 leaders after the harder conditions are run at the finer timesteps (each costs 2-4x a nominal
 run). Open-loop gaits optimised on a few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
@@ -22,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from equigait.fitness import gait_fitness
-from equigait.fitness.walk_checks import LIMITS
+from equigait.fitness import gait_fitness, predict
+from equigait.fitness.walk_checks import LIMITS, nominal_passes
 from equigait.optimise.config import SELECTION_CANDIDATES
 from equigait.optimise.evaluate import PhenotypeFitness
 from equigait.optimise.rundir import PhaseOutcome
@@ -41,15 +44,20 @@ def select_robust(
     harder: Sequence[PhenotypeFitness] = (),
     finer: Sequence[PhenotypeFitness] = (),
     candidates: int = SELECTION_CANDIDATES,
+    walk_checks: bool = True,
 ) -> tuple[PhaseOutcome, dict[str, Any]]:
     """(the chosen outcome, the selection document for selection.json); `candidates`: how many of
-    the archive's best distinct phenotypes are re-checked (OptimiseConfig.selection_candidates)."""
+    the archive's best distinct phenotypes are re-checked (OptimiseConfig.selection_candidates);
+    `walk_checks`: also count the walk checks each nominal validation run passes
+    (OptimiseConfig.selection_walk_checks)."""
     t0 = time.perf_counter()
     ranked = archive.best(candidates)
     n_cond = len(harder) + len(finer)
     passed = np.zeros((len(ranked), n_cond), dtype=bool)
     checked = np.zeros((len(ranked), n_cond), dtype=bool)
     vfit = np.full(len(ranked), np.inf)
+    nominal_ok = np.zeros((len(ranked), 0), dtype=bool)
+    check_names: list[str] = []
     if not ranked:  # nothing valid was evaluated: the search's best (1e8) stands
         walks = np.zeros(0, dtype=bool)
         chosen, rank = outcome, 0
@@ -58,6 +66,11 @@ def select_robust(
         metrics = validation.simulate(cands).metrics
         walks = _walks(metrics)
         vfit = gait_fitness(metrics, validation.gait_config, cycles=validation.measured_cycles)
+        if walk_checks:
+            target = predict(float(metrics.hip_height_m), validation.gait_config.froude).speed_mps
+            ok = nominal_passes(metrics, target_speed_mps=target, measured_cycles=validation.measured_cycles)
+            check_names = list(ok)
+            nominal_ok = np.stack([ok[k] for k in check_names], axis=1) & walks[:, None]
         for c, ev in enumerate(harder):
             passed[:, c] = _walks(ev.simulate(cands).metrics) & walks
             checked[:, c] = True
@@ -65,13 +78,13 @@ def select_robust(
         # (most harder conditions passed, then best validation fitness) are run there. Every
         # unchecked candidate ranks behind them (it passes no more harder conditions, and ties lose
         # on fitness), so the choice is the one checking every candidate would make.
-        lead = _order(passed.sum(axis=1), vfit, walks)[:FINE_CHECKED]
+        lead = _order(passed.sum(axis=1) + nominal_ok.sum(axis=1), vfit, walks)[:FINE_CHECKED]
         if finer and lead.size:
             sub = [cands[i] for i in lead]
             for c, ev in enumerate(finer, start=len(harder)):
                 passed[lead, c] = _same_walk(metrics, ev.simulate(sub).metrics, rows=lead)
                 checked[lead, c] = True
-        order = _order(passed.sum(axis=1), vfit, walks)
+        order = _order(passed.sum(axis=1) + nominal_ok.sum(axis=1), vfit, walks)
         rank = int(order[0]) if order.size else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
     conditions = [dict(_conditions(ev, validation)) for ev in harder]
@@ -86,12 +99,19 @@ def select_robust(
                 # None: not run there (only the leaders are run at the finer timesteps)
                 "conditions_passed": [bool(x) if k else None for x, k in zip(p, q, strict=True)],
                 "validation_fitness": float(v),
+                # the walk checks of the nominal validation run it fails (with walk_checks)
+                **(
+                    {"walk_checks_failed": [c for c, x in zip(check_names, n, strict=True) if not x]}
+                    if check_names
+                    else {}
+                ),
             }
-            for (_, f), w, p, q, v in zip(ranked, walks, passed, checked, vfit, strict=True)
+            for (_, f), w, p, q, v, n in zip(ranked, walks, passed, checked, vfit, nominal_ok, strict=True)
         ],
         "chosen_rank": rank,
         "validation_cycles": validation_cycles,
         "conditions": conditions,
+        "walk_checks": check_names,  # counted per candidate (empty: not counted)
         "archive_size": len(archive),
         "evaluations": len(ranked) * (1 + len(harder))
         + (int(checked[:, -1].sum()) * len(finer) if finer else 0),
