@@ -24,6 +24,7 @@ from equigait.cli.options import (
     Age,
     Cycles,
     OldBudget,
+    SelectionCandidates,
     Sweep,
     ValidationCycles,
     generations_option,
@@ -49,6 +50,7 @@ def demo_command(
     ] = None,
     cycles: Cycles = 4.0,
     validation_cycles: ValidationCycles = 10.0,
+    selection_candidates: SelectionCandidates = 24,
     sweep: Sweep = "8x4",
     old_budget: OldBudget = None,
 ) -> None:
@@ -74,6 +76,7 @@ def demo_command(
             budget=budget,
             cycles=cycles,
             validation_cycles=validation_cycles,
+            selection_candidates=selection_candidates,
             sweep=sweep,
             formats="glb,bvh,csv,mp4",
         )
