@@ -81,6 +81,7 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
         "finer than the run's own (0.5 ms at the 1 ms default)",
         "the one passing the most conditions is kept, ties going to the best validation fitness",
         "the selection's validation runs",
+        "Each walk check the nominal validation run passes",
     ):
         assert words in accounting(SMALL_CANDIDATES), words
 

@@ -189,10 +189,10 @@ def _img(path: Path) -> str:
     )
 
 
-def accounting(candidates: int = SELECTION_CANDIDATES) -> str:
+def accounting(candidates: int = SELECTION_CANDIDATES, walk_checks: bool = True) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
-    candidates, the experiment's own (`candidates`), so the text says what the runs did and
+    candidates and whether the walk checks count, the experiment's own, so the text says what the runs did and
     changes when the selection does."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
@@ -208,7 +208,14 @@ def accounting(candidates: int = SELECTION_CANDIDATES) -> str:
         f"a condition when it walks it without falling or diverging. The {FINE_CHECKED} leaders are then re-run at "
         f"those of the timesteps {steps} that are finer than the run's own ({finer} at the "
         f"{f['timestep'] * 1000:g} ms default) and pass each one where they walk the same walk (same footfall order, "
-        f"speed within {LIMITS['dt_speed_rel']:.0%}, duty factors within {LIMITS['dt_duty']:g}). Of the candidates that walk the nominal run, the "
+        f"speed within {LIMITS['dt_speed_rel']:.0%}, duty factors within {LIMITS['dt_duty']:g}). "
+        + (
+            "Each walk check the nominal validation run passes (duty band, Froude speed, touchdowns, "
+            "planted stance, slip, drift, crab, fore load, cost of transport) counts as one condition more. "
+            if walk_checks
+            else ""
+        )
+        + "Of the candidates that walk the nominal run, the "
         "one passing the most conditions is kept, ties going to the best validation fitness; the "
         "search's best if none walks. Evaluation counts in the figures and claims are the searches' "
         "fitness calls (start point included); each run's result.json counts every simulation, by kind "
@@ -234,7 +241,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
-        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
+        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]
