@@ -65,4 +65,15 @@ def test_metrics_do_not_depend_on_the_batch_or_thread_count() -> None:
                         assert _row(part, j) == reference[i], (nthread, size, i)
         finally:
             sim.close()
+    # a batch larger than the memory bound runs as balanced sub-batches: the same bits, and each
+    # rollout's buffers stay within the bound
+    small = BatchSimulator(fitness.horse.spec(), replace(fitness.sim, nthread=2), max_batch_bytes=40 * 2**20)
+    try:
+        limit = small.batch_limit([c.gait for c in cands])
+        assert 1 < limit < len(cands)  # a few sub-batches, not one and not one per candidate
+        split = small.run([c.gait for c in cands], kp_a, kv_a).metrics
+        assert {i: _row(split, i) for i in range(len(cands))} == reference
+        assert small._state._flat.nbytes + small._sensordata._flat.nbytes <= 40 * 2**20
+    finally:
+        small.close()
     simulator.cache_clear()

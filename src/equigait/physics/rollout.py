@@ -14,7 +14,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import mujoco
@@ -84,6 +84,31 @@ def _as_batch(values: np.ndarray, nb: int, nj: int, what: str) -> np.ndarray:
     return np.broadcast_to(arr, (nb, nj))
 
 
+# The most bytes of recorded state, sensor data and controls one rollout call holds; a larger batch
+# is simulated in balanced sub-batches one after another (every candidate's metrics depend on its
+# own samples only, so the result is the same bit for bit). [ESTIMATE] 512 MiB: the final
+# selection's 24 candidates x 20 cycles at 1 ms held 6.3 GB at once (measured peak RSS) and a
+# 48-candidate one was killed for memory on a 23 GB machine; a sub-batch of a few candidates still
+# keeps every thread busy.
+MAX_BATCH_BYTES = 512 * 2**20
+
+
+def concat_metrics(parts: Sequence[Metrics]) -> Metrics:
+    """The metrics of consecutive sub-batches of one horse as one batch."""
+    if len(parts) == 1:
+        return parts[0]
+    out: dict[str, Any] = {}
+    for f in fields(Metrics):
+        values = [getattr(p, f.name) for p in parts]
+        if f.name in ("hip_height_m", "mass_kg"):  # one horse: the same in every part
+            out[f.name] = values[0]
+        elif isinstance(values[0], tuple):
+            out[f.name] = tuple(x for v in values for x in v)
+        else:
+            out[f.name] = np.concatenate([np.asarray(v) for v in values], axis=0)
+    return Metrics(**out)
+
+
 class _Buffer:
     """A growable flat float64 buffer handing out C-contiguous views of any shape."""
 
@@ -114,8 +139,10 @@ class BatchSimulator:
         hip_height_m: float | None = None,
         early_stop: bool = True,
         chunk_cycles: float = CHUNK_CYCLES,
+        max_batch_bytes: int = MAX_BATCH_BYTES,
     ) -> None:
         self.config = config or SimConfig()
+        self.max_batch_bytes = int(max_batch_bytes)
         self.early_stop = bool(early_stop)
         self.steps = StepCount()
         if isinstance(spec_or_model, mujoco.MjModel):
@@ -191,6 +218,14 @@ class BatchSimulator:
             self.config, dt
         )
 
+    def batch_limit(self, gaits: Sequence[Gait]) -> int:
+        """How many of these candidates one rollout call holds within `max_batch_bytes` (>= 1)."""
+        _, nstep = self.schedule(gaits)
+        width = self.initial_state.size + self.model.nsensordata + len(self.joints)
+        if self.config.perturbed:
+            width += 6 * self.model.nbody  # the applied body forces travel with the controls
+        return max(1, self.max_batch_bytes // (8 * nstep * width))
+
     def models_for(self, kp: np.ndarray, kv: np.ndarray) -> list[mujoco.MjModel]:
         """One model copy per candidate with its gains; copies are kept and reused between calls."""
         from equigait.physics.model import set_gains
@@ -226,6 +261,21 @@ class BatchSimulator:
             raise ValueError("run() needs at least one gait")
         kp_b = _as_batch(kp, nb, nj, "kp")
         kv_b = _as_batch(kv, nb, nj, "kv")
+        limit = self.batch_limit(gaits)
+        if nb > limit and not (record_qpos or record_trajectory):
+            # balanced sub-batches, one after another: memory bounded by max_batch_bytes
+            parts = -(-nb // limit)
+            size = -(-nb // parts)
+            return BatchResult(
+                metrics=concat_metrics(
+                    [
+                        self.run(
+                            gaits[i : i + size], kp_b[i : i + size], kv_b[i : i + size], early_stop=early_stop
+                        ).metrics
+                        for i in range(0, nb, size)
+                    ]
+                )
+            )
         windows, nstep = self.schedule(gaits)
         models = self.models_for(kp_b, kv_b)
 
