@@ -6,6 +6,7 @@ Fitness functions, the CLI and exports read these fields by name; the JSON keys 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -86,3 +87,19 @@ class Metrics:
             else:
                 out[f.name] = float(value[i])
         return out
+
+
+def concat_metrics(parts: Sequence[Metrics]) -> Metrics:
+    """The metrics of consecutive sub-batches of one horse as one batch."""
+    if len(parts) == 1:
+        return parts[0]
+    out: dict[str, Any] = {}
+    for f in fields(Metrics):
+        values = [getattr(p, f.name) for p in parts]
+        if f.name in ("hip_height_m", "mass_kg"):  # one horse: the same in every part
+            out[f.name] = values[0]
+        elif isinstance(values[0], tuple):
+            out[f.name] = tuple(x for v in values for x in v)
+        else:
+            out[f.name] = np.concatenate([np.asarray(v) for v in values], axis=0)
+    return Metrics(**out)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
@@ -23,10 +23,11 @@ from mujoco import rollout as mj_rollout
 
 from equigait.anatomy import names
 from equigait.gait.model import Gait
+from equigait.physics.buffers import MAX_BATCH_BYTES, Buffer
 from equigait.physics.control_table import batch_targets
 from equigait.physics.early_stop import CHUNK_CYCLES, ChunkedRollout, StepCount, unconfirmed
 from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
-from equigait.physics.metrics_types import Metrics
+from equigait.physics.metrics_types import Metrics, concat_metrics
 from equigait.physics.sim_config import SimConfig
 
 FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -82,44 +83,6 @@ def _as_batch(values: np.ndarray, nb: int, nj: int, what: str) -> np.ndarray:
     if arr.shape not in ((nb, nj), (nj,), ()):
         raise ValueError(f"{what} must have shape ({nb}, {nj}) or ({nj},), got {arr.shape}")
     return np.broadcast_to(arr, (nb, nj))
-
-
-# The most bytes of recorded state, sensor data and controls one rollout call holds; a larger batch
-# is simulated in balanced sub-batches one after another (every candidate's metrics depend on its
-# own samples only, so the result is the same bit for bit). [ESTIMATE] 512 MiB: the final
-# selection's 24 candidates x 20 cycles at 1 ms held 6.3 GB at once (measured peak RSS) and a
-# 48-candidate one was killed for memory on a 23 GB machine; a sub-batch of a few candidates still
-# keeps every thread busy.
-MAX_BATCH_BYTES = 512 * 2**20
-
-
-def concat_metrics(parts: Sequence[Metrics]) -> Metrics:
-    """The metrics of consecutive sub-batches of one horse as one batch."""
-    if len(parts) == 1:
-        return parts[0]
-    out: dict[str, Any] = {}
-    for f in fields(Metrics):
-        values = [getattr(p, f.name) for p in parts]
-        if f.name in ("hip_height_m", "mass_kg"):  # one horse: the same in every part
-            out[f.name] = values[0]
-        elif isinstance(values[0], tuple):
-            out[f.name] = tuple(x for v in values for x in v)
-        else:
-            out[f.name] = np.concatenate([np.asarray(v) for v in values], axis=0)
-    return Metrics(**out)
-
-
-class _Buffer:
-    """A growable flat float64 buffer handing out C-contiguous views of any shape."""
-
-    def __init__(self) -> None:
-        self._flat = np.empty(0)
-
-    def view(self, *shape: int) -> np.ndarray:
-        size = int(np.prod(shape))
-        if self._flat.size < size:
-            self._flat = np.empty(size)
-        return self._flat[:size].reshape(shape)
 
 
 class BatchSimulator:
@@ -188,9 +151,9 @@ class BatchSimulator:
             base, self.config, self.layout, t0=self.t0, standing_height_m=self.standing_height_m,
             nthread=self.nthread, chunk_cycles=chunk_cycles,
         )  # fmt: skip
-        self._control = _Buffer()
-        self._state = _Buffer()
-        self._sensordata = _Buffer()
+        self._control = Buffer()
+        self._state = Buffer()
+        self._sensordata = Buffer()
 
     # -- lifecycle -------------------------------------------------------------------------------
     def close(self) -> None:
