@@ -8,6 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from test_pipeline import tiny_config
 
 from equigait.ge import load_params
 from equigait.io import data_path
@@ -20,17 +21,7 @@ KINDS = {"sweep", "search", "selection", "report"}
 
 def _config(**kw: object) -> OptimiseConfig:
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=4, elite_size=1)
-    base: dict[str, object] = dict(
-        age_days=365.0,
-        params=params,
-        cycles=2.0,
-        validation_cycles=3.0,
-        selection_candidates=4,
-        sweep_k_steps=2,
-        sweep_b_steps=2,
-    )
-    base.update(kw)
-    return OptimiseConfig(**base)  # type: ignore[arg-type]
+    return tiny_config(params=params, **kw)
 
 
 def _check_accounting(result: dict, out: Path) -> None:

@@ -69,7 +69,7 @@ def test_metrics_do_not_depend_on_the_batch_or_thread_count() -> None:
     # rollout's buffers stay within the bound
     small = BatchSimulator(fitness.horse.spec(), replace(fitness.sim, nthread=2), max_batch_bytes=40 * 2**20)
     try:
-        limit = small.batch_limit([c.gait for c in cands])
+        limit = small.batch_limit(small.schedule([c.gait for c in cands])[1])
         assert 1 < limit < len(cands)  # a few sub-batches, not one and not one per candidate
         split = small.run([c.gait for c in cands], kp_a, kv_a).metrics
         assert {i: _row(split, i) for i in range(len(cands))} == reference

@@ -146,40 +146,23 @@ def check_walk(
         checks.append(Check(name, bool(ok), value))
 
     target = predict(m.hip_height_m, froude).speed_mps
-    ok = {
-        k: bool(v[0])
-        for k, v in nominal_passes(
-            m, target_speed_mps=target, measured_cycles=cycles - base.warmup_cycles
-        ).items()
-    }
     add("never falls", _walks(m), f"fallen={bool(m.fallen[0])} diverged={bool(m.diverged[0])}")
-    add("lateral footfall", ok["lateral footfall"], m.footfall_order[0] or "-")
     duty = m.duty_factors[0]
-    add("duty factor 0.55-0.70", ok["duty factor 0.55-0.70"], _fmt(duty))
-    add(
-        "speed within 10% of Froude",
-        ok["speed within 10% of Froude"],
+    shown = [  # the figure each nominal check prints, in nominal_passes' order
+        m.footfall_order[0] or "-",
+        _fmt(duty),
         f"{m.speed_mps[0]:.3f} vs {target:.3f} m/s",
-    )
-    add(
-        "1 touchdown per hoof per cycle",
-        ok["1 touchdown per hoof per cycle"],
         _fmt(m.touchdowns_per_cycle[0]),
-    )
-    add("planted duty >= 0.50", ok["planted duty >= 0.50"], _fmt(m.planted_duty_factors[0]))
-    add("slip per stance <= 3 cm", ok["slip per stance <= 3 cm"], _fmt(m.slip_per_stance_m[0] * 100.0, "cm"))
-    add(
-        "drift <= 0.3 m / 20 cycles",
-        ok["drift <= 0.3 m / 20 cycles"],
+        _fmt(m.planted_duty_factors[0]),
+        _fmt(m.slip_per_stance_m[0] * 100.0, "cm"),
         f"{abs(float(m.lateral_drift_m[0])) * 2.0:.3f} m",
-    )
-    add("|crab| <= 2 deg", ok["|crab| <= 2 deg"], f"{float(m.crab_angle_deg[0]):.2f} deg")
-    add(
-        "peak fore load <= 10 N/kg",
-        ok["peak fore load <= 10 N/kg"],
+        f"{float(m.crab_angle_deg[0]):.2f} deg",
         f"{float(m.peak_hoof_load_n_per_kg[0, 0]):.2f} N/kg",
-    )
-    add("per-joint CoT <= 0.6", ok["per-joint CoT <= 0.6"], f"{float(m.cost_of_transport[0]):.3f}")
+        f"{float(m.cost_of_transport[0]):.3f}",
+    ]
+    verdicts = nominal_passes(m, target_speed_mps=target, measured_cycles=cycles - base.warmup_cycles)
+    for (name, ok), value in zip(verdicts.items(), shown, strict=True):
+        add(name, bool(ok[0]), value)
     wdt = omega_dt(build_model(spec), kp, base.timestep)
     add("omega*dt <= 1 every joint", float(wdt.max()) <= L["omega_dt"], f"max {wdt.max():.2f}")
     if sweep_on_edge is not None:

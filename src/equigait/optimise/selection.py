@@ -78,13 +78,14 @@ def select_robust(
         # (most harder conditions passed, then best validation fitness) are run there. Every
         # unchecked candidate ranks behind them (it passes no more harder conditions, and ties lose
         # on fitness), so the choice is the one checking every candidate would make.
-        lead = _order(passed.sum(axis=1) + nominal_ok.sum(axis=1), vfit, walks)[:FINE_CHECKED]
+        nominal_count = nominal_ok.sum(axis=1)
+        lead = _order(passed.sum(axis=1) + nominal_count, vfit, walks)[:FINE_CHECKED]
         if finer and lead.size:
             sub = [cands[i] for i in lead]
             for c, ev in enumerate(finer, start=len(harder)):
                 passed[lead, c] = _same_walk(metrics, ev.simulate(sub).metrics, rows=lead)
                 checked[lead, c] = True
-        order = _order(passed.sum(axis=1) + nominal_ok.sum(axis=1), vfit, walks)
+        order = _order(passed.sum(axis=1) + nominal_count, vfit, walks)
         rank = int(order[0]) if order.size else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
     conditions = [dict(_conditions(ev, validation)) for ev in harder]

@@ -181,9 +181,8 @@ class BatchSimulator:
             self.config, dt
         )
 
-    def batch_limit(self, gaits: Sequence[Gait]) -> int:
-        """How many of these candidates one rollout call holds within `max_batch_bytes` (>= 1)."""
-        _, nstep = self.schedule(gaits)
+    def batch_limit(self, nstep: int) -> int:
+        """How many candidates of `nstep` steps one rollout call holds within `max_batch_bytes` (>= 1)."""
         width = self.initial_state.size + self.model.nsensordata + len(self.joints)
         if self.config.perturbed:
             width += 6 * self.model.nbody  # the applied body forces travel with the controls
@@ -224,7 +223,8 @@ class BatchSimulator:
             raise ValueError("run() needs at least one gait")
         kp_b = _as_batch(kp, nb, nj, "kp")
         kv_b = _as_batch(kv, nb, nj, "kv")
-        limit = self.batch_limit(gaits)
+        windows, nstep = self.schedule(gaits)
+        limit = self.batch_limit(nstep)
         if nb > limit and not (record_qpos or record_trajectory):
             # balanced sub-batches, one after another: memory bounded by max_batch_bytes
             parts = -(-nb // limit)
@@ -239,7 +239,6 @@ class BatchSimulator:
                     ]
                 )
             )
-        windows, nstep = self.schedule(gaits)
         models = self.models_for(kp_b, kv_b)
 
         control_spec = CTRL
