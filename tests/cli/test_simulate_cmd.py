@@ -46,6 +46,12 @@ def test_json_metrics_default_and_sd_file_agree(capsys, tmp_path: Path):
     w = default_walk(build_spec(300))
     save_sd(tmp_path / "sd.toml", np.asarray(w.kp, float), np.asarray(w.kv, float))
     assert run_json(capsys, "--sd", str(tmp_path / "sd.toml")) == payload
+    # the default timestep is the runs' own 1 ms (the base gait is calibrated there), not 2 ms
+    from equigait.optimise.config import TIMESTEP_S
+
+    assert TIMESTEP_S == 0.001
+    assert run_json(capsys, "--timestep", "0.001") == payload
+    assert run_json(capsys, "--timestep", "0.002") != payload
     # uniform, much softer joints walk differently
     softer = run_json(capsys, "--kp", "50", "--kv", "5")
     assert softer["tracking_rms_deg"] != payload["tracking_rms_deg"]

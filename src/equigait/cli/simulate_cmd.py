@@ -57,7 +57,14 @@ def simulate_cmd(
         ),
     ] = None,
     cycles: SimCycles = 4.0,
-    timestep: Annotated[float, typer.Option("--timestep", help="Physics timestep in seconds.")] = 0.002,
+    timestep: Annotated[
+        float,
+        typer.Option(
+            "--timestep",
+            help="Physics timestep in seconds (default: the 1 ms every run, herd and the base gait's "
+            "calibration use).",
+        ),
+    ] = 0.001,  # optimise.config.TIMESTEP_S; before 2026-12-20 simulate alone defaulted to 2 ms
     friction: Annotated[
         float | None,
         typer.Option(
