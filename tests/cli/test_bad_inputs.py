@@ -158,6 +158,7 @@ ROWS: list[tuple[list[str], str]] = [
     (["herd", "--out", "{tmp}/h12", "--count", "1", "--timestep", "0.5"], "--timestep"),
     (["calibrate", "--out", "{tmp}/c12", "--timestep", "-1"], "--timestep"),
     (["calibrate", "--out", "{tmp}/c13", "--start-gait", "{tmp}/no_gait.toml"], "no_gait.toml"),
+    (["calibrate", "--out", "{tmp}/c16", "--fitness", "{latin1_toml}"], "latin1.toml"),
     (["calibrate", "--out", "{tmp}/c14", "--start-gait", "{latin1_txt}"], "latin1.txt"),
     (["optimise", "--age", "365", "--out", "{tmp}/o2", "--validation-cycles", "2"], "--validation-cycles"),
     (["optimise", "--age", "365", "--out", "{tmp}/o3", "--sweep", "1x4"], "--sweep"),

@@ -81,7 +81,13 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     shipped = {n: data_path(n).read_bytes() for n in ("sd_base_range.toml", "base_gait.toml")}
     user = tmp_path / "user-data"
     monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
-    assert main(["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *TINY, "--write-data"]) == 0
+    weights = tmp_path / "kin2.toml"  # the rounds' fitness comes from --fitness, as optimise's does
+    weights.write_text("[gait]\nw_distance = 2.0\n")
+    argv = ["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *TINY, "--write-data"]
+    assert main([*argv, "--fitness", str(weights)]) == 0
+    cal_config = json.loads((tmp_path / "cal" / "config.json").read_text())
+    assert cal_config["gait_fitness"]["w_distance"] == 2.0 and cal_config["gait_fitness"]["w_stride"] == 1.0
+    assert f"--fitness {weights}" in (user / "base_gait.toml").read_text()
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (
         (user / "sd_base_range.toml").resolve(),

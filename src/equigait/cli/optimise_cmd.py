@@ -271,6 +271,7 @@ def calibrate_command(
             "s-d sweep always plays); e.g. a base_gait.toml, to go on from an earlier calibration.",
         ),
     ] = None,
+    fitness: FitnessFile = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -291,6 +292,9 @@ def calibrate_command(
     check_run_files(out)
     check_workers(workers)
     start = load_gait(start_gait) if start_gait is not None else None
+    from equigait.fitness.config_file import load_fitness
+
+    weights = load_fitness(fitness)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
@@ -309,6 +313,8 @@ def calibrate_command(
                 validation_cycles=float(validation_cycles),
                 selection_candidates=selection_candidates,
                 selection_walk_checks=selection_walk_checks,
+                gait_fitness=weights.gait,
+                sd_fitness=weights.sd,
             )
     finally:
         if ex is not None:
@@ -324,6 +330,8 @@ def calibrate_command(
         command += " --no-selection-walk-checks"
     if start_gait is not None:
         command += f" --start-gait {start_gait}"
+    if fitness is not None:
+        command += f" --fitness {fitness}"
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

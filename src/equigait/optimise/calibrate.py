@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from equigait.errors import InputError
+from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.gait import Gait
 from equigait.gait.io import save_gait
 from equigait.gait.seed import seed_gait
@@ -93,13 +94,16 @@ def calibrate(
     validation_cycles: float = VALIDATION_CYCLES,
     selection_candidates: int = SELECTION_CANDIDATES,
     selection_walk_checks: bool = True,
+    gait_fitness: GaitFitnessConfig | None = None,
+    sd_fitness: SDFitnessConfig | None = None,
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
     first round's centre instead, e.g. an earlier calibration's base gait to go on from;
     `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
     `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
-    selection."""
+    selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
+    every run's)."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -114,6 +118,8 @@ def calibrate(
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
+        gait_fitness=gait_fitness or GaitFitnessConfig(),
+        sd_fitness=sd_fitness or SDFitnessConfig(),
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk
