@@ -77,3 +77,25 @@ def test_metrics_do_not_depend_on_the_batch_or_thread_count() -> None:
     finally:
         small.close()
     simulator.cache_clear()
+
+
+def test_candidates_share_a_model_only_when_their_gains_are_equal_bit_for_bit() -> None:
+    from equigait.anatomy import build_spec
+    from equigait.optimise.default_walk import default_walk
+    from equigait.physics.sim_config import SimConfig
+
+    spec = build_spec(300.0)
+    walk = default_walk(spec)
+    a, b = np.asarray(walk.kp, float), np.asarray(walk.kv, float)
+    kp = np.stack([a, a * 1.1, a, a * 1.1, a])
+    kv = np.stack([b, b, b, b, b * 0.9])
+    with BatchSimulator(spec, SimConfig(cycles=2.0, nthread=1)) as sim:
+        models = sim.models_for(kp, kv)
+        assert models[0] is models[2] and models[1] is models[3]
+        assert len({id(m) for m in models}) == 3  # rows 0/2, 1/3 and 4
+        gaits = [walk.gait] * len(kp)
+        batch = sim.run(gaits, kp, kv).metrics
+        for i in range(len(kp)):
+            alone = sim.run([walk.gait], kp[i : i + 1], kv[i : i + 1]).metrics
+            assert _row(alone, 0) == _row(batch, i), i
+        assert _row(batch, 0) != _row(batch, 1) and _row(batch, 0) != _row(batch, 4)

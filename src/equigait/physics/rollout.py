@@ -189,14 +189,21 @@ class BatchSimulator:
         return max(1, self.max_batch_bytes // (8 * nstep * width))
 
     def models_for(self, kp: np.ndarray, kv: np.ndarray) -> list[mujoco.MjModel]:
-        """One model copy per candidate with its gains; copies are kept and reused between calls."""
+        """A model per candidate with its gains: one copy per distinct gain row (bit for bit), shared
+        by the candidates that have it; copies are kept and reused between calls. Sharing matters:
+        a gait phase gives every candidate the same gains, and stepping 75 copies of the model
+        cost 27.4 us/step against 24.5 for one shared (cache misses; 365-day horse, 1 thread,
+        2026-12-20), and the model is read-only while it steps."""
         from equigait.physics.model import set_gains
 
-        while len(self._models) < kp.shape[0]:
+        slot: dict[bytes, int] = {}
+        rows = [slot.setdefault(k.tobytes() + b.tobytes(), len(slot)) for k, b in zip(kp, kv, strict=True)]
+        while len(self._models) < len(slot):
             self._models.append(copy.copy(self.model))
-        for m, k, b in zip(self._models, kp, kv, strict=False):
-            set_gains(m, k, b)
-        return self._models[: kp.shape[0]]
+        first = {j: i for i, j in reversed(list(enumerate(rows)))}  # each slot's first candidate
+        for j, i in first.items():
+            set_gains(self._models[j], kp[i], kv[i])
+        return [self._models[j] for j in rows]
 
     def control_table(self, gaits: Sequence[Gait], nstep: int, out: np.ndarray | None = None) -> np.ndarray:
         """(B, nstep, nu) targets; control t drives the step from time t0 + t*dt."""
