@@ -9,10 +9,16 @@ the same length (the trunk moves on by the same distance over both) at one heigh
 mismatch makes the limbs of one stance fight through the ground (the hooves slide).
 
     python bench/stance_kinematics.py [RUN_DIR ...] [--duty 0.62] [--fit SPEED --fit-out FILE]
+                                      [--fit-from seed|base] [--fit-hooves LF,LH] [--clearance 0.06]
 
 --fit SPEED also fits the walk seed's limb curves for a steady stance at SPEED m/s
 (optimise/stance_fit.py), prints the fitted gait's row and writes it to --fit-out (a gait TOML that
-`equigait simulate --gait` plays and `optimise.calibrate.calibrate(seed_walk=...)` starts from).
+`equigait simulate --gait` plays and `equigait calibrate --start-gait` starts from). --fit-from
+base fits the shipped base gait instead; --fit-hooves LH fits the hind limb alone (the fore curves
+kept); --clearance sets the mid-swing clearance asked for, in m. The hind-limb fit of
+bench/results/speed_calibration_2026-12-20.md is
+`--fit 1.40 --fit-from base --fit-hooves LH --clearance 0.05` (1.40 m/s x 0.62 x 1.0925 s is the
+base gait's fore sweep, 0.95 m).
 
 Checks (each can fail): fore/hind sweep ratio within 0.9-1.1; stance height range <= 2 cm per limb.
 Last line: stance_checks_passed=<passed>/<total>.
@@ -29,7 +35,7 @@ from equigait.gait.io import load_gait, save_gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.calibration_data import load_base_gait
 from equigait.optimise.config import ADULT_AGE_DAYS
-from equigait.optimise.stance_fit import fit_stance
+from equigait.optimise.stance_fit import StanceFitConfig, fit_stance
 from equigait.physics.hoof_path import gait_limb_path, stance_summary
 from equigait.physics.model import build_model
 
@@ -43,15 +49,23 @@ def main() -> None:
     ap.add_argument("--duty", type=float, default=0.62, help="stance fraction of the curve phase")
     ap.add_argument("--fit", type=float, default=None, metavar="SPEED")
     ap.add_argument("--fit-out", type=Path, default=Path("stance_fit.toml"))
+    ap.add_argument("--fit-from", choices=("seed", "base"), default="seed")
+    ap.add_argument("--fit-hooves", default="LF,LH")
+    ap.add_argument("--clearance", type=float, default=StanceFitConfig().clearance_m)
     args = ap.parse_args()
     cases = [
         ("walk seed (adult)", ADULT_AGE_DAYS, seed_gait()),
         ("base gait (adult)", ADULT_AGE_DAYS, load_base_gait(None)),
     ]
     if args.fit is not None:
-        fit = fit_stance(build_model(build_spec(ADULT_AGE_DAYS)), seed_gait(), speed_mps=args.fit)
+        start = seed_gait() if args.fit_from == "seed" else load_base_gait(None)
+        hooves = tuple(args.fit_hooves.split(","))
+        cfg = StanceFitConfig(duty_factor=args.duty, clearance_m=args.clearance)
+        model = build_model(build_spec(ADULT_AGE_DAYS))
+        fit = fit_stance(model, start, speed_mps=args.fit, config=cfg, hooves=hooves)
         save_gait(fit.gait, args.fit_out)
-        cases.append((f"walk seed stance-fit at {args.fit:g} m/s (adult)", ADULT_AGE_DAYS, fit.gait))
+        label = f"{'walk seed' if args.fit_from == 'seed' else 'base gait'} {'+'.join(hooves)} stance-fit"
+        cases.append((f"{label} at {args.fit:g} m/s (adult)", ADULT_AGE_DAYS, fit.gait))
     for run in args.runs:
         result = json.loads((run / "result.json").read_text())
         cases.append((str(run), float(result["age_days"]), load_gait(run / "best_gait.toml")))

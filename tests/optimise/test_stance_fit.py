@@ -42,3 +42,18 @@ def test_only_limb_channels_change_and_curves_stay_in_the_gait_family(fit):
         assert fit.gait.curve(ch) == seed.curve(ch)
     for curve in fit.gait.curves.values():
         assert all(t.harmonic == int(t.harmonic) and t.amplitude_deg >= 1.0 for t in curve.terms)
+
+
+def test_a_hind_only_fit_keeps_the_fore_curves_and_lengthens_the_hind_sweep():
+    model = build_model(build_spec(ADULT_AGE_DAYS))
+    cfg = StanceFitConfig(samples=50, harmonics=3, max_evaluations=60)
+    seed = seed_gait()
+    hind = fit_stance(model, seed, speed_mps=1.2, config=cfg, hooves=("LH",))
+    assert set(hind.after) == {"LH"}
+    for ch in seed.curves:
+        if not ch.startswith("hind"):
+            assert hind.gait.curve(ch) == seed.curve(ch), ch
+    assert hind.gait.curve("hind_hip") != seed.curve("hind_hip")
+    assert hind.after["LH"].sweep_m > hind.before["LH"].sweep_m
+    with pytest.raises(ValueError, match="hooves"):
+        fit_stance(model, seed, speed_mps=1.2, config=cfg, hooves=("RF",))

@@ -89,20 +89,29 @@ def _curve_of(coeffs: np.ndarray, harmonics: int, min_term_deg: float) -> Curve:
 
 
 def fit_stance(
-    model: mujoco.MjModel, gait: Gait, *, speed_mps: float, config: StanceFitConfig | None = None
+    model: mujoco.MjModel,
+    gait: Gait,
+    *,
+    speed_mps: float,
+    config: StanceFitConfig | None = None,
+    hooves: tuple[str, ...] = FIT_HOOVES,
 ) -> StanceFit:
-    """The gait with its limb curves fitted for a steady stance at `speed_mps` (see module doc)."""
+    """The gait with its limb curves fitted for a steady stance at `speed_mps` (see module doc).
+    `hooves`: the limbs whose curves are fitted, of FIT_HOOVES (e.g. ("LH",): the hind limb to
+    a sweep of the fore limb's, the fore curves kept)."""
+    if not hooves or any(h not in FIT_HOOVES for h in hooves):
+        raise ValueError(f"hooves: expected some of {FIT_HOOVES}, got {hooves!r}")
     cfg = config or StanceFitConfig()
     n, nh = cfg.samples, cfg.harmonics
     phase = np.arange(n) / n
     basis = _basis(phase, nh)
-    joints = {h: limb_joint_names(h) for h in FIT_HOOVES}
-    channels = [names.channel_of_joint(j) for h in FIT_HOOVES for j in joints[h]]
+    joints = {h: limb_joint_names(h) for h in hooves}
+    channels = [names.channel_of_joint(j) for h in hooves for j in joints[h]]
     start = np.stack([gait.curve(c).evaluate_deg(phase) for c in channels])  # (C, N)
     coeffs0 = np.linalg.lstsq(basis, start.T, rcond=None)[0].T  # (C, 2H+1)
     lo = np.empty(len(channels))
     hi = np.empty(len(channels))
-    for i, j in enumerate(j for h in FIT_HOOVES for j in joints[h]):
+    for i, j in enumerate(j for h in hooves for j in joints[h]):
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)
         lo[i], hi[i] = np.degrees(model.jnt_range[jid]) + np.array([2.0, -2.0])
 
@@ -118,7 +127,7 @@ def fit_stance(
     def paths(coeffs: np.ndarray) -> dict[str, LimbPath]:
         angles = coeffs @ basis.T  # (C, N)
         out: dict[str, LimbPath] = {}
-        for h in FIT_HOOVES:
+        for h in hooves:
             rows = [channels.index(names.channel_of_joint(j)) for j in joints[h]]
             out[h] = limb_paths(model, dict(zip(joints[h], angles[rows], strict=True)), phase, h, data)
         return out
