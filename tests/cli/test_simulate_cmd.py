@@ -10,6 +10,7 @@ import numpy as np
 from equigait.anatomy import build_spec
 from equigait.anatomy.names import HOOVES
 from equigait.cli.main import main
+from equigait.optimise.config import TIMESTEP_S
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.sd_io import save_sd
 
@@ -47,8 +48,6 @@ def test_json_metrics_default_and_sd_file_agree(capsys, tmp_path: Path):
     save_sd(tmp_path / "sd.toml", np.asarray(w.kp, float), np.asarray(w.kv, float))
     assert run_json(capsys, "--sd", str(tmp_path / "sd.toml")) == payload
     # the default timestep is the runs' own 1 ms (the base gait is calibrated there), not 2 ms
-    from equigait.optimise.config import TIMESTEP_S
-
     assert TIMESTEP_S == 0.001
     assert run_json(capsys, "--timestep", "0.001") == payload
     assert run_json(capsys, "--timestep", "0.002") != payload

@@ -9,14 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
+from equigait.anatomy import build_spec
 from equigait.ge import Engine, load_params, parse_grammar
 from equigait.optimise.calibration_data import data_path
+from equigait.optimise.default_walk import default_walk
 from equigait.optimise.evaluate import simulator
 from equigait.optimise.grammar_writer import gait_grammar
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline
 from equigait.optimise.space import channel_gains_to_joints, gait_space
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.rollout import BatchSimulator
+from equigait.physics.sim_config import SimConfig
 
 
 def _row(m: Metrics, i: int) -> list[object]:
@@ -80,10 +83,6 @@ def test_metrics_do_not_depend_on_the_batch_or_thread_count() -> None:
 
 
 def test_candidates_share_a_model_only_when_their_gains_are_equal_bit_for_bit() -> None:
-    from equigait.anatomy import build_spec
-    from equigait.optimise.default_walk import default_walk
-    from equigait.physics.sim_config import SimConfig
-
     spec = build_spec(300.0)
     walk = default_walk(spec)
     a, b = np.asarray(walk.kp, float), np.asarray(walk.kv, float)

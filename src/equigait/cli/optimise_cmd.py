@@ -276,6 +276,7 @@ def calibrate_command(
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
 
+    from equigait.fitness.config_file import load_fitness
     from equigait.gait.io import load_gait
     from equigait.optimise.calibrate import calibrate, write_calibration
     from equigait.optimise.calibration_data import user_data_dir
@@ -292,8 +293,6 @@ def calibrate_command(
     check_run_files(out)
     check_workers(workers)
     start = load_gait(start_gait) if start_gait is not None else None
-    from equigait.fitness.config_file import load_fitness
-
     weights = load_fitness(fitness)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)

@@ -192,8 +192,8 @@ def _img(path: Path) -> str:
 def accounting(candidates: int = SELECTION_CANDIDATES, walk_checks: bool = True) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
-    candidates and whether the walk checks count, the experiment's own, so the text says what the runs did and
-    changes when the selection does."""
+    candidates and whether the walk checks count, the experiment's own, so the text says what the
+    runs did and changes when the selection does."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])

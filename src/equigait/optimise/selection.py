@@ -8,8 +8,8 @@ its nominal run: `walk_checks.LIMITS`). With `walk_checks` (the default), each o
 checks its nominal validation run passes (`walk_checks.nominal_passes`: footfall, duty band, Froude
 speed, touchdowns, planted stance, slip, drift, crab, fore load, cost of transport) counts as one
 more condition passed, so the count is the walk checks' own. Of the candidates that walk the
-nominal run, those passing the most conditions are kept, and of them the one with the best gait fitness over the nominal
-validation run is the run's answer; the search's best if none walks. Only the `FINE_CHECKED`
+nominal run, those passing the most conditions are kept, and of them the one with the best gait
+fitness over the nominal validation run is the run's answer; the search's best if none walks. Only the `FINE_CHECKED`
 leaders after the harder conditions are run at the finer timesteps (each costs 2-4x a nominal
 run). Open-loop gaits optimised on a few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
 at the timestep they were tuned at; a near-best one that stays up everywhere is what a user wants

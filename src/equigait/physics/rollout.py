@@ -196,13 +196,16 @@ class BatchSimulator:
         2026-12-20), and the model is read-only while it steps."""
         from equigait.physics.model import set_gains
 
-        slot: dict[bytes, int] = {}
-        rows = [slot.setdefault(k.tobytes() + b.tobytes(), len(slot)) for k, b in zip(kp, kv, strict=True)]
-        while len(self._models) < len(slot):
-            self._models.append(copy.copy(self.model))
-        first = {j: i for i, j in reversed(list(enumerate(rows)))}  # each slot's first candidate
-        for j, i in first.items():
-            set_gains(self._models[j], kp[i], kv[i])
+        slot: dict[bytes, int] = {}  # gain row -> its copy's index
+        rows = []
+        for k, b in zip(kp, kv, strict=True):
+            key = k.tobytes() + b.tobytes()
+            if key not in slot:
+                slot[key] = len(slot)
+                if len(self._models) < len(slot):
+                    self._models.append(copy.copy(self.model))
+                set_gains(self._models[slot[key]], k, b)
+            rows.append(slot[key])
         return [self._models[j] for j in rows]
 
     def control_table(self, gaits: Sequence[Gait], nstep: int, out: np.ndarray | None = None) -> np.ndarray:
