@@ -77,3 +77,17 @@ def test_missing_variation_and_unwritable_or_changed_out(
     # the shared herd was made with --count 3 --ages 120:1500 --seed 7
     err = _err(capsys, ["herd", *TINY, "--count", "4", "--ages", "120:1500", "--out", str(herd_dir)])
     assert "another configuration" in err and "count" in err
+
+
+def test_score_frictions_reach_every_horse_and_the_herd_config() -> None:
+    """--score-frictions is every horse's search floors; herd_config.json records it only when set
+    (herds made before the option resume unchanged)."""
+    from equigait.herd import HerdConfig
+
+    plain = HerdConfig(count=2, ages=(200.0, 900.0))
+    graded = HerdConfig(count=2, ages=(200.0, 900.0), score_frictions=(0.6, 0.8))
+    for horse in graded.horses():
+        assert graded.optimise_config(horse).score_frictions == (0.6, 0.8)
+        assert plain.optimise_config(horse).score_frictions == ()
+    assert graded.to_json()["score_frictions"] == [0.6, 0.8]
+    assert "score_frictions" not in plain.to_json()

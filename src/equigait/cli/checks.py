@@ -131,6 +131,7 @@ HERD_FLAGS = {
     "HerdConfig.backend": "--backend",
     "HerdConfig.timestep": "--timestep",
     "HerdConfig.selection_candidates": "--selection-candidates",
+    "HerdConfig.score_frictions": "--score-frictions",
     "run_herd.executor": "--executor",
     "run_herd.workers": "--workers",
     "run_herd.address": "--address",

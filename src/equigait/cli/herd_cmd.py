@@ -18,6 +18,7 @@ from equigait.cli.options import (
     OldBreed,
     OldBudget,
     RunTimestep,
+    ScoreFrictions,
     SelectionCandidates,
     SelectionWalkChecks,
     Sweep,
@@ -26,6 +27,7 @@ from equigait.cli.options import (
     alias,
     generations_option,
     parse_backend,
+    parse_frictions,
     parse_steps,
     population_option,
     seed_option,
@@ -69,6 +71,7 @@ def herd_config(
     timestep: float = 0.001,
     selection_candidates: int = 24,
     selection_walk_checks: bool = True,
+    score_frictions: str | None = None,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -97,6 +100,7 @@ def herd_config(
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
         timestep=float(timestep),
+        score_frictions=parse_frictions(score_frictions),
     )
 
 
@@ -157,6 +161,7 @@ def herd_command(
     fitness: FitnessFile = None,
     backend: Backend = "mujoco",
     timestep: RunTimestep = 0.001,
+    score_frictions: ScoreFrictions = None,
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
@@ -182,6 +187,7 @@ def herd_command(
             fitness=fitness,
             backend=backend,
             timestep=timestep,
+            score_frictions=score_frictions,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR

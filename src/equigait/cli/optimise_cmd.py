@@ -272,6 +272,7 @@ def calibrate_command(
         ),
     ] = None,
     fitness: FitnessFile = None,
+    score_frictions: ScoreFrictions = None,
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -294,6 +295,7 @@ def calibrate_command(
     check_workers(workers)
     start = load_gait(start_gait) if start_gait is not None else None
     weights = load_fitness(fitness)
+    frictions = parse_frictions(score_frictions)
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
@@ -314,6 +316,7 @@ def calibrate_command(
                 selection_walk_checks=selection_walk_checks,
                 gait_fitness=weights.gait,
                 sd_fitness=weights.sd,
+                score_frictions=frictions,
             )
     finally:
         if ex is not None:
@@ -331,6 +334,8 @@ def calibrate_command(
         command += f" --start-gait {start_gait}"
     if fitness is not None:
         command += f" --fitness {fitness}"
+    if frictions:
+        command += " --score-frictions " + ",".join(f"{mu:g}" for mu in frictions)
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

@@ -34,6 +34,7 @@ from equigait.optimise.config import (
     OptimiseConfig,
 )
 from equigait.physics.mjx_backend import BACKENDS
+from equigait.physics.sim_config import MAX_FRICTION
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)
@@ -59,6 +60,7 @@ class HerdConfig:
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
     timestep: float = TIMESTEP_S  # every horse's physics timestep (OptimiseConfig.timestep)
+    score_frictions: tuple[float, ...] = ()  # floors every horse's search scores on (OptimiseConfig)
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -86,6 +88,7 @@ class HerdConfig:
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
             backend=self.backend,
             timestep=self.timestep,
+            score_frictions=self.score_frictions,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -118,6 +121,8 @@ class HerdConfig:
             ),
             # herds made before the option did not count the walk checks
             **({"selection_walk_checks": True} if self.selection_walk_checks else {}),
+            # only when set, as for the calibration
+            **({"score_frictions": list(self.score_frictions)} if self.score_frictions else {}),
         }
 
 
@@ -184,6 +189,14 @@ def check_herd(cfg: HerdConfig) -> None:
     limits.check_count(
         cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
     )
+    if len(cfg.score_frictions) > limits.MAX_SCORE_FRICTIONS or not all(
+        isinstance(mu, float) and 0.0 < mu <= MAX_FRICTION for mu in cfg.score_frictions
+    ):
+        raise InputError(
+            f"expected at most {limits.MAX_SCORE_FRICTIONS} friction coefficients in (0, {MAX_FRICTION:g}], "
+            f"got {list(cfg.score_frictions)!r}",
+            source="HerdConfig.score_frictions",
+        )
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

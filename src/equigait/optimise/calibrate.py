@@ -96,6 +96,7 @@ def calibrate(
     selection_walk_checks: bool = True,
     gait_fitness: GaitFitnessConfig | None = None,
     sd_fitness: SDFitnessConfig | None = None,
+    score_frictions: tuple[float, ...] = (),
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
@@ -103,7 +104,8 @@ def calibrate(
     `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
     `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
     selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
-    every run's)."""
+    every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
+    counting (OptimiseConfig.score_frictions; the sweep plays the nominal floor)."""
     if rounds < 1:
         raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -120,6 +122,7 @@ def calibrate(
         selection_walk_checks=selection_walk_checks,
         gait_fitness=gait_fitness or GaitFitnessConfig(),
         sd_fitness=sd_fitness or SDFitnessConfig(),
+        score_frictions=tuple(float(mu) for mu in score_frictions),
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk
