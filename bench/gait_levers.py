@@ -1,0 +1,162 @@
+"""Levers on the default walk's duty factor and speed, each played on the unoptimised default walk.
+
+The must-show walks fail two checks almost everywhere: the duty factor (0.53-0.55 against the
+0.55-0.70 band) and the speed (12-21 % below the Froude target). This replays the default walk of
+each age (the shipped base gait moved to the horse, on its gains times the calibrated multipliers:
+`optimise.default_walk`) with one change at a time, 20 cycles at 1 ms, to see which change moves
+those two figures and what it costs in slip, planted stance and falls. Levers (spelled on the
+command line as below):
+
+- `base`: no change.
+- `warp:A:B`: stance time warp of every limb curve. The new stance, curve phase [-A, 0.62 + B),
+  plays the old stance [0, 0.62) (walk_curves.md's stance), and the swing is compressed into the
+  rest of the cycle; the warped curves are refitted with harmonics 1-8 (amplitudes >= 0.3 deg).
+  A > 0 lands the hoof earlier, B > 0 lifts it off later, if the contacts follow the curves.
+- `amp:CHANNELS:S`: every term amplitude of those gait channels times S (CHANNELS is `prox` for
+  fore_shoulder and hind_hip, `limbs` for every limb channel, or a `+`-joined channel list).
+- `period:P`: the gait period times P (same curves, faster cadence for P < 1).
+- `k:JOINTS:S`: the spring constant of every joint whose name contains one of the `+`-joined
+  substrings times S (damping unchanged), e.g. `k:coffin:0.5`.
+
+A lever passes at an age when the walk stands 20 cycles with duty factor >= 0.55 at every hoof,
+speed within 10 % of the Froude target, planted duty >= 0.50, slip per stance <= 3 cm and one
+touchdown per hoof per cycle (within 0.05): the must-show checks these levers are meant to move,
+plus the two they most often break. Printed figures, one row per lever and age.
+
+    python bench/gait_levers.py [--ages 10000,700,365] [--cycles 20] [--levers base,warp:0.04:0.02,...]
+
+Last line: `levers_passing=<rows that pass>/<rows>` (the base rows included).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+import numpy as np
+
+from equigait.anatomy import build_spec
+from equigait.anatomy.names import gait_channels, joint_names
+from equigait.fitness import GaitFitnessConfig
+from equigait.fitness.froude import predict
+from equigait.gait import Gait
+from equigait.gait.fourier import fit_curves
+from equigait.optimise.default_walk import default_walk
+from equigait.physics.rollout import simulate
+from equigait.physics.sim_config import SimConfig
+
+SEED_STANCE = 0.62  # walk_curves.md: the stance is curve phase [0, 0.62)
+WARP_SAMPLES = 256
+DEFAULT_LEVERS = (
+    "base,warp:0.02:0.02,warp:0.05:0,warp:0:0.05,amp:prox:1.1,amp:prox:1.2,amp:limbs:1.1,"
+    "period:0.95,period:0.9,k:coffin:0.7,k:coffin:0.5,k:fetlock:0.5,k:shoulder+hip:1.3"
+)
+
+
+def warp_phase(u: np.ndarray, a: float, b: float, stance: float = SEED_STANCE) -> np.ndarray:
+    """Old curve phase for new phase u: [-a, stance + b) -> [0, stance) and the rest -> [stance, 1)."""
+    x = np.mod(u + a, 1.0)
+    new = stance + a + b
+    return np.where(x < new, x / new * stance, stance + (x - new) / (1.0 - new) * (1.0 - stance))
+
+
+def limb_channels() -> tuple[str, ...]:
+    return tuple(c for c in gait_channels() if c.startswith(("fore_", "hind_")))
+
+
+def warped(gait: Gait, a: float, b: float) -> Gait:
+    x = np.arange(WARP_SAMPLES) / WARP_SAMPLES
+    limbs = [c for c in limb_channels() if c in gait.curves]
+    fit = fit_curves(
+        x,
+        {c: gait.curves[c].evaluate_deg(warp_phase(x, a, b)) for c in limbs},
+        threshold_deg=0.3,
+        max_harmonic=8,
+        period_s=gait.period_s,
+        limb_phases=gait.limb_phases,
+    )
+    return replace(gait, curves={**gait.curves, **fit.gait.curves})
+
+
+def scaled(gait: Gait, channels: tuple[str, ...], s: float) -> Gait:
+    curves = dict(gait.curves)
+    for c in channels:
+        curve = curves[c]
+        terms = tuple(replace(t, amplitude_deg=t.amplitude_deg * s) for t in curve.terms)
+        curves[c] = replace(curve, terms=terms)
+    return replace(gait, curves=curves)
+
+
+def apply(lever: str, gait: Gait, kp: np.ndarray) -> tuple[Gait, np.ndarray]:
+    kind, *args = lever.split(":")
+    if kind == "base":
+        return gait, kp
+    if kind == "warp":
+        return warped(gait, float(args[0]), float(args[1])), kp
+    if kind == "amp":
+        named = {"prox": ("fore_shoulder", "hind_hip"), "limbs": limb_channels()}
+        channels = named.get(args[0]) or tuple(args[0].split("+"))
+        return scaled(gait, channels, float(args[1])), kp
+    if kind == "period":
+        return replace(gait, period_s=gait.period_s * float(args[0])), kp
+    if kind == "k":
+        subs = args[0].split("+")
+        hit = np.array([any(s in j for s in subs) for j in joint_names()])
+        return gait, np.where(hit, kp * float(args[1]), kp)
+    raise SystemExit(f"--levers: unknown lever {lever!r} (base, warp:A:B, amp:CH:S, period:P, k:J:S)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--ages", default="10000,700,365")
+    ap.add_argument("--cycles", type=float, default=20.0)
+    ap.add_argument("--levers", default=DEFAULT_LEVERS)
+    a = ap.parse_args()
+    levers = a.levers.split(",")
+    fit = GaitFitnessConfig()
+    passing = rows = 0
+    print(
+        "| age d | lever | falls | speed (target) m/s | duty LF RF LH RH | planted | slip cm | touchdowns | passes |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for age in (float(x) for x in a.ages.split(",")):
+        spec = build_spec(age)
+        w = default_walk(spec)
+        target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
+        played = [apply(lv, w.gait, w.kp) for lv in levers]
+        m = simulate(
+            spec,
+            [g for g, _ in played],
+            np.stack([k for _, k in played]),
+            np.repeat(w.kv[None], len(levers), axis=0),
+            SimConfig(cycles=a.cycles, timestep=0.001),
+        ).metrics
+        for i, lv in enumerate(levers):
+            fell = bool(m.fallen[i] or m.diverged[i])
+            duty, planted = np.asarray(m.duty_factors[i]), np.asarray(m.planted_duty_factors[i])
+            slip, td = np.asarray(m.slip_per_stance_m[i]), np.asarray(m.touchdowns_per_cycle[i])
+            ok = (
+                not fell
+                and bool(np.all(duty >= 0.55))
+                and abs(float(m.speed_mps[i]) / target - 1.0) <= 0.10
+                and bool(np.all(planted >= 0.50))
+                and bool(np.all(slip <= 0.03))
+                and bool(np.all(np.abs(td - 1.0) <= 0.05))
+            )
+            passing += ok
+            rows += 1
+            figures = (
+                "| | | | |"
+                if fell
+                else f"| {' '.join(f'{d:.3f}' for d in duty)} | {' '.join(f'{p:.2f}' for p in planted)} | "
+                f"{' '.join(f'{s * 100:.1f}' for s in slip)} | {' '.join(f'{t:.2f}' for t in td)} |"
+            )
+            print(
+                f"| {age:g} | {lv} | {'yes' if fell else 'no'} | {m.speed_mps[i]:.3f} ({target:.3f}) {figures} "
+                f"{'yes' if ok else 'no'} |"
+            )
+    print(f"levers_passing={passing}/{rows}")
+
+
+if __name__ == "__main__":
+    main()

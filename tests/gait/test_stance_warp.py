@@ -1,0 +1,54 @@
+"""bench/gait_levers.py's stance time warp, on cases with known answers (the bench replays it on the
+default walks; here only the mapping and the refit are checked, no simulation)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from equigait.optimise.calibration_data import load_base_gait
+
+BENCH = Path(__file__).resolve().parents[2] / "bench" / "gait_levers.py"
+_spec = importlib.util.spec_from_file_location("gait_levers", BENCH)
+assert _spec is not None and _spec.loader is not None
+levers = importlib.util.module_from_spec(_spec)
+sys.modules["gait_levers"] = levers
+_spec.loader.exec_module(levers)
+
+
+def test_warp_maps_the_new_stance_onto_the_old_one() -> None:
+    a, b, s = 0.04, 0.03, levers.SEED_STANCE
+    u = np.array([-a, 0.0, s + b, 1.0 - a, 0.5 * (s + b - a)])
+    old = levers.warp_phase(u, a, b)
+    # the new stance's ends land on the old stance's ends, its middle on the old middle
+    np.testing.assert_allclose(old[[0, 2, 3]], [0.0, s, 0.0], atol=1e-12)
+    np.testing.assert_allclose(old[4], 0.5 * s, atol=1e-12)
+    assert 0.0 < old[1] < s  # phase 0 is now inside the stance, a / (s + a + b) of the way in
+    np.testing.assert_allclose(old[1], a / (s + a + b) * s, atol=1e-12)
+    x = np.linspace(0.0, 1.0, 1001, endpoint=False)
+    np.testing.assert_allclose(levers.warp_phase(x, 0.0, 0.0), x, atol=1e-12)  # no warp: identity
+    assert np.all(np.diff(levers.warp_phase(x, a, b)[np.argsort(np.mod(x + a, 1.0))]) >= 0)  # monotone
+
+
+def test_zero_warp_refits_the_base_gait() -> None:
+    gait = load_base_gait()
+    same = levers.warped(gait, 0.0, 0.0)
+    x = np.linspace(0.0, 1.0, 400, endpoint=False)
+    for ch in levers.limb_channels():
+        # harmonics below the refit's 0.3 deg threshold are dropped: within that of the original
+        err = np.max(np.abs(same.curves[ch].evaluate_deg(x) - gait.curves[ch].evaluate_deg(x)))
+        assert err < 0.6, (ch, err)
+    assert same.curves["neck"] == gait.curves["neck"] and same.period_s == gait.period_s
+    shifted = levers.warped(gait, 0.05, 0.0)
+    # the warped hoof curve reaches at new phase -0.05 what the base curve had at phase 0
+    for ch in ("fore_shoulder", "hind_hip"):
+        assert (
+            abs(
+                shifted.curves[ch].evaluate_deg(np.array([-0.05]))[0]
+                - gait.curves[ch].evaluate_deg(np.array([0.0]))[0]
+            )
+            < 0.6
+        )
