@@ -8,7 +8,10 @@ same trajectories, bit for bit), less the Python cost of that loop (see `raw_ste
 are perturbations of the shipped base-model gait on the gains it was calibrated with, so both
 sides simulate walking. Each figure is the best of `--repeats` runs.
 
-    python bench/simulation.py [--age 365] [--candidates 75] [--cycles 4] [--repeats 2]
+    python bench/simulation.py [--age 365] [--candidates 75] [--cycles 4] [--repeats 2] [--timestep 0.001]
+
+`--timestep` defaults to the runs' own (optimise.config.TIMESTEP_S, 1 ms since 2026-12-19); the figures in
+bench/results before 2026-12-20 (third session) were measured at the then default 2 ms.
 
 Last line: overhead_vs_raw_mj_step=<percent> thread_scaling_2=<x>
 (overhead: 1-thread run() CPU time per physics step over raw mj_step CPU time per step, minus 1;
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -26,6 +30,7 @@ import numpy as np
 from equigait.anatomy import build_spec
 from equigait.gait import Curve, Gait, Term
 from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
+from equigait.optimise.config import TIMESTEP_S
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import SimConfig
@@ -135,6 +140,7 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--timestep", type=float, default=TIMESTEP_S)
     args = ap.parse_args()
 
     spec = build_spec(args.age)
@@ -143,12 +149,12 @@ def main() -> None:
     kp, kv = (np.asarray(a, dtype=np.float64) for a in default_gains(build_spec(10_000)))
     kp, kv = kp * km, kv * bm
     gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed))
-    config = SimConfig(cycles=args.cycles)
+    config = SimConfig(cycles=args.cycles, timestep=args.timestep)
     timings: dict[int, float] = {}
     cpu_1thread = np.inf
     raw = np.nan
     for nthread in (1, 2):
-        with BatchSimulator(spec, SimConfig(cycles=args.cycles, nthread=nthread)) as sim:
+        with BatchSimulator(spec, replace(config, nthread=nthread)) as sim:
             _, nstep = sim.schedule(gaits)
             best = np.inf
             before = sim.steps.simulated
