@@ -60,12 +60,21 @@ def timed(owner: Any, name: str, key: str, *, main_thread_only: bool = False) ->
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         if main_thread_only and (threading.current_thread() is not _MAIN or getattr(_INSIDE, "loop", False)):
             return original(*args, **kwargs)
+        # a call inside another of the same key (BatchSimulator.run splits a large batch into
+        # sub-batches by calling itself) is already inside the outer call's time
+        depth = getattr(_INSIDE, "depth", None)
+        if depth is None:
+            depth = _INSIDE.depth = defaultdict(int)
+        if depth[key]:
+            return original(*args, **kwargs)
+        depth[key] += 1
         t = time.perf_counter()
         try:
             return original(*args, **kwargs)
         finally:
             TIMES[key] += time.perf_counter() - t
             CALLS[key] += 1
+            depth[key] -= 1
 
     setattr(owner, name, wrapper)
 
