@@ -32,9 +32,9 @@ from equigait.optimise.config import (
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
+    check_score_frictions,
 )
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import MAX_FRICTION
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)
@@ -189,14 +189,7 @@ def check_herd(cfg: HerdConfig) -> None:
     limits.check_count(
         cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
     )
-    if len(cfg.score_frictions) > limits.MAX_SCORE_FRICTIONS or not all(
-        isinstance(mu, float) and 0.0 < mu <= MAX_FRICTION for mu in cfg.score_frictions
-    ):
-        raise InputError(
-            f"expected at most {limits.MAX_SCORE_FRICTIONS} friction coefficients in (0, {MAX_FRICTION:g}], "
-            f"got {list(cfg.score_frictions)!r}",
-            source="HerdConfig.score_frictions",
-        )
+    check_score_frictions(cfg.score_frictions, field="HerdConfig.score_frictions")
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

@@ -130,17 +130,7 @@ class OptimiseConfig:
             raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
-        for mu in self.score_frictions:
-            if not (isinstance(mu, float) and 0.0 < mu <= MAX_FRICTION):
-                raise InputError(
-                    f"expected friction coefficients in (0, {MAX_FRICTION:g}], got {mu!r}",
-                    source="--score-frictions",
-                )
-        if len(self.score_frictions) > limits.MAX_SCORE_FRICTIONS:
-            raise InputError(
-                f"expected at most {limits.MAX_SCORE_FRICTIONS} frictions, got {len(self.score_frictions)}",
-                source="--score-frictions",
-            )
+        check_score_frictions(self.score_frictions, field="--score-frictions")
         limits.check_timestep(self.timestep, field="--timestep")
         limits.check_count(
             self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
@@ -215,6 +205,20 @@ class OptimiseConfig:
             raise InputError(
                 f"is not a run configuration ({type(exc).__name__}: {exc})", source=source
             ) from None
+
+
+def check_score_frictions(frictions: tuple[float, ...], *, field: str) -> None:
+    """The floors a search scores on (OptimiseConfig.score_frictions, and a herd's for every horse):
+    floats in (0, MAX_FRICTION], at most limits.MAX_SCORE_FRICTIONS of them."""
+    for mu in frictions:
+        if not (isinstance(mu, float) and 0.0 < mu <= MAX_FRICTION):
+            raise InputError(
+                f"expected friction coefficients in (0, {MAX_FRICTION:g}], got {mu!r}", source=field
+            )
+    if len(frictions) > limits.MAX_SCORE_FRICTIONS:
+        raise InputError(
+            f"expected at most {limits.MAX_SCORE_FRICTIONS} frictions, got {len(frictions)}", source=field
+        )
 
 
 def without_defaults(
