@@ -1,0 +1,176 @@
+"""When each hoof lands and lifts in the simulation, and what its joint targets ask of it.
+
+Why the duty factor sits at 0.53-0.56 whatever the fitness asks: for each gait (the default walk
+of each age given, and the best gait of each run folder given), simulated at 1 ms for `--cycles`
+cycles, prints per hoof, over the measured cycles:
+- touchdown and lift-off in the hoof's own curve phase u (the gait's stance is u in [0, 0.62),
+  data/walk_curves.md), medians over the cycles; on the ground = the duty factor's own contact
+  (ground normal force above 2 % of body weight, gaps and blips under 20 ms removed);
+- the *commanded* sole height at u = 0: the sole's lowest point with every joint at its target
+  angle and the trunk where the simulation has it at that instant (0 = touching the floor); and
+  the first u at which that commanded sole reaches the floor;
+- the lag from the touchdown of the opposite hoof of the same pair (LF for RF, ...) to this
+  hoof's lift-off, in cycles: the double support of the pair;
+- the stance sweep: how far the sole centre moves back in the trunk's frame from touchdown to
+  lift-off, as simulated and as the joint targets at those two instants put it (medians), and the
+  duty factor times the stride (speed x period), which equals the sweep when the hoof does not
+  slide (the trunk moves on by one sweep while the hoof is down).
+
+With the hooves landing at the curve's touchdown and lifting as the opposite hoof takes the load,
+the duty factor is 0.5 + that lag; a walking horse with duty 0.62 holds its pair's double
+support for about 0.12 of the cycle. Since duty x stride = sweep, a walk at its Froude speed with
+duty 0.62 needs a sweep of about 1.15 m (stride 1.85 m, data/walk_seed.toml's header).
+
+Check (can fail): every hoof's double-support lag >= 0.05 cycles, the least that a duty factor of
+0.55 (the walk checks' band) needs. Last line: `stance_timing_checks_passed=<n>/<hooves>`.
+
+    python bench/stance_timing.py [--ages 10000,700] [RUN_DIR ...] [--cycles 10]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from equigait.anatomy import HorseSpec, build_spec, names
+from equigait.gait import Gait
+from equigait.optimise.default_walk import default_walk
+from equigait.physics.metrics import _debounce  # the duty factor's own contact rule, reused on purpose
+from equigait.physics.model import build_model
+from equigait.physics.rollout import simulate
+from equigait.physics.sim_config import SimConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import best_walk  # noqa: E402
+
+PARTNER = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
+MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
+
+
+def walks(
+    ages: list[float], runs: list[Path]
+) -> Iterator[tuple[str, HorseSpec, Gait, np.ndarray, np.ndarray]]:
+    for age in ages:
+        spec = build_spec(age)
+        w = default_walk(spec)
+        yield f"default walk {age:g} d", spec, w.gait, w.kp, w.kv
+    for run in runs:
+        cfg, gait, kp, kv = best_walk(run)
+        yield f"{run.name} ({cfg.age_days:g} d)", cfg.horse.spec(), gait, kp, kv
+
+
+def edge_phases(on: np.ndarray, u: np.ndarray, rising: bool) -> np.ndarray:
+    e = np.diff(on.astype(np.int8))
+    return u[1:][e == (1 if rising else -1)]
+
+
+def commanded_sole_height(model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
+    """(T, 4) lowest sole corner height with the joints at their targets, the trunk as simulated."""
+    data = mujoco.MjData(model)
+    gids = [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
+    ]
+    corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], dtype=np.float64)
+    out = np.empty((len(qpos), len(gids)))
+    for i, q in enumerate(with_targets(model, qpos, ctrl)):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        for h, g in enumerate(gids):
+            pts = data.geom_xpos[g] + (corners * model.geom_size[g]) @ data.geom_xmat[g].reshape(3, 3).T
+            out[i, h] = pts[:, 2].min()
+    return out
+
+
+def trunk_frame_x(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
+    """(T, 4) forward position of each sole's centre in the trunk's frame (x forward)."""
+    data = mujoco.MjData(model)
+    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+    gids = [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
+    ]
+    out = np.empty((len(qpos), len(gids)))
+    for i in range(len(qpos)):
+        data.qpos[:] = qpos[i]
+        mujoco.mj_kinematics(model, data)
+        rot = data.xmat[trunk].reshape(3, 3)
+        out[i] = ((data.geom_xpos[gids] - data.xpos[trunk]) @ rot)[:, 0]
+    return out
+
+
+def with_targets(model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
+    """qpos rows with every actuated joint at its target (the free joint as simulated)."""
+    jq = np.array([model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in range(model.nu)])
+    q = qpos.copy()
+    q[:, jq] = ctrl
+    return q
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="*", type=Path)
+    ap.add_argument("--ages", default="10000,700")
+    ap.add_argument("--cycles", type=float, default=10.0)
+    a = ap.parse_args()
+    ages = [float(x) for x in a.ages.split(",") if x]
+    passed = total = 0
+    print(
+        "| gait | hoof | duty | touchdown u | lift-off u | commanded sole at u=0 cm | commanded landing u "
+        "| pair double support (cycles) | sweep m, simulated / targets | duty x stride m |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for label, spec, gait, kp, kv in walks(ages, a.runs):
+        config = SimConfig(cycles=a.cycles, timestep=0.001)
+        res = simulate(spec, [gait], kp[None], kv[None], config, record_trajectory=True)
+        traj = res.trajectory
+        assert traj is not None
+        if bool(res.metrics.fallen[0] or res.metrics.diverged[0]):
+            print(f"| {label} | falls | | | | | | | | |")
+            continue
+        s, e = int(traj.start[0]), int(traj.end[0])
+        t = traj.time[s:e]
+        loaded = traj.hoof_force[0, :, :, 2] > config.contact_fraction_bw * spec.mass_kg * 9.81
+        half = int(np.ceil(round(config.debounce_s / config.timestep) / 2))
+        on = _debounce(loaded[None], 2 * half + 1)[0, s:e]
+        model = build_model(spec, kp=kp, kv=kv, timestep=config.timestep)
+        qpos, ctrl = traj.qpos[0, s:e], traj.ctrl[0, s:e]
+        zc = commanded_sole_height(model, qpos, ctrl)
+        x_sim, x_cmd = trunk_frame_x(model, qpos), trunk_frame_x(model, with_targets(model, qpos, ctrl))
+        stride = float(res.metrics.speed_mps[0]) * gait.period_s
+        for h, hoof in enumerate(names.HOOVES):
+            u = np.mod(t / gait.period_s - gait.limb_phases[hoof], 1.0)
+            td = edge_phases(on[:, h], u, True)
+            lo = edge_phases(on[:, h], u, False)
+            # the partner's touchdowns, in this hoof's phase; lag = own next lift-off after each
+            p = names.HOOVES.index(PARTNER[hoof])
+            t_on = t[1:][np.diff(on[:, p].astype(np.int8)) == 1]
+            t_off = t[1:][np.diff(on[:, h].astype(np.int8)) == -1]
+            lags = [float(t_off[t_off > x][0] - x) / gait.period_s for x in t_on if np.any(t_off > x)]
+            lag = float(np.median(lags)) if lags else float("nan")
+            bins = np.minimum((u * 200).astype(int), 199)
+            prof = np.array([zc[bins == b, h].mean() if np.any(bins == b) else np.nan for b in range(200)])
+            land = np.flatnonzero(prof[:100] <= 0.0)
+            edges = np.diff(on[:, h].astype(np.int8))
+            i_td, i_lo = np.flatnonzero(edges == 1) + 1, np.flatnonzero(edges == -1) + 1
+            sweeps = []
+            for xs in (x_sim[:, h], x_cmd[:, h]):
+                pairs = [(i, i_lo[i_lo > i][0]) for i in i_td if np.any(i_lo > i)]
+                sweeps.append(float(np.median([xs[i] - xs[j] for i, j in pairs])) if pairs else float("nan"))
+            ok = bool(np.isfinite(lag) and lag >= MIN_LAG)
+            passed += ok
+            total += 1
+            print(
+                f"| {label} | {hoof} | {on[:, h].mean():.3f} | {np.median(td):.3f} | {np.median(lo):.3f} "
+                f"| {100 * prof[0]:.1f} | {(land[0] + 0.5) / 200 if land.size else float('nan'):.3f} "
+                f"| {lag:.3f}{'' if ok else ' (< 0.05)'} | {sweeps[0]:.3f} / {sweeps[1]:.3f} "
+                f"| {on[:, h].mean() * stride:.3f} |"
+            )
+    print(f"stance_timing_checks_passed={passed}/{total}")
+
+
+if __name__ == "__main__":
+    main()

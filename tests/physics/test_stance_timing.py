@@ -1,0 +1,83 @@
+"""bench/stance_timing.py's measurements on cases with known answers: the commanded sole height of
+a horse standing square (its soles on the floor), of the same horse lifted, and with one joint's
+target flexed; and the touchdown / lift-off phases of a synthetic contact signal."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from equigait.anatomy import build_spec, names
+from equigait.physics.model import STAND_KEY, build_model
+
+BENCH = Path(__file__).resolve().parents[2] / "bench"
+sys.path.insert(0, str(BENCH))
+_spec = importlib.util.spec_from_file_location("stance_timing", BENCH / "stance_timing.py")
+assert _spec is not None and _spec.loader is not None
+timing = importlib.util.module_from_spec(_spec)
+sys.modules["stance_timing"] = timing
+_spec.loader.exec_module(timing)
+
+
+def _standing(age: float = 700.0) -> tuple[mujoco.MjModel, np.ndarray]:
+    model = build_model(build_spec(age))
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, STAND_KEY)
+    return model, model.key_qpos[key].copy()
+
+
+def test_standing_soles_are_on_the_floor_and_lift_with_the_trunk() -> None:
+    model, qpos = _standing()
+    ctrl = np.zeros((1, model.nu))
+    h = timing.commanded_sole_height(model, qpos[None], ctrl)[0]
+    np.testing.assert_allclose(h, 0.0, atol=0.005)  # square standing: every sole touches the floor
+    lifted = qpos.copy()
+    lifted[2] += 0.1
+    np.testing.assert_allclose(timing.commanded_sole_height(model, lifted[None], ctrl)[0], h + 0.1, atol=1e-9)
+
+
+def test_the_targets_not_the_pose_set_the_commanded_sole() -> None:
+    model, qpos = _standing()
+    ctrl = np.zeros((1, model.nu))
+    carpus = names.joint_names().index("left_fore_carpus")
+    ctrl[0, carpus] = np.deg2rad(60.0)  # flex the LF carpus target: that sole, and only it, rises
+    h = timing.commanded_sole_height(model, qpos[None], ctrl)[0]
+    assert h[0] > 0.1
+    np.testing.assert_allclose(h[1:], 0.0, atol=0.005)
+
+
+def test_edge_phases_find_touchdown_and_lift_off() -> None:
+    u = np.arange(100) / 100.0
+    on = (u >= 0.05) & (u < 0.6)
+    np.testing.assert_allclose(timing.edge_phases(on, u, rising=True), [0.05])
+    np.testing.assert_allclose(timing.edge_phases(on, u, rising=False), [0.6])
+
+
+def test_trunk_frame_x_moves_with_the_trunk_not_the_world() -> None:
+    model, qpos = _standing()
+    x = timing.trunk_frame_x(model, qpos[None])[0]
+    moved = qpos.copy()
+    moved[0:2] += (3.0, -1.0)  # walked on and sideways
+    half = np.deg2rad(30.0) / 2  # and turned 30 degrees
+    moved[3:7] = (np.cos(half), 0.0, 0.0, np.sin(half))
+    np.testing.assert_allclose(timing.trunk_frame_x(model, moved[None])[0], x, atol=1e-9)
+    # the stand keyframe has the trunk level and heading along world x: the trunk frame is the
+    # world frame shifted to the trunk, so x is each sole's world x less the trunk's
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    for h, hoof in enumerate(names.HOOVES):
+        sole = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(hoof)}_sole")
+        assert abs(x[h] - (data.geom_xpos[sole][0] - qpos[0])) < 1e-9
+    assert x[0] > x[2] + 0.5  # the fore soles stand well ahead of the hind ones
+
+
+def test_with_targets_sets_only_the_actuated_joints() -> None:
+    model, qpos = _standing()
+    ctrl = np.full((1, model.nu), 0.1)
+    q = timing.with_targets(model, qpos[None], ctrl)[0]
+    np.testing.assert_array_equal(q[:7], qpos[:7])  # the free joint stays as simulated
+    np.testing.assert_allclose(q[7:], 0.1)
