@@ -152,14 +152,17 @@ def walk_measures(
     heading_c = np.empty((nb, n_cycles))
     travel_c = np.empty((nb, n_cycles))
     yaw = trunk_yaw(trunk_quat)
-    for c in range(n_cycles):  # a handful of measured cycles: vectorised over batch and time
+    sin_yaw, cos_yaw = np.sin(yaw), np.cos(yaw)
+    for c in range(n_cycles):  # a handful of measured cycles
         lo = np.minimum(bounds[:, c], end - 1)
         hi = np.clip(bounds[:, c + 1], lo + 1, end)
         in_c = (tt >= lo[:, None]) & (tt < hi[:, None])
-        peaks[:, c] = np.where(in_c[:, :, None], smooth, -np.inf).max(axis=1)
+        # each row's own slice: a masked max over the whole batch array costs B x T x 4 per cycle
+        for b in range(nb):
+            peaks[b, c] = smooth[b, lo[b] : hi[b]].max(axis=0)
         n_in = in_c.sum(axis=1)
         heading_c[:, c] = np.arctan2(
-            np.einsum("bt,bt->b", in_c, np.sin(yaw)) / n_in, np.einsum("bt,bt->b", in_c, np.cos(yaw)) / n_in
+            np.einsum("bt,bt->b", in_c, sin_yaw) / n_in, np.einsum("bt,bt->b", in_c, cos_yaw) / n_in
         )
         dxy = trunk_xy[rows, hi] - trunk_xy[rows, lo]
         travel_c[:, c] = np.arctan2(dxy[:, 1], dxy[:, 0])
