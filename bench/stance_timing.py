@@ -24,7 +24,10 @@ duty 0.62 needs a sweep of about 1.15 m (stride 1.85 m, data/walk_seed.toml's he
 Check (can fail): every hoof's double-support lag >= 0.05 cycles, the least that a duty factor of
 0.55 (the walk checks' band) needs. Last line: `stance_timing_checks_passed=<n>/<hooves>`.
 
-    python bench/stance_timing.py [--ages 10000,700] [RUN_DIR ...] [--cycles 10]
+    python bench/stance_timing.py [--ages 10000,700] [RUN_DIR ...] [--cycles 10] [--calibration DIR]
+
+`--calibration DIR` plays the default walks of another calibration (a folder holding
+base_gait.toml and sd_base_range.toml, as `equigait calibrate --out` writes).
 """
 
 from __future__ import annotations
@@ -53,11 +56,19 @@ MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
 
 
 def walks(
-    ages: list[float], runs: list[Path]
+    ages: list[float], runs: list[Path], calibration: Path | None = None
 ) -> Iterator[tuple[str, HorseSpec, Gait, np.ndarray, np.ndarray]]:
+    files = (
+        {}
+        if calibration is None
+        else {
+            "base_gait_file": calibration / "base_gait.toml",
+            "base_range_file": calibration / "sd_base_range.toml",
+        }
+    )
     for age in ages:
         spec = build_spec(age)
-        w = default_walk(spec)
+        w = default_walk(spec, **files)
         yield f"default walk {age:g} d", spec, w.gait, w.kp, w.kv
     for run in runs:
         cfg, gait, kp, kv = best_walk(run)
@@ -115,6 +126,9 @@ def main() -> None:
     ap.add_argument("runs", nargs="*", type=Path)
     ap.add_argument("--ages", default="10000,700")
     ap.add_argument("--cycles", type=float, default=10.0)
+    ap.add_argument(
+        "--calibration", type=Path, default=None, help="folder with base_gait.toml, sd_base_range.toml"
+    )
     a = ap.parse_args()
     ages = [float(x) for x in a.ages.split(",") if x]
     passed = total = 0
@@ -123,7 +137,7 @@ def main() -> None:
         "| pair double support (cycles) | sweep m, simulated / targets | duty x stride m |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for label, spec, gait, kp, kv in walks(ages, a.runs):
+    for label, spec, gait, kp, kv in walks(ages, a.runs, a.calibration):
         config = SimConfig(cycles=a.cycles, timestep=0.001)
         res = simulate(spec, [gait], kp[None], kv[None], config, record_trajectory=True)
         traj = res.trajectory
