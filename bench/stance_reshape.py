@@ -16,7 +16,7 @@ every reshaped hoof reaches the walk checks' duty band (>= 0.55) with planted du
 slip <= 3 cm. Last line: `reshape_passes=yes|no`.
 
     python bench/stance_reshape.py [--age 10000] [--hooves LF,RF] [--window=-0.03:0.08]
-        [--height -0.005] [--ramp 0.04] [--step 0.5] [--out reshaped.toml]
+        [--height -0.005] [--ramp 0.04] [--step 0.5] [--out reshaped.toml] [--calibration DIR]
 
 The fore landing of bench/results/stance_sweep_2026-12-20.md is the default.
 """
@@ -122,11 +122,22 @@ def main() -> None:
     ap.add_argument("--pitch-weight", type=float, default=0.2)
     ap.add_argument("--cycles", type=float, default=10.0)
     ap.add_argument("--out", type=Path, default=Path("reshaped.toml"))
+    ap.add_argument(
+        "--calibration", type=Path, default=None, help="folder with base_gait.toml, sd_base_range.toml"
+    )
     a = ap.parse_args()
     hooves = a.hooves.split(",")
     lo, hi = (float(x) for x in a.window.split(":"))
     spec = build_spec(a.age)
-    w = default_walk(spec)
+    files = (
+        {}
+        if a.calibration is None
+        else {
+            "base_gait_file": a.calibration / "base_gait.toml",
+            "base_range_file": a.calibration / "sd_base_range.toml",
+        }
+    )
+    w = default_walk(spec, **files)
     config = SimConfig(cycles=a.cycles, timestep=0.001)
     res = simulate(spec, [w.gait], w.kp[None], w.kv[None], config, record_trajectory=True)
     traj = res.trajectory
