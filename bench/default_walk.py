@@ -15,6 +15,7 @@ timesteps at which the walk stands: `walks_at_every_timestep=<n>/<total>`.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,9 @@ from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import calibration_files  # noqa: E402
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -34,12 +38,7 @@ def main() -> None:
     ap.add_argument("--timesteps", default="0.002,0.001,0.0005")
     ap.add_argument("--calibration", type=Path, default=None)
     a = ap.parse_args()
-    cal = a.calibration
-    files = (
-        {}
-        if cal is None
-        else {"base_gait_file": cal / "base_gait.toml", "base_range_file": cal / "sd_base_range.toml"}
-    )
+    files = calibration_files(a.calibration)
     fit = GaitFitnessConfig()
     measured = int(round(a.cycles - SimConfig().warmup_cycles))  # as the searches count them
     walks = total = 0

@@ -13,6 +13,17 @@ from equigait.optimise.config import OptimiseConfig
 from equigait.physics.sd_io import load_sd
 
 
+def calibration_files(calibration: Path | None) -> dict[str, Path]:
+    """default_walk's keyword arguments for a calibration folder (base_gait.toml and
+    sd_base_range.toml, as `equigait calibrate --out` writes); none for the shipped calibration."""
+    if calibration is None:
+        return {}
+    return {
+        "base_gait_file": calibration / "base_gait.toml",
+        "base_range_file": calibration / "sd_base_range.toml",
+    }
+
+
 def best_walk(run: Path) -> tuple[OptimiseConfig, Gait, np.ndarray, np.ndarray]:
     """config.json, best_gait.toml and best_sd.toml (kp, kv) of the run folder `run`."""
     cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))

@@ -34,7 +34,7 @@ from equigait.anatomy import build_spec, names
 from equigait.gait import Gait
 from equigait.optimise.config import LEGACY_TIMESTEP_S
 from equigait.optimise.default_walk import default_walk
-from equigait.physics.metrics import _debounce  # the metrics' own stance rule, reused on purpose
+from equigait.physics.metrics import stance_contact
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
@@ -91,8 +91,7 @@ def profile(spec, gait: Gait, kp: np.ndarray, kv: np.ndarray, config: SimConfig)
             r = cp - pos
             vel[k, j] = (lv[0] + av[1] * r[2] - av[2] * r[1], lv[1] + av[2] * r[0] - av[0] * r[2])
     dt = config.timestep
-    width = 2 * int(np.ceil(round(config.debounce_s / dt) / 2)) + 1
-    contact = _debounce((touch > config.contact_fraction_bw * spec.mass_kg * 9.81)[None], width)[0]
+    contact = stance_contact(touch[None], config, dt, spec.mass_kg)[0]
     out = {}
     for j, h in enumerate(names.HOOVES):
         edges = np.diff(contact[start:end, j].astype(np.int8))

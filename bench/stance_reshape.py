@@ -24,6 +24,7 @@ The fore landing of bench/results/stance_sweep_2026-12-20.md is the default.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -38,6 +39,10 @@ from equigait.optimise.default_walk import default_walk
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import calibration_files  # noqa: E402
+from stance_timing import sole_geoms, with_targets  # noqa: E402
 
 BINS = 200
 DAMPING = 1e-3  # rad^2 per m^2 of residual: keeps the corrections small where the limb is straight
@@ -62,7 +67,8 @@ def corrections(
 ) -> dict[str, np.ndarray]:
     """Mean joint-target change (degrees) per channel and curve-phase bin."""
     data = mujoco.MjData(model)
-    jq = np.array([model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in range(model.nu)])
+    commanded = with_targets(model, qpos, ctrl)
+    soles = sole_geoms(model)
     rw = np.array([1.0, 1.0, pitch_weight])
     acc: dict[str, np.ndarray] = {}
     cnt: dict[str, np.ndarray] = {}
@@ -71,16 +77,14 @@ def corrections(
         joints = [f"{names.limb_prefix(side, limb)}_{j}" for j in names.limb_joints(limb)]
         jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in joints]
         dof = np.array([model.jnt_dofadr[j] for j in jid])[1:]  # below the shoulder / hip
-        geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(hoof)}_sole")
+        geom = soles[names.HOOVES.index(hoof)]
         body, half = model.geom_bodyid[geom], model.geom_size[geom][2]
         u = np.mod(time / gait.period_s - gait.limb_phases[hoof], 1.0)
         w = window_weight(u, *window)
         dq = np.zeros((len(time), len(joints)))
         jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
         for i in np.flatnonzero(w > 0):
-            q = qpos[i].copy()
-            q[jq] = ctrl[i]
-            data.qpos[:] = q
+            data.qpos[:] = commanded[i]
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             sole = data.geom_xpos[geom] + data.geom_xmat[geom].reshape(3, 3) @ np.array([0.0, 0.0, -half])
@@ -129,14 +133,7 @@ def main() -> None:
     hooves = a.hooves.split(",")
     lo, hi = (float(x) for x in a.window.split(":"))
     spec = build_spec(a.age)
-    files = (
-        {}
-        if a.calibration is None
-        else {
-            "base_gait_file": a.calibration / "base_gait.toml",
-            "base_range_file": a.calibration / "sd_base_range.toml",
-        }
-    )
+    files = calibration_files(a.calibration)
     w = default_walk(spec, **files)
     config = SimConfig(cycles=a.cycles, timestep=0.001)
     res = simulate(spec, [w.gait], w.kp[None], w.kv[None], config, record_trajectory=True)

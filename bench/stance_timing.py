@@ -43,13 +43,13 @@ import numpy as np
 from equigait.anatomy import HorseSpec, build_spec, names
 from equigait.gait import Gait
 from equigait.optimise.default_walk import default_walk
-from equigait.physics.metrics import _debounce  # the duty factor's own contact rule, reused on purpose
+from equigait.physics.metrics import stance_contact
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from run_walk import best_walk  # noqa: E402
+from run_walk import best_walk, calibration_files  # noqa: E402
 
 PARTNER = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
 MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
@@ -58,14 +58,7 @@ MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
 def walks(
     ages: list[float], runs: list[Path], calibration: Path | None = None
 ) -> Iterator[tuple[str, HorseSpec, Gait, np.ndarray, np.ndarray]]:
-    files = (
-        {}
-        if calibration is None
-        else {
-            "base_gait_file": calibration / "base_gait.toml",
-            "base_range_file": calibration / "sd_base_range.toml",
-        }
-    )
+    files = calibration_files(calibration)
     for age in ages:
         spec = build_spec(age)
         w = default_walk(spec, **files)
@@ -75,17 +68,23 @@ def walks(
         yield f"{run.name} ({cfg.age_days:g} d)", cfg.horse.spec(), gait, kp, kv
 
 
-def edge_phases(on: np.ndarray, u: np.ndarray, rising: bool) -> np.ndarray:
+def edges(on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sample indices of the touchdowns and of the lift-offs in a (T,) contact signal."""
     e = np.diff(on.astype(np.int8))
-    return u[1:][e == (1 if rising else -1)]
+    return np.flatnonzero(e == 1) + 1, np.flatnonzero(e == -1) + 1
+
+
+def sole_geoms(model: mujoco.MjModel) -> list[int]:
+    """The sole geom of each hoof, order HOOVES."""
+    return [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
+    ]
 
 
 def commanded_sole_height(model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
     """(T, 4) lowest sole corner height with the joints at their targets, the trunk as simulated."""
     data = mujoco.MjData(model)
-    gids = [
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
-    ]
+    gids = sole_geoms(model)
     corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], dtype=np.float64)
     out = np.empty((len(qpos), len(gids)))
     for i, q in enumerate(with_targets(model, qpos, ctrl)):
@@ -101,9 +100,7 @@ def trunk_frame_x(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     """(T, 4) forward position of each sole's centre in the trunk's frame (x forward)."""
     data = mujoco.MjData(model)
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
-    gids = [
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
-    ]
+    gids = sole_geoms(model)
     out = np.empty((len(qpos), len(gids)))
     for i in range(len(qpos)):
         data.qpos[:] = qpos[i]
@@ -147,38 +144,36 @@ def main() -> None:
             continue
         s, e = int(traj.start[0]), int(traj.end[0])
         t = traj.time[s:e]
-        loaded = traj.hoof_force[0, :, :, 2] > config.contact_fraction_bw * spec.mass_kg * 9.81
-        half = int(np.ceil(round(config.debounce_s / config.timestep) / 2))
-        on = _debounce(loaded[None], 2 * half + 1)[0, s:e]
+        on = stance_contact(traj.hoof_force[:, :, :, 2], config, config.timestep, spec.mass_kg)[0, s:e]
         model = build_model(spec, kp=kp, kv=kv, timestep=config.timestep)
         qpos, ctrl = traj.qpos[0, s:e], traj.ctrl[0, s:e]
         zc = commanded_sole_height(model, qpos, ctrl)
         x_sim, x_cmd = trunk_frame_x(model, qpos), trunk_frame_x(model, with_targets(model, qpos, ctrl))
         stride = float(res.metrics.speed_mps[0]) * gait.period_s
+        td_lo = [edges(on[:, h]) for h in range(len(names.HOOVES))]
         for h, hoof in enumerate(names.HOOVES):
             u = np.mod(t / gait.period_s - gait.limb_phases[hoof], 1.0)
-            td = edge_phases(on[:, h], u, True)
-            lo = edge_phases(on[:, h], u, False)
-            # the partner's touchdowns, in this hoof's phase; lag = own next lift-off after each
-            p = names.HOOVES.index(PARTNER[hoof])
-            t_on = t[1:][np.diff(on[:, p].astype(np.int8)) == 1]
-            t_off = t[1:][np.diff(on[:, h].astype(np.int8)) == -1]
+            i_td, i_lo = td_lo[h]
+            # each stance: a touchdown and its next lift-off
+            stances = [(i, i_lo[i_lo > i][0]) for i in i_td if np.any(i_lo > i)]
+            # the partner's touchdowns; lag = this hoof's next lift-off after each
+            t_on, t_off = t[td_lo[names.HOOVES.index(PARTNER[hoof])][0]], t[i_lo]
             lags = [float(t_off[t_off > x][0] - x) / gait.period_s for x in t_on if np.any(t_off > x)]
             lag = float(np.median(lags)) if lags else float("nan")
             bins = np.minimum((u * 200).astype(int), 199)
-            prof = np.array([zc[bins == b, h].mean() if np.any(bins == b) else np.nan for b in range(200)])
+            n_bin = np.bincount(bins, minlength=200)
+            with np.errstate(invalid="ignore"):  # an empty bin reads NaN
+                prof = np.bincount(bins, weights=zc[:, h], minlength=200) / n_bin
             land = np.flatnonzero(prof[:100] <= 0.0)
-            edges = np.diff(on[:, h].astype(np.int8))
-            i_td, i_lo = np.flatnonzero(edges == 1) + 1, np.flatnonzero(edges == -1) + 1
-            sweeps = []
-            for xs in (x_sim[:, h], x_cmd[:, h]):
-                pairs = [(i, i_lo[i_lo > i][0]) for i in i_td if np.any(i_lo > i)]
-                sweeps.append(float(np.median([xs[i] - xs[j] for i, j in pairs])) if pairs else float("nan"))
+            sweeps = [
+                float(np.median([xs[i] - xs[j] for i, j in stances])) if stances else float("nan")
+                for xs in (x_sim[:, h], x_cmd[:, h])
+            ]
             ok = bool(np.isfinite(lag) and lag >= MIN_LAG)
             passed += ok
             total += 1
             print(
-                f"| {label} | {hoof} | {on[:, h].mean():.3f} | {np.median(td):.3f} | {np.median(lo):.3f} "
+                f"| {label} | {hoof} | {on[:, h].mean():.3f} | {np.median(u[i_td]):.3f} | {np.median(u[i_lo]):.3f} "
                 f"| {100 * prof[0]:.1f} | {(land[0] + 0.5) / 200 if land.size else float('nan'):.3f} "
                 f"| {lag:.3f}{'' if ok else ' (< 0.05)'} | {sweeps[0]:.3f} / {sweeps[1]:.3f} "
                 f"| {on[:, h].mean() * stride:.3f} |"

@@ -52,8 +52,9 @@ def test_the_targets_not_the_pose_set_the_commanded_sole() -> None:
 def test_edge_phases_find_touchdown_and_lift_off() -> None:
     u = np.arange(100) / 100.0
     on = (u >= 0.05) & (u < 0.6)
-    np.testing.assert_allclose(timing.edge_phases(on, u, rising=True), [0.05])
-    np.testing.assert_allclose(timing.edge_phases(on, u, rising=False), [0.6])
+    touchdowns, lift_offs = timing.edges(on)
+    np.testing.assert_allclose(u[touchdowns], [0.05])
+    np.testing.assert_allclose(u[lift_offs], [0.6])
 
 
 def test_trunk_frame_x_moves_with_the_trunk_not_the_world() -> None:

@@ -99,13 +99,24 @@ def _debounce(contact: np.ndarray, n: int) -> np.ndarray:
     return c.astype(bool)
 
 
+def debounce_width(config: SimConfig, dt: float) -> int:
+    """Samples in the debounce's window: an odd count covering `config.debounce_s`."""
+    return 2 * int(np.ceil(round(config.debounce_s / dt) / 2)) + 1
+
+
+def stance_contact(touch_n: np.ndarray, config: SimConfig, dt: float, mass_kg: float) -> np.ndarray:
+    """(B, T, 4) bool: a hoof is on the ground, the duty factor's rule (touch force above
+    `contact_fraction_bw` of body weight, gaps then blips shorter than the debounce removed)."""
+    loaded = touch_n > config.contact_fraction_bw * (mass_kg * GRAVITY)
+    return _debounce(loaded, debounce_width(config, dt))
+
+
 def margin_samples(config: SimConfig, dt: float) -> int:
     """Samples simulated past every window's end so that each candidate's metrics depend on its own
     run only: the debounce (closing then opening, each 2 x half a window wide) and the 20 ms load
     smoothing look ahead of the window's end; with fewer samples after it than they reach, the
     array's edge (which sits wherever the batch's longest candidate ends) would change the result."""
-    half = int(np.ceil(round(config.debounce_s / dt) / 2))
-    return 4 * half + int(round(0.02 / dt)) + 2
+    return 2 * (debounce_width(config, dt) - 1) + int(round(0.02 / dt)) + 2
 
 
 def divergence_step(
@@ -221,13 +232,10 @@ def compute_metrics(
     rows = np.arange(nb)
     distance = x[rows, end] - x[rows, start]
     speed = distance / duration
-    weight_n = mass_kg * GRAVITY
     stride = speed * windows.period_s
 
     # contact, duty factors, support, footfalls
-    loaded = sensordata[:, :, layout.touch] > config.contact_fraction_bw * weight_n
-    half = int(np.ceil(round(config.debounce_s / dt) / 2))
-    contact = _debounce(loaded, 2 * half + 1)
+    contact = stance_contact(sensordata[:, :, layout.touch], config, dt, mass_kg)
     duty = _masked_mean(contact.astype(np.float64), mask, count)
     support = _masked_mean((contact.sum(axis=2) >= 2).astype(np.float64), mask, count)
     touchdown = np.zeros_like(contact)

@@ -160,7 +160,7 @@ def walk_measures(
         # each row's own slice: a masked max over the whole batch array costs B x T x 4 per cycle
         for b in range(nb):
             peaks[b, c] = smooth[b, lo[b] : hi[b]].max(axis=0)
-        n_in = in_c.sum(axis=1)
+        n_in = hi - lo  # the samples in_c holds per row
         heading_c[:, c] = np.arctan2(
             np.einsum("bt,bt->b", in_c, sin_yaw) / n_in, np.einsum("bt,bt->b", in_c, cos_yaw) / n_in
         )
