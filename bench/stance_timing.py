@@ -25,6 +25,15 @@ Check (can fail): every hoof's double-support lag >= 0.05 cycles, the least that
 0.55 (the walk checks' band) needs. Last line: `stance_timing_checks_passed=<n>/<hooves>`.
 
     python bench/stance_timing.py [--ages 10000,700] [RUN_DIR ...] [--cycles 10] [--calibration DIR]
+        [--profile]
+
+`--profile` also prints, for one fore and one hind hoof (LF, LH) of each gait, in bins of 0.05
+of the hoof's curve phase over u in [0, 0.7): its ground normal force as a fraction of body
+weight, and each joint of its limb minus its target (degrees, means over the measured cycles).
+Joint minus target is what the spring-damper pushes against: for shoulder and hip a positive
+value (more protracted than commanded) means the spring retracts the limb, which drives the
+trunk on while the hoof is planted; a negative one late in stance means the trunk drags the limb
+back past its targets.
 
 `--calibration DIR` plays the default walks of another calibration (a folder holding
 base_gait.toml and sd_base_range.toml, as `equigait calibrate --out` writes).
@@ -53,6 +62,33 @@ from run_walk import best_walk, calibration_files  # noqa: E402
 
 PARTNER = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
 MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
+PROFILE_BIN = 0.05  # --profile: curve-phase bin width
+PROFILE_END = 0.7  # --profile: the stance (u < 0.62) and the start of the swing
+PROFILE_HOOVES = ("LF", "LH")
+
+
+def phase_profile(
+    u: np.ndarray, values: np.ndarray, width: float = PROFILE_BIN, end: float = PROFILE_END
+) -> np.ndarray:
+    """Means of `values` (T, ...) over bins [k w, (k + 1) w) of the phase u (T,) up to `end`; NaN
+    for an empty bin. Returns (bins, ...)."""
+    k = np.floor(u / width + 1e-9).astype(int)
+    n = int(round(end / width))
+    out = np.full((n, *values.shape[1:]), np.nan)
+    for i in range(n):
+        hit = k == i
+        if hit.any():
+            out[i] = values[hit].mean(axis=0)
+    return out
+
+
+def joint_minus_target_deg(
+    model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray, joints: list[str]
+) -> np.ndarray:
+    """(T, len(joints)) joint angle minus its target, degrees; ctrl is in joint_names() order."""
+    order = list(names.joint_names())
+    adr = [int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in joints]
+    return np.degrees(qpos[:, adr] - ctrl[:, [order.index(j) for j in joints]])
 
 
 def walks(
@@ -126,7 +162,11 @@ def main() -> None:
     ap.add_argument(
         "--calibration", type=Path, default=None, help="folder with base_gait.toml, sd_base_range.toml"
     )
+    ap.add_argument(
+        "--profile", action="store_true", help="also print load and joint minus target by curve phase"
+    )
     a = ap.parse_args()
+    profiles: list[str] = []
     ages = [float(x) for x in a.ages.split(",") if x]
     passed = total = 0
     print(
@@ -178,7 +218,47 @@ def main() -> None:
                 f"| {lag:.3f}{'' if ok else ' (< 0.05)'} | {sweeps[0]:.3f} / {sweeps[1]:.3f} "
                 f"| {on[:, h].mean() * stride:.3f} |"
             )
+        if a.profile:
+            profiles += profile_lines(
+                label,
+                model,
+                gait,
+                t,
+                qpos,
+                ctrl,
+                traj.hoof_force[0, s:e, :, 2] / (spec.mass_kg * -model.opt.gravity[2]),
+            )
+    print("\n".join(profiles))
     print(f"stance_timing_checks_passed={passed}/{total}")
+
+
+def profile_lines(
+    label: str,
+    model: mujoco.MjModel,
+    gait: Gait,
+    t: np.ndarray,
+    qpos: np.ndarray,
+    ctrl: np.ndarray,
+    load_bw: np.ndarray,
+) -> list[str]:
+    lines = []
+    for hoof in PROFILE_HOOVES:
+        side, limb = names.HOOF_OF[hoof]
+        joints = [f"{names.limb_prefix(side, limb)}_{j}" for j in names.limb_joints(limb)]
+        u = np.mod(t / gait.period_s - gait.limb_phases[hoof], 1.0)
+        load = phase_profile(u, load_bw[:, names.HOOVES.index(hoof)])
+        dev = phase_profile(u, joint_minus_target_deg(model, qpos, ctrl, joints))
+        head = " | ".join(names.limb_joints(limb))
+        lines += [
+            "",
+            f"{label} {hoof}: load and joint minus target by curve phase",
+            f"| u | load (body weight) | {head} |",
+        ]
+        lines.append("|---|---|" + "---|" * len(joints))
+        for i in range(len(load)):
+            cells = " | ".join(f"{d:+.1f}" for d in dev[i])
+            lines.append(f"| {i * PROFILE_BIN:.2f} | {load[i]:.2f} | {cells} |")
+    return lines
 
 
 if __name__ == "__main__":
