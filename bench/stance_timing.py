@@ -62,33 +62,29 @@ from run_walk import best_walk, calibration_files  # noqa: E402
 
 PARTNER = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
 MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
-PROFILE_BIN = 0.05  # --profile: curve-phase bin width
-PROFILE_END = 0.7  # --profile: the stance (u < 0.62) and the start of the swing
+PROFILE_PER_CYCLE = 20  # --profile: curve-phase bins of 0.05
+PROFILE_BINS = 14  # --profile: u in [0, 0.7), the stance (u < 0.62) and the start of the swing
 PROFILE_HOOVES = ("LF", "LH")
 
 
-def phase_profile(
-    u: np.ndarray, values: np.ndarray, width: float = PROFILE_BIN, end: float = PROFILE_END
-) -> np.ndarray:
-    """Means of `values` (T, ...) over bins [k w, (k + 1) w) of the phase u (T,) up to `end`; NaN
-    for an empty bin. Returns (bins, ...)."""
-    k = np.floor(u / width + 1e-9).astype(int)
-    n = int(round(end / width))
-    out = np.full((n, *values.shape[1:]), np.nan)
-    for i in range(n):
-        hit = k == i
-        if hit.any():
-            out[i] = values[hit].mean(axis=0)
-    return out
+def phase_profile(u: np.ndarray, values: np.ndarray, per_cycle: int, n_bins: int | None = None) -> np.ndarray:
+    """Means of `values` (T, ...) in bins [k, k + 1) / per_cycle of the phase u (T,) in [0, 1), the
+    first `n_bins` of them (default: the whole cycle); NaN for an empty bin. Returns (n_bins, ...).
+    A u that np.mod rounds up to 1.0 counts in the last bin of the cycle."""
+    bins = np.minimum((u * per_cycle).astype(int), per_cycle - 1)
+    sums = np.zeros((per_cycle, *values.shape[1:]))
+    np.add.at(sums, bins, values)
+    count = np.bincount(bins, minlength=per_cycle).reshape(-1, *([1] * (values.ndim - 1)))
+    with np.errstate(invalid="ignore"):  # an empty bin reads NaN
+        return (sums / count)[: per_cycle if n_bins is None else n_bins]
 
 
 def joint_minus_target_deg(
-    model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray, joints: list[str]
+    model: mujoco.MjModel, qpos: np.ndarray, q_targets: np.ndarray, joints: list[str]
 ) -> np.ndarray:
-    """(T, len(joints)) joint angle minus its target, degrees; ctrl is in joint_names() order."""
-    order = list(names.joint_names())
+    """(T, len(joints)) joint angle minus its target, degrees; q_targets = with_targets(...)."""
     adr = [int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in joints]
-    return np.degrees(qpos[:, adr] - ctrl[:, [order.index(j) for j in joints]])
+    return np.degrees((qpos - q_targets)[:, adr])
 
 
 def walks(
@@ -188,7 +184,8 @@ def main() -> None:
         model = build_model(spec, kp=kp, kv=kv, timestep=config.timestep)
         qpos, ctrl = traj.qpos[0, s:e], traj.ctrl[0, s:e]
         zc = commanded_sole_height(model, qpos, ctrl)
-        x_sim, x_cmd = trunk_frame_x(model, qpos), trunk_frame_x(model, with_targets(model, qpos, ctrl))
+        q_targets = with_targets(model, qpos, ctrl)
+        x_sim, x_cmd = trunk_frame_x(model, qpos), trunk_frame_x(model, q_targets)
         stride = float(res.metrics.speed_mps[0]) * gait.period_s
         td_lo = [edges(on[:, h]) for h in range(len(names.HOOVES))]
         for h, hoof in enumerate(names.HOOVES):
@@ -200,10 +197,7 @@ def main() -> None:
             t_on, t_off = t[td_lo[names.HOOVES.index(PARTNER[hoof])][0]], t[i_lo]
             lags = [float(t_off[t_off > x][0] - x) / gait.period_s for x in t_on if np.any(t_off > x)]
             lag = float(np.median(lags)) if lags else float("nan")
-            bins = np.minimum((u * 200).astype(int), 199)
-            n_bin = np.bincount(bins, minlength=200)
-            with np.errstate(invalid="ignore"):  # an empty bin reads NaN
-                prof = np.bincount(bins, weights=zc[:, h], minlength=200) / n_bin
+            prof = phase_profile(u, zc[:, h], per_cycle=200)
             land = np.flatnonzero(prof[:100] <= 0.0)
             sweeps = [
                 float(np.median([xs[i] - xs[j] for i, j in stances])) if stances else float("nan")
@@ -225,7 +219,7 @@ def main() -> None:
                 gait,
                 t,
                 qpos,
-                ctrl,
+                q_targets,
                 traj.hoof_force[0, s:e, :, 2] / (spec.mass_kg * -model.opt.gravity[2]),
             )
     print("\n".join(profiles))
@@ -238,7 +232,7 @@ def profile_lines(
     gait: Gait,
     t: np.ndarray,
     qpos: np.ndarray,
-    ctrl: np.ndarray,
+    q_targets: np.ndarray,
     load_bw: np.ndarray,
 ) -> list[str]:
     lines = []
@@ -246,8 +240,10 @@ def profile_lines(
         side, limb = names.HOOF_OF[hoof]
         joints = [f"{names.limb_prefix(side, limb)}_{j}" for j in names.limb_joints(limb)]
         u = np.mod(t / gait.period_s - gait.limb_phases[hoof], 1.0)
-        load = phase_profile(u, load_bw[:, names.HOOVES.index(hoof)])
-        dev = phase_profile(u, joint_minus_target_deg(model, qpos, ctrl, joints))
+        load = phase_profile(u, load_bw[:, names.HOOVES.index(hoof)], PROFILE_PER_CYCLE, PROFILE_BINS)
+        dev = phase_profile(
+            u, joint_minus_target_deg(model, qpos, q_targets, joints), PROFILE_PER_CYCLE, PROFILE_BINS
+        )
         head = " | ".join(names.limb_joints(limb))
         lines += [
             "",
@@ -257,7 +253,7 @@ def profile_lines(
         lines.append("|---|---|" + "---|" * len(joints))
         for i in range(len(load)):
             cells = " | ".join(f"{d:+.1f}" for d in dev[i])
-            lines.append(f"| {i * PROFILE_BIN:.2f} | {load[i]:.2f} | {cells} |")
+            lines.append(f"| {i / PROFILE_PER_CYCLE:.2f} | {load[i]:.2f} | {cells} |")
     return lines
 
 

@@ -87,7 +87,7 @@ def test_with_targets_sets_only_the_actuated_joints() -> None:
 def test_phase_profile_averages_each_bin() -> None:
     u = np.array([0.01, 0.04, 0.06, 0.69, 0.8])  # 0.8 lies past the profile's end
     values = np.array([1.0, 3.0, 5.0, 7.0, 100.0])
-    prof = timing.phase_profile(u, values, width=0.05, end=0.7)
+    prof = timing.phase_profile(u, values, per_cycle=20, n_bins=14)
     assert prof.shape == (14,)
     assert prof[0] == 2.0 and prof[1] == 5.0 and prof[13] == 7.0
     assert np.isnan(prof[2])  # nothing in [0.10, 0.15)
@@ -99,5 +99,7 @@ def test_joint_minus_target_reads_each_joint_against_its_own_target() -> None:
     order = names.joint_names()
     ctrl[0, order.index("left_hind_hock")] = 0.1  # the hock is commanded 0.1 rad more flexed than it stands
     joints = ["left_hind_hip", "left_hind_hock"]
-    dev = timing.joint_minus_target_deg(model, qpos[None], ctrl, joints)[0]
+    dev = timing.joint_minus_target_deg(
+        model, qpos[None], timing.with_targets(model, qpos[None], ctrl), joints
+    )[0]
     np.testing.assert_allclose(dev, [0.0, -np.degrees(0.1)], atol=1e-9)
