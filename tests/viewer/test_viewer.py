@@ -116,14 +116,21 @@ def test_herd_walks_in_the_browser(browser, served):
     first = _canvas(page)
     assert first.std(axis=(0, 1)).max() > 10  # not blank
     # Wait until the page's clock has moved on by 0.3 s of animation (software WebGL on a loaded
-    # machine may draw only a few frames a second), then the picture must have changed.
-    t0 = float(page.locator("#clock").inner_text().split()[0])
-    page.wait_for_function(
-        f"() => Math.abs(parseFloat(document.getElementById('clock').textContent) - {t0}) > 0.3",
-        timeout=30_000,
-    )
-    second = _canvas(page)
-    assert np.abs(first - second).mean() > 0.2  # the animation runs
+    # machine may draw only a few frames a second), then the picture must have changed. A screenshot
+    # can show the compositor's previous canvas frame although the clock (DOM) has moved (seen once in
+    # CI: two screenshots 0.3 s of clock apart, identical to 4e-6), so up to three clock moves are
+    # allowed for the change to reach the screen; an animation that does not run fails all three.
+    change = 0.0
+    for _ in range(3):
+        t0 = float(page.locator("#clock").inner_text().split()[0])
+        page.wait_for_function(
+            f"() => Math.abs(parseFloat(document.getElementById('clock').textContent) - {t0}) > 0.3",
+            timeout=30_000,
+        )
+        change = float(np.abs(first - _canvas(page)).mean())
+        if change > 0.2:
+            break
+    assert change > 0.2, change  # the animation runs
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "viewer.png"))
     print(f"screenshot: {ARTIFACTS / 'viewer.png'}")
