@@ -230,7 +230,7 @@ def check_executor(kind: str, workers: int | None, address: str | None) -> None:
         )
 
 
-def _failure(name: str, err: BaseException) -> Failure:
+def failure_of(name: str, err: BaseException) -> Failure:
     # a Ray task's error wraps the job's own exception (`cause`): report that one on the line
     cause = getattr(err, "cause", None)
     root = cause if isinstance(cause, BaseException) else err
@@ -261,7 +261,7 @@ def run_jobs(
             try:
                 result = fn(job)
             except Exception as err:  # noqa: BLE001 - one failed job must not stop the others
-                failures.append(_failure(name, err))
+                failures.append(failure_of(name, err))
                 continue
             if on_done is not None:
                 on_done(name, result)
@@ -277,7 +277,7 @@ def run_jobs(
                     try:
                         result = f.result()
                     except Exception as err:  # noqa: BLE001 - a dead worker (BrokenProcessPool) too
-                        failures.append(_failure(futures[f], err))
+                        failures.append(failure_of(futures[f], err))
                         continue
                     if on_done is not None:
                         on_done(futures[f], result)
@@ -297,7 +297,7 @@ def run_jobs(
                     try:
                         result = ray.get(ref)
                     except Exception as err:  # noqa: BLE001 - one failed job must not stop the others
-                        failures.append(_failure(refs[ref], err))
+                        failures.append(failure_of(refs[ref], err))
                         continue
                     if on_done is not None:
                         on_done(refs[ref], result)

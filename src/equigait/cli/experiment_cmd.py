@@ -146,7 +146,11 @@ def paper_cmd(
     ] = 1,
     executor: Annotated[
         str,
-        executor_option("inprocess (one run after another), local (one process per run, all cores) or ray."),
+        executor_option(
+            "inprocess (one run after another), local (one process per run, all cores), ray, or lockstep "
+            "(the runs as threads here, advanced together: each round, the batches of every run of a horse "
+            "simulated as one on all cores; --workers: runs at a time, default all)."
+        ),
     ] = "local",
     workers: Annotated[
         int | None, workers_option("Parallel runs (default: the CPUs here; Ray: local CPUs).")

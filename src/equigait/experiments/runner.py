@@ -8,8 +8,9 @@ flight.
 
 Workers (`equigait.jobs.run_jobs`): distinct runs go to distinct processes (`local`: spawned
 workers that exit when the command dies; `ray`: one Ray task per run), each running its own
-`Pipeline` with one rollout thread. A run's result depends only on its `RunSpec` (config and
-seed), never on the worker that ran it. A run that raises is logged to `failures.log` and left
+`Pipeline` with one rollout thread; `lockstep`: threads of this process whose searches are simulated
+together, one batch per horse per round, on every CPU (`lockstep_runner`). A run's result depends
+only on its `RunSpec` (config and seed), never on the worker that ran it. A run that raises is logged to `failures.log` and left
 unfinished while the others go on (the jobs layer's one failure policy).
 """
 
@@ -35,7 +36,7 @@ from equigait.experiments.layout import (
 from equigait.io import read_json, write_json
 from equigait.jobs import JOB_EXECUTORS, available_cpus, check_executor, exclusive_dir, run_jobs
 
-RUNNERS = JOB_EXECUTORS
+RUNNERS = (*JOB_EXECUTORS, "lockstep")
 OnDone = Callable[[RunSpec, dict[str, Any], int, int], None]
 
 __all__ = ["available_cpus", "is_finished", "load_manifest", "run_dir", "run_experiment"]
@@ -93,7 +94,14 @@ def run_one(job: tuple[dict[str, Any], str]) -> dict[str, Any]:
 
 
 def check_runner(runner: str, workers: int | None, address: str | None) -> None:
-    check_executor(runner, workers, address)
+    if runner != "lockstep":
+        check_executor(runner, workers, address)
+        return
+    check_executor("inprocess", workers, None)  # the same rules for --workers
+    if address is not None:
+        raise InputError(
+            "a cluster address is only used by --executor ray, not 'lockstep'", source="--address"
+        )
 
 
 def execute(
@@ -119,14 +127,19 @@ def execute(
         if on_done is not None:
             on_done(by_id[run_id], result, done, total)
 
-    failures = run_jobs(
-        run_one,
-        [(s.run_id, (s.to_json(), str(run_dir(out, s)))) for s in pending],
-        executor=runner,
-        workers=workers,
-        address=address,
-        on_done=finished,
-    )
+    if runner == "lockstep":
+        from equigait.experiments.lockstep_runner import run_lockstep
+
+        failures, _ = run_lockstep([(s, run_dir(out, s)) for s in pending], workers=workers, on_done=finished)
+    else:
+        failures = run_jobs(
+            run_one,
+            [(s.run_id, (s.to_json(), str(run_dir(out, s)))) for s in pending],
+            executor=runner,
+            workers=workers,
+            address=address,
+            on_done=finished,
+        )
     if failures:
         with open(out / FAILURES_LOG, "a", encoding="utf-8") as log:
             for f in failures:

@@ -8,6 +8,7 @@ process and reused, so a process pool or Ray worker pays for the model only on i
 from __future__ import annotations
 
 import functools
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -25,6 +26,11 @@ from equigait.physics.rollout import BatchResult, BatchSimulator
 from equigait.physics.sim_config import SimConfig
 
 MODES = ("sd", "gait", "combined")
+
+
+# Held while a process's simulators are looked up and run: a simulator reuses its buffers between
+# calls, and runs advanced in lockstep (optimise/lockstep.py) share them across threads.
+_SIMULATORS = threading.RLock()
 
 
 @functools.lru_cache(maxsize=4)
@@ -88,12 +94,13 @@ class PhenotypeFitness:
         record_qpos: bool = False,
         sim_config: SimConfig | None = None,
     ) -> BatchResult:
-        sim = simulator(self.horse, sim_config or self.sim)
         kp = np.empty((len(candidates), len(joint_names())))
         kv = np.empty_like(kp)
         for i, c in enumerate(candidates):
             kp[i], kv[i] = channel_gains_to_joints(c.k, c.b)
-        return sim.run([c.gait for c in candidates], kp, kv, record_qpos=record_qpos)
+        with _SIMULATORS:
+            sim = simulator(self.horse, sim_config or self.sim)
+            return sim.run([c.gait for c in candidates], kp, kv, record_qpos=record_qpos)
 
     def score(self, metrics: Metrics) -> np.ndarray:
         """Gait search: the gait fitness (Section 5.1). s-d search and combined search: the gait

@@ -103,3 +103,12 @@ def concat_metrics(parts: Sequence[Metrics]) -> Metrics:
         else:
             out[f.name] = np.concatenate([np.asarray(v) for v in values], axis=0)
     return Metrics(**out)
+
+
+def slice_metrics(m: Metrics, start: int, stop: int) -> Metrics:
+    """Candidates start..stop-1 of a batch as a batch of their own (the inverse of `concat_metrics`)."""
+    out: dict[str, Any] = {}
+    for f in fields(Metrics):
+        value = getattr(m, f.name)
+        out[f.name] = value if f.name in ("hip_height_m", "mass_kg") else value[start:stop]
+    return Metrics(**out)
