@@ -44,15 +44,21 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
     assert [c.name for c in sliding.extra] == [
         "same walk at friction 1.2",
+        "peak hind load <= 6.6 N/kg",
         "slip per stance <= 3 cm at 0.5 ms",
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert not sliding.extra[0].passed
+    hind = float(sliding.nominal.peak_hoof_load_n_per_kg[0, 1])
+    assert hind > 6.6 and not sliding.extra[1].passed  # its hind lands hard (8.7 N/kg at 2 ms)
+    assert sliding.extra[1].value == f"{hind:.2f} N/kg"
     # a horse standing square (every target its standing angle) stands at any friction
     standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)
     still = check_walk(spec, standing, w.kp, w.kv, cycles=4.0)
     assert {c.name: c for c in still.checks}["never falls"].passed
     assert still.extra[0].passed
+    # standing square, each hind hoof carries ~0.22 of body weight: ~2.2 N/kg, well inside
+    assert 1.0 < float(still.nominal.peak_hoof_load_n_per_kg[0, 1]) < 3.5 and still.extra[1].passed
 
 
 def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:

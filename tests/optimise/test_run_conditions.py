@@ -78,6 +78,32 @@ def test_run_timestep_is_configuration_that_old_run_folders_do_not_see() -> None
         replace(new, timestep=0.5)
 
 
+def test_hind_load_term_is_configuration_that_old_run_folders_do_not_see(tmp_path: Path) -> None:
+    """The gait fitness's hind-load term (2026-12-23): off by default and then left out of
+    config.json, so every older run folder still matches its command; turned on, it is recorded,
+    and a folder made without it refuses to resume under it."""
+    from equigait.fitness import GaitFitnessConfig
+    from equigait.optimise.rundir import RunDir
+
+    off = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
+    assert off.gait_fitness.w_hind_load == 0.0
+    doc = json.loads(json.dumps(off.to_json()))
+    assert "w_hind_load" not in doc["gait_fitness"] and "hind_load_n_per_kg" not in doc["gait_fitness"]
+    assert OptimiseConfig.from_json(doc) == off
+    on = replace(off, gait_fitness=GaitFitnessConfig(w_hind_load=0.5, hind_load_n_per_kg=5.0))
+    on_doc = json.loads(json.dumps(on.to_json()))
+    assert (
+        on_doc["gait_fitness"]["w_hind_load"] == 0.5 and on_doc["gait_fitness"]["hind_load_n_per_kg"] == 5.0
+    )
+    assert OptimiseConfig.from_json(on_doc) == on
+    folder = tmp_path / "old"
+    folder.mkdir()
+    (folder / "config.json").write_text(json.dumps(doc))
+    RunDir(folder).prepare(off)  # resumes under its own fitness
+    with pytest.raises(InputError, match="another configuration.*gait_fitness"):
+        RunDir(folder).prepare(on)
+
+
 def test_herd_hands_its_timestep_to_every_horse(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from equigait.herd import HerdConfig
     from equigait.herd.config import check_out_dir

@@ -10,6 +10,7 @@
           + w_slip      * mean over hooves slip_i / slip_scale_m
           + w_touchdown * mean over hooves |touchdowns_i - 1|
           + w_load      * max(0, fore peak load - load*) / load*
+          + w_hind_load * max(0, hind peak load - hind_load*) / hind_load*
           + w_straight  * (|lateral drift per 10 cycles| / drift_scale_m + |crab| / crab_scale_deg) / 2
 
 Every component is capped at `error_cap`; NaN (nothing measured) counts as the cap. Fallen and
@@ -43,6 +44,11 @@ error, which the optimiser then trades against them:
 - w_touchdown 0.5: one extra touchdown per cycle on every hoof costs 0.5.
 - w_load 0.5, load_n_per_kg 7.1: forelimb peak vertical force at the walk, Bobbert et al. 2007
   (equine-data.md, H confidence); only loads above it cost.
+- w_hind_load 0 (off), hind_load_n_per_kg 4.7: the hindlimb's peak, same source (H). The shipped
+  default walks land the hind at 9.2 N/kg (adult and 700 d, 1 ms; fore 7.2-7.3) with 0.22 of body
+  weight per hind hoof on average, ~2.3x its mean stance load: an impact. At w_hind_load 0.5 the
+  Table-1 runs land it at 5.9-6.3 N/kg but pass 5 fewer walk checks (172 of 200 against 177), so
+  it is off by default; `[gait] w_hind_load = 0.5` turns it on (bench/results/hind_load_2026-12-23.md).
 - w_straight 0.5, drift_scale_m 0.15 (per 10 cycles), crab_scale_deg 2: half the walk checks'
   limits (0.3 m per 20 cycles, 2 deg) cost 0.25 each.
 - energy now counts joint by joint (physics/walk_metrics.py), so reference_cot 0.137 is compared
@@ -84,10 +90,12 @@ _RULES: Mapping[str, Rule] = {
     "w_slip": _WEIGHT,
     "w_touchdown": _WEIGHT,
     "w_load": _WEIGHT,
+    "w_hind_load": _WEIGHT,
     "w_straight": _WEIGHT,
     "planted_duty": Rule(low_open=True, high=1.0),
     "slip_scale_m": Rule(low_open=True, high=10.0),
     "load_n_per_kg": Rule(low_open=True, high=1e3),
+    "hind_load_n_per_kg": Rule(low_open=True, high=1e3),
     "drift_scale_m": Rule(low_open=True, high=1e3),
     "crab_scale_deg": Rule(low_open=True, high=180.0),
 }
@@ -103,6 +111,7 @@ _WEIGHTS = (
     "w_touchdown",
     "w_load",
     "w_straight",
+    "w_hind_load",
 )
 
 
@@ -129,6 +138,8 @@ class GaitFitnessConfig:
     load_n_per_kg: float = 7.1
     drift_scale_m: float = 0.15
     crab_scale_deg: float = 2.0
+    w_hind_load: float = 0.0
+    hind_load_n_per_kg: float = 4.7
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -203,6 +214,8 @@ def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: i
         td_err = np.mean(capped(np.abs(np.asarray(metrics.touchdowns_per_cycle) - 1.0), cap), axis=1)
         fore_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64)[:, 0]
         load_err = np.maximum(0.0, fore_load - config.load_n_per_kg) / config.load_n_per_kg
+        hind_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64)[:, 1]
+        hind_err = np.maximum(0.0, hind_load - config.hind_load_n_per_kg) / config.hind_load_n_per_kg
         straight_err = 0.5 * (
             capped(np.abs(np.asarray(metrics.lateral_drift_m)) / config.drift_scale_m, cap)
             + capped(np.abs(np.asarray(metrics.crab_angle_deg)) / config.crab_scale_deg, cap)
@@ -220,6 +233,7 @@ def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: i
         "touchdown": config.w_touchdown * capped(td_err, cap),
         "load": config.w_load * capped(load_err, cap),
         "straight": config.w_straight * capped(straight_err, cap),
+        "hind_load": config.w_hind_load * capped(hind_err, cap),
     }
 
 

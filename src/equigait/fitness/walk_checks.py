@@ -19,6 +19,10 @@ Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals 
   footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly moves).
   A walk that falls or stalls when the ground grips better relies on its hooves sliding (its
   limbs fight each other and slip relieves them).
+- peak hind-hoof load <= 6.6 N/kg [ESTIMATE: the fore limit's margin, 10 / 7.1 = 1.4x Bobbert et
+  al. 2007's walking fore peak, applied to their hind peak 4.7 N/kg, H confidence]. The list checks
+  the fore only; the shipped default walks land the hind at 9.2 N/kg (adult, 1 ms), an impact at
+  about twice its mean stance load.
 - slip per stance <= 3 cm at a quarter of the run's timestep (0.5 ms for a 2 ms run): the figure
   the nominal check reads at the run's timestep, where it has converged. At 2 ms a loaded hoof's
   contact point oscillates back and forth, and the fore hooves' drag at lift-off is not resolved
@@ -63,6 +67,7 @@ LIMITS: Mapping[str, float] = MappingProxyType(
         "dt_duty": 0.03,
         "grip_friction": 1.2,
         "grip_speed_rel": 0.10,
+        "hind_load_n_per_kg": 6.6,
     }
 )
 
@@ -199,6 +204,11 @@ def check_walk(
             f"same walk at friction {L['grip_friction']:g}",
             _same_walk(grip, m, max(L["grip_speed_rel"] * v0, 0.02)),
             f"{grip.footfall_order[0] or '-'} speed {grip.speed_mps[0]:.3f}",
+        ),
+        Check(
+            f"peak hind load <= {L['hind_load_n_per_kg']:g} N/kg",
+            bool(float(m.peak_hoof_load_n_per_kg[0, 1]) <= L["hind_load_n_per_kg"]),
+            f"{float(m.peak_hoof_load_n_per_kg[0, 1]):.2f} N/kg",
         ),
         Check(
             f"slip per stance <= 3 cm at {base.timestep / 4.0 * 1000:g} ms",

@@ -46,6 +46,10 @@ OMITTED_AT_DEFAULT = {
     "score_frictions": (),
     "timestep": LEGACY_TIMESTEP_S,
 }
+# the same for the gait fitness's settings added after run folders existed (config.json's
+# `gait_fitness`): the hind-load term came on 2026-12-23, off by default; a run made before it had
+# no such term
+GAIT_FITNESS_OMITTED_AT_DEFAULT: Mapping[str, Any] = {"w_hind_load": 0.0, "hind_load_n_per_kg": 4.7}
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 # default cycles of the final selection's runs and of the recorded walk: the walk checks' 20-cycle
 # replay, since an open-loop walk that stands 10 cycles can roll over at 14 (a 120-day run, 1 ms)
@@ -175,6 +179,7 @@ class OptimiseConfig:
         d = asdict(self)
         d["params"] = asdict(self.params)
         d["conformation"] = dict(self.conformation)
+        d["gait_fitness"] = without_defaults(d["gait_fitness"], GAIT_FITNESS_OMITTED_AT_DEFAULT)
         return without_defaults(d)
 
     @classmethod
@@ -193,6 +198,8 @@ class OptimiseConfig:
             gait_kw: dict[str, Any] = {
                 k: tuple(v) if isinstance(v, list) else v for k, v in d["gait_fitness"].items()
             }
+            for key, value in GAIT_FITNESS_OMITTED_AT_DEFAULT.items():  # left out: the value it had then
+                gait_kw.setdefault(key, value)
             kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
             kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
             for key in ("selection_timesteps", "score_frictions"):
