@@ -50,7 +50,7 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert not sliding.extra[0].passed
     hind = float(sliding.nominal.peak_hoof_load_n_per_kg[0, 1])
-    assert hind > 6.6 and not sliding.extra[1].passed  # its hind lands hard (8.7 N/kg at 2 ms)
+    assert hind > 6.6 and not sliding.extra[1].passed  # its hind lands hard (9.9 N/kg here)
     assert sliding.extra[1].value == f"{hind:.2f} N/kg"
     # a horse standing square (every target its standing angle) stands at any friction
     standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)
