@@ -24,20 +24,16 @@ from typing import Any
 
 from equigait.cli.main import main as cli
 from equigait.experiments.collect import WALL_COLUMNS
-
-
-def _timeless(doc: Any) -> Any:
-    if isinstance(doc, dict):
-        return {k: _timeless(v) for k, v in doc.items() if not k.startswith("wall_s")}
-    if isinstance(doc, list):
-        return [_timeless(v) for v in doc]
-    return doc
+from equigait.optimise.reporting import without_wall_times
 
 
 def _outcome(out: Path) -> tuple[list[dict[str, str]], dict[str, Any]]:
     with open(out / "all_generations.csv", newline="") as f:
         rows = [{k: v for k, v in r.items() if k not in WALL_COLUMNS} for r in csv.DictReader(f)]
-    runs = {p.name: _timeless(json.loads((p / "result.json").read_text())) for p in (out / "runs").iterdir()}
+    runs = {
+        p.name: without_wall_times(json.loads((p / "result.json").read_text()))
+        for p in (out / "runs").iterdir()
+    }
     return rows, runs
 
 

@@ -219,9 +219,12 @@ class Failure:
     detail: str  # the traceback
 
 
-def check_executor(kind: str, workers: int | None, address: str | None) -> None:
-    if kind not in JOB_EXECUTORS:
-        raise InputError(f"expected one of {', '.join(JOB_EXECUTORS)}, got {kind!r}", source="--executor")
+def check_executor(
+    kind: str, workers: int | None, address: str | None, *, kinds: tuple[str, ...] = JOB_EXECUTORS
+) -> None:
+    """`--executor` (one of `kinds`), `--workers` and `--address` (Ray only)."""
+    if kind not in kinds:
+        raise InputError(f"expected one of {', '.join(kinds)}, got {kind!r}", source="--executor")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise InputError(f"expected a whole number >= 1, got {workers!r}", source="--workers")
     if address is not None and kind != "ray":

@@ -7,7 +7,6 @@ import json
 import threading
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import pytest
 from test_experiment_resume import _rows
@@ -21,6 +20,7 @@ from equigait.optimise.default_walk import default_walk
 from equigait.optimise.grammar_writer import gait_grammar
 from equigait.optimise.lockstep import Lockstep
 from equigait.optimise.pipeline import Pipeline
+from equigait.optimise.reporting import without_wall_times
 from equigait.optimise.space import gait_space, joint_gains_to_channels
 
 # the small design's model-I runs (as the resume test: run seeds depend only on model, approach and
@@ -28,15 +28,6 @@ from equigait.optimise.space import gait_space, joint_gains_to_channels
 # says --workers 2)
 LOCKSTEP = [a if a != "I,II" else "I" for a in SMALL]
 LOCKSTEP = [*LOCKSTEP[: LOCKSTEP.index("--workers")], *LOCKSTEP[LOCKSTEP.index("--workers") + 2 :]]
-
-
-def _timeless(doc: Any) -> Any:
-    """A result.json without its wall times (they measure this machine)."""
-    if isinstance(doc, dict):
-        return {k: _timeless(v) for k, v in doc.items() if not k.startswith("wall_s")}
-    if isinstance(doc, list):
-        return [_timeless(v) for v in doc]
-    return doc
 
 
 def test_lockstep_experiment_equals_the_process_per_run_one(experiment: Path, tmp_path: Path) -> None:
@@ -48,7 +39,7 @@ def test_lockstep_experiment_equals_the_process_per_run_one(experiment: Path, tm
     for name in runs:
         ours = json.loads((out / "runs" / name / "result.json").read_text())
         theirs = json.loads((experiment / "runs" / name / "result.json").read_text())
-        assert _timeless(ours) == _timeless(theirs), name
+        assert without_wall_times(ours) == without_wall_times(theirs), name
 
 
 def test_lockstep_simulates_the_runs_batches_as_one_and_scores_each_alone(tmp_path: Path) -> None:

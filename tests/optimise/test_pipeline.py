@@ -20,7 +20,7 @@ from equigait.ge import load_params
 from equigait.optimise.calibration_data import data_path
 from equigait.optimise.config import SELECTION_CANDIDATES
 from equigait.optimise.pipeline import OptimiseConfig, Pipeline, phase_plan
-from equigait.optimise.reporting import result_field
+from equigait.optimise.reporting import result_field, without_wall_times
 from equigait.physics.sd_io import load_sd
 
 REPO = Path(__file__).resolve().parents[2]
@@ -55,15 +55,6 @@ def tiny_config(**kw: object) -> OptimiseConfig:
     )
     base.update(kw)
     return OptimiseConfig(**base)  # type: ignore[arg-type]
-
-
-def _strip_times(result: object) -> object:
-    """The result without its wall times (`wall_s`, `wall_s_by_kind`, at any depth)."""
-    if isinstance(result, dict):
-        return {k: _strip_times(v) for k, v in result.items() if not k.startswith("wall_s")}
-    if isinstance(result, list):
-        return [_strip_times(v) for v in result]
-    return result
 
 
 def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -161,7 +152,7 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     assert "period = 0.01 is outside the grammar's bounds" in _err(capsys, ["play", str(out), str(hand)])
     # a second run on the finished directory redoes nothing and gives the same result
     again = Pipeline(tiny_config(), out).run()
-    assert _strip_times(again) == _strip_times(result)
+    assert without_wall_times(again) == without_wall_times(result)
 
 
 @pytest.mark.parametrize(
@@ -217,7 +208,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
     assert main([*args, "--out", str(out)]) == 0
     a = json.loads((ref / "result.json").read_text())
     b = json.loads((out / "result.json").read_text())
-    assert _strip_times(a) == _strip_times(b)
+    assert without_wall_times(a) == without_wall_times(b)
 
 
 def _err(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:

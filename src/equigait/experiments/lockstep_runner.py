@@ -19,7 +19,7 @@ from typing import Any
 
 from equigait.experiments.design import RunSpec
 from equigait.jobs import Failure, available_cpus, failure_of
-from equigait.optimise.lockstep import Lockstep, LockstepStats
+from equigait.optimise.lockstep import Lockstep
 
 
 def run_lockstep(
@@ -28,9 +28,8 @@ def run_lockstep(
     workers: int | None = None,
     nthread: int | None = None,
     on_done: Callable[[str, dict[str, Any]], None] | None = None,
-) -> tuple[list[Failure], LockstepStats]:
-    """Run every (spec, run folder); the failures (in the order they happened) and what the lockstep
-    did. `nthread`: rollout threads of the shared simulations (default: the CPUs here)."""
+) -> list[Failure]:
+    """Run every (spec, run folder); the failures, in the order they happened. `nthread`: rollout threads of the shared simulations (default: the CPUs here)."""
     from equigait.optimise.pipeline import Pipeline
 
     threads = max(1, min(len(specs), workers or len(specs)))
@@ -68,4 +67,4 @@ def run_lockstep(
         t.start()
     for t in pool:
         t.join()
-    return failures, meeting.stats
+    return failures

@@ -94,14 +94,7 @@ def run_one(job: tuple[dict[str, Any], str]) -> dict[str, Any]:
 
 
 def check_runner(runner: str, workers: int | None, address: str | None) -> None:
-    if runner != "lockstep":
-        check_executor(runner, workers, address)
-        return
-    check_executor("inprocess", workers, None)  # the same rules for --workers
-    if address is not None:
-        raise InputError(
-            "a cluster address is only used by --executor ray, not 'lockstep'", source="--address"
-        )
+    check_executor(runner, workers, address, kinds=RUNNERS)
 
 
 def execute(
@@ -130,7 +123,7 @@ def execute(
     if runner == "lockstep":
         from equigait.experiments.lockstep_runner import run_lockstep
 
-        failures, _ = run_lockstep([(s, run_dir(out, s)) for s in pending], workers=workers, on_done=finished)
+        failures = run_lockstep([(s, run_dir(out, s)) for s in pending], workers=workers, on_done=finished)
     else:
         failures = run_jobs(
             run_one,

@@ -212,9 +212,8 @@ def gait_fitness_terms(metrics: Metrics, config: GaitFitnessConfig, *, cycles: i
         planted_err = np.mean(np.maximum(0.0, config.planted_duty - planted) / config.planted_duty, axis=1)
         slip_err = np.mean(capped(np.asarray(metrics.slip_per_stance_m) / config.slip_scale_m, cap), axis=1)
         td_err = np.mean(capped(np.abs(np.asarray(metrics.touchdowns_per_cycle) - 1.0), cap), axis=1)
-        fore_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64)[:, 0]
+        fore_load, hind_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64).T
         load_err = np.maximum(0.0, fore_load - config.load_n_per_kg) / config.load_n_per_kg
-        hind_load = np.asarray(metrics.peak_hoof_load_n_per_kg, dtype=np.float64)[:, 1]
         hind_err = np.maximum(0.0, hind_load - config.hind_load_n_per_kg) / config.hind_load_n_per_kg
         straight_err = 0.5 * (
             capped(np.abs(np.asarray(metrics.lateral_drift_m)) / config.drift_scale_m, cap)

@@ -199,6 +199,7 @@ def check_walk(
             f"{f.footfall_order[0] or '-'} speed {f.speed_mps[0]:.3f} duty {_fmt(f.duty_factors[0])}",
         )
     grip = run(friction=L["grip_friction"])
+    hind = float(m.peak_hoof_load_n_per_kg[0, 1])
     extra = (
         Check(
             f"same walk at friction {L['grip_friction']:g}",
@@ -207,8 +208,8 @@ def check_walk(
         ),
         Check(
             f"peak hind load <= {L['hind_load_n_per_kg']:g} N/kg",
-            bool(float(m.peak_hoof_load_n_per_kg[0, 1]) <= L["hind_load_n_per_kg"]),
-            f"{float(m.peak_hoof_load_n_per_kg[0, 1]):.2f} N/kg",
+            hind <= L["hind_load_n_per_kg"],
+            f"{hind:.2f} N/kg",
         ),
         Check(
             f"slip per stance <= 3 cm at {base.timestep / 4.0 * 1000:g} ms",

@@ -55,11 +55,6 @@ class Lockstep:
         self._cond = threading.Condition()
         self.stats = LockstepStats()
 
-    def join(self) -> None:
-        """One more run takes part (a run started after the others)."""
-        with self._cond:
-            self._active += 1
-
     def leave(self) -> None:
         with self._cond:
             self._active -= 1

@@ -151,3 +151,13 @@ def write_result(
     # what result.json holds (non-finite numbers as None: a stance-less hoof's slip is NaN), so a
     # caller sees the same document a later reader does
     return jsonable(result)
+
+
+def without_wall_times(result: Any) -> Any:
+    """A result.json document without its wall times (`wall_s`, `wall_s_by_kind`, at any depth):
+    what two runs of one configuration must share bit for bit, whatever machine or executor."""
+    if isinstance(result, dict):
+        return {k: without_wall_times(v) for k, v in result.items() if not k.startswith("wall_s")}
+    if isinstance(result, list):
+        return [without_wall_times(v) for v in result]
+    return result
