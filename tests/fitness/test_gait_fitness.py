@@ -155,14 +155,15 @@ def test_credible_walk_terms_known_answers() -> None:
     assert t["slip"][0] == pytest.approx(0.5 * (1.0 + 2.0 + 0.0 + 10.0) / 4)
     assert t["touchdown"][0] == pytest.approx(0.5 * 1.0 / 4)
     assert t["load"][0] == pytest.approx(0.5 * (14.2 - 7.1) / 7.1)  # the fore peak only
-    assert t["hind_load"][0] == 0.0  # off by default
-    on = dataclasses.replace(cfg, w_hind_load=0.5)
-    assert gait_fitness_terms(m, on, cycles=CYCLES)["hind_load"][0] == pytest.approx(0.5 * (9.0 - 4.7) / 4.7)
+    assert t["hind_load"][0] == pytest.approx(0.5 * (9.0 - 4.7) / 4.7)  # on by default, the hind peak only
+    on = cfg
+    off = dataclasses.replace(cfg, w_hind_load=0.0)
+    assert gait_fitness_terms(m, off, cycles=CYCLES)["hind_load"][0] == 0.0
     below = gait_fitness_terms(
         ideal_metrics(peak_hoof_load_n_per_kg=np.array([[7.0, 4.6]])), on, cycles=CYCLES
     )
     assert below["load"][0] == 0.0 and below["hind_load"][0] == 0.0  # only loads above the references cost
-    assert on.walking_bound > cfg.walking_bound  # a fallen candidate still scores above every walker
+    assert on.walking_bound > off.walking_bound  # a fallen candidate still scores above every walker
     assert t["straight"][0] == pytest.approx(0.5 * 0.5 * (1.0 + 2.0))
     ideal = gait_fitness_terms(ideal_metrics(), cfg, cycles=CYCLES)
     for k in ("planted", "slip", "touchdown", "load", "straight", "hind_load"):

@@ -39,8 +39,8 @@ def test_checks_fail_for_a_walk_that_falls() -> None:
 def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse() -> None:
     spec = build_spec(365.0)
     w = default_walk(spec)
-    # the shipped default walk at 365 d walks at friction 0.8 and falls at 1.0 and 1.2: it relies on
-    # its hooves sliding (measured: `equigait simulate --age 365 --cycles 20 --friction 1.2`)
+    # the shipped default walk at 365 d, at the checks' default 2 ms, falls at friction 1.2: it relies
+    # on its hooves sliding (`equigait simulate --age 365 --cycles 20 --friction 1.2 --timestep 0.002`)
     sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
     assert [c.name for c in sliding.extra] == [
         "same walk at friction 1.2",
@@ -49,9 +49,14 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert not sliding.extra[0].passed
-    hind = float(sliding.nominal.peak_hoof_load_n_per_kg[0, 1])
-    assert hind > 6.6 and not sliding.extra[1].passed  # its hind lands hard (9.9 N/kg here)
-    assert sliding.extra[1].value == f"{hind:.2f} N/kg"
+    # hurried to 0.85 of its period, the same walk lands its hind hard (10.3 N/kg here; 6.5 at its
+    # own period, on the base gait calibrated with the hind-load term)
+    hurried = dataclasses.replace(w.gait, period_s=0.85 * w.gait.period_s)
+    hard = check_walk(spec, hurried, w.kp, w.kv, cycles=6.0)
+    assert {c.name: c for c in hard.checks}["never falls"].passed
+    hind = float(hard.nominal.peak_hoof_load_n_per_kg[0, 1])
+    assert hind > 6.6 and not hard.extra[1].passed
+    assert hard.extra[1].value == f"{hind:.2f} N/kg"
     # a horse standing square (every target its standing angle) stands at any friction
     standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)
     still = check_walk(spec, standing, w.kp, w.kv, cycles=4.0)

@@ -79,14 +79,17 @@ def test_run_timestep_is_configuration_that_old_run_folders_do_not_see() -> None
 
 
 def test_hind_load_term_is_configuration_that_old_run_folders_do_not_see(tmp_path: Path) -> None:
-    """The gait fitness's hind-load term (2026-12-23): off by default and then left out of
-    config.json, so every older run folder still matches its command; turned on, it is recorded,
-    and a folder made without it refuses to resume under it."""
+    """The gait fitness's hind-load term (2026-12-23): off, it is left out of config.json, so
+    every run folder made before it still reads back as made without it; on (the default since the
+    base gait was calibrated with it), it is recorded, and a folder made without it refuses to
+    resume under it."""
     from equigait.fitness import GaitFitnessConfig
     from equigait.optimise.rundir import RunDir
 
-    off = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
-    assert off.gait_fitness.w_hind_load == 0.0
+    default = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0)
+    assert default.gait_fitness.w_hind_load == 0.5
+    assert json.loads(json.dumps(default.to_json()))["gait_fitness"]["w_hind_load"] == 0.5
+    off = replace(default, gait_fitness=GaitFitnessConfig(w_hind_load=0.0))
     doc = json.loads(json.dumps(off.to_json()))
     assert "w_hind_load" not in doc["gait_fitness"] and "hind_load_n_per_kg" not in doc["gait_fitness"]
     assert OptimiseConfig.from_json(doc) == off

@@ -44,11 +44,13 @@ error, which the optimiser then trades against them:
 - w_touchdown 0.5: one extra touchdown per cycle on every hoof costs 0.5.
 - w_load 0.5, load_n_per_kg 7.1: forelimb peak vertical force at the walk, Bobbert et al. 2007
   (equine-data.md, H confidence); only loads above it cost.
-- w_hind_load 0 (off), hind_load_n_per_kg 4.7: the hindlimb's peak, same source (H). The shipped
-  default walks land the hind at 9.2 N/kg (adult and 700 d, 1 ms; fore 7.2-7.3) with 0.22 of body
-  weight per hind hoof on average, ~2.3x its mean stance load: an impact. At w_hind_load 0.5 the
-  Table-1 runs land it at 5.9-6.3 N/kg but pass 5 fewer walk checks (172 of 200 against 177), so
-  it is off by default; `[gait] w_hind_load = 0.5` turns it on (bench/results/hind_load_2026-12-23.md).
+- w_hind_load 0.5, hind_load_n_per_kg 4.7: the hindlimb's peak, same source (H). Default walks
+  from the base gait calibrated without it landed the hind at 9.2 N/kg (adult and 700 d, 1 ms; fore
+  7.2-7.3), ~2.3x its mean stance load: an impact. The shipped base gait was calibrated with it on
+  (data/base_gait.toml); its Table-1 runs land the hind at 5.0-5.25 N/kg and pass 175 of the 200
+  walk checks, against 177 of the calibration before, which failed the hind check everywhere
+  (bench/results/hind_load_2026-12-23.md). A run folder made before the term reads back with it
+  off (optimise/config.py, GAIT_FITNESS_OMITTED_AT_DEFAULT).
 - w_straight 0.5, drift_scale_m 0.15 (per 10 cycles), crab_scale_deg 2: half the walk checks'
   limits (0.3 m per 20 cycles, 2 deg) cost 0.25 each.
 - energy now counts joint by joint (physics/walk_metrics.py), so reference_cot 0.137 is compared
@@ -138,7 +140,7 @@ class GaitFitnessConfig:
     load_n_per_kg: float = 7.1
     drift_scale_m: float = 0.15
     crab_scale_deg: float = 2.0
-    w_hind_load: float = 0.0
+    w_hind_load: float = 0.5
     hind_load_n_per_kg: float = 4.7
 
     def __post_init__(self) -> None:

@@ -47,8 +47,8 @@ OMITTED_AT_DEFAULT = {
     "timestep": LEGACY_TIMESTEP_S,
 }
 # the same for the gait fitness's settings added after run folders existed (config.json's
-# `gait_fitness`): the hind-load term came on 2026-12-23, off by default; a run made before it had
-# no such term
+# `gait_fitness`): the hind-load term came on 2026-12-23, off by default at first (on since the base
+# gait was calibrated with it); a run made before it had no such term, and one with it off writes none
 GAIT_FITNESS_OMITTED_AT_DEFAULT: Mapping[str, Any] = {"w_hind_load": 0.0, "hind_load_n_per_kg": 4.7}
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 # default cycles of the final selection's runs and of the recorded walk: the walk checks' 20-cycle
