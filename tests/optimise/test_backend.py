@@ -28,12 +28,15 @@ from equigait.herd.config import check_out_dir
 from equigait.herd.deliver import prepare_run
 from equigait.herd.run import herd_jobs
 from equigait.io import data_path
+from equigait.optimise.calibration_data import calibration_fingerprint, load_base_gait, load_base_range
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.rundir import RunDir
 from equigait.physics.mjx_backend import CPU_MAX_CHUNK, make_simulator
 from equigait.physics.sim_config import SimConfig
+
+CAL = calibration_fingerprint(load_base_range(), load_base_gait())  # the shipped calibration's
 
 TINY = ["--age", "365", "--generations", "1", "--population", "2", "--sweep", "2x2"]
 CYCLES = ["--cycles", "3", "--validation-cycles", "3", "--selection-candidates", "4"]
@@ -81,7 +84,7 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     # engine alone making the difference ...
     with pytest.raises(InputError, match=r"another configuration \(backend differ\)"):
         Pipeline(replace(cfg, backend="mujoco"), out, nthread=1)
-    RunDir(out).prepare(cfg)  # ... while the run's own configuration resumes it
+    RunDir(out).prepare(cfg, calibration=CAL)  # ... while the run's own configuration resumes it
     # ... and from the command line, in one line
     capsys.readouterr()
     argv = ["optimise", *TINY, *CYCLES, "--out", str(out), "--backend", "mujoco", "--timestep", "0.002"]
@@ -102,12 +105,12 @@ def test_a_run_folder_from_before_the_option_still_matches_its_command(tmp_path:
     old = cfg.to_json()
     assert "backend" not in old  # what config.json held before the option: the C engine, unnamed
     (tmp_path / "config.json").write_text(json.dumps(old))
-    RunDir(tmp_path).prepare(cfg)  # the same command resumes it
+    RunDir(tmp_path).prepare(cfg, calibration=CAL)  # the same command resumes it
     assert RunDir(tmp_path).config().backend == "mujoco"
     (tmp_path / "config.json").write_text(json.dumps({**old, "backend": "mujoco"}))  # spelt out: the same
-    RunDir(tmp_path).prepare(cfg)
+    RunDir(tmp_path).prepare(cfg, calibration=CAL)
     with pytest.raises(InputError, match="another configuration"):
-        RunDir(tmp_path).prepare(replace(cfg, backend="mjx"))
+        RunDir(tmp_path).prepare(replace(cfg, backend="mjx"), calibration=CAL)
     mjx = replace(cfg, backend="mjx")
     assert mjx.to_json()["backend"] == "mjx"
     assert OptimiseConfig.from_json(json.loads(json.dumps(mjx.to_json()))) == mjx

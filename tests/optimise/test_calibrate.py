@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from equigait.cli.main import main
@@ -140,3 +141,56 @@ def test_a_herd_carries_the_user_calibration_into_each_horse(tmp_path: Path) -> 
     opt = mine.optimise_config(mine.horses()[0])
     assert (opt.base_range_file, opt.base_gait_file) == files
     assert plain.optimise_config(plain.horses()[0]).base_range_file is None
+
+
+def test_a_run_refuses_to_resume_on_another_calibration(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """config.json names a user calibration by its files (the shipped one not at all), so a base gait
+    recalibrated in place (`calibrate --write-data`, or a new release's) would go unseen: the run
+    folder records the fingerprint of what it began from, and a resume on anything else is refused
+    before anything is simulated."""
+    import dataclasses
+
+    from equigait.gait.io import save_gait
+    from equigait.optimise.calibration_data import calibration_fingerprint
+    from equigait.optimise.rundir import CALIBRATION_FILE
+
+    shipped_range, shipped_gait = load_base_range(), load_base_gait()
+    fp = calibration_fingerprint(shipped_range, shipped_gait)
+    assert fp == calibration_fingerprint(load_base_range(), load_base_gait()) and len(fp) == 64
+    one_ulp = dataclasses.replace(shipped_gait, period_s=float(np.nextafter(shipped_gait.period_s, 2.0)))
+    assert calibration_fingerprint(shipped_range, one_ulp) != fp
+    wider = dataclasses.replace(shipped_range, k_multiplier=(shipped_range.k_multiplier[0], 9.0))
+    assert calibration_fingerprint(wider, shipped_gait) != fp
+
+    user = tmp_path / "user-data"
+    user.mkdir()
+    for name in ("sd_base_range.toml", "base_gait.toml"):
+        (user / name).write_bytes(data_path(name).read_bytes())
+    monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
+    run = tmp_path / "run"
+    cfg = OptimiseConfig(age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None))
+    Pipeline(cfg, run)  # writes config.json and the calibration's fingerprint, simulates nothing
+    assert json.loads((run / CALIBRATION_FILE).read_text()) == {"sha256": fp}
+    Pipeline(cfg, run)  # the same calibration resumes it
+    save_gait(
+        dataclasses.replace(shipped_gait, period_s=1.2 * shipped_gait.period_s), user / "base_gait.toml"
+    )
+    with pytest.raises(InputError, match=r"run: holds a run begun from another calibration"):
+        Pipeline(cfg, run)
+    argv = ["optimise", "--age", "365", "--out", str(run), "--generations", "1", "--population", "2"]
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "another calibration" in err and str(run) in err
+    assert "Traceback" not in err and not (run / "sweep.json").exists()
+    (user / "base_gait.toml").write_bytes(data_path("base_gait.toml").read_bytes())
+    Pipeline(cfg, run)  # back on the calibration it began from
+    # a folder made before folders recorded it resumes on the calibration installed now, and records it
+    (run / CALIBRATION_FILE).unlink()
+    Pipeline(cfg, run)
+    assert json.loads((run / CALIBRATION_FILE).read_text()) == {"sha256": fp}
+    (run / CALIBRATION_FILE).write_text("[1]")
+    with pytest.raises(InputError, match=r"calibration_sha256.json: expected"):
+        Pipeline(cfg, run)

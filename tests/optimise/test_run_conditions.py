@@ -14,12 +14,19 @@ import pytest
 from equigait.cli.options import parse_frictions
 from equigait.errors import InputError
 from equigait.ge import Engine, load_params, parse_grammar
-from equigait.optimise.calibration_data import data_path
+from equigait.optimise.calibration_data import (
+    calibration_fingerprint,
+    data_path,
+    load_base_gait,
+    load_base_range,
+)
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.grammar_writer import gait_grammar
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.space import gait_space, joint_gains_to_channels
+
+CAL = calibration_fingerprint(load_base_range(), load_base_gait())  # the shipped calibration's
 
 
 def _params():  # type: ignore[no-untyped-def]
@@ -102,9 +109,9 @@ def test_hind_load_term_is_configuration_that_old_run_folders_do_not_see(tmp_pat
     folder = tmp_path / "old"
     folder.mkdir()
     (folder / "config.json").write_text(json.dumps(doc))
-    RunDir(folder).prepare(off)  # resumes under its own fitness
+    RunDir(folder).prepare(off, calibration=CAL)  # resumes under its own fitness
     with pytest.raises(InputError, match="another configuration.*gait_fitness"):
-        RunDir(folder).prepare(on)
+        RunDir(folder).prepare(on, calibration=CAL)
 
 
 def test_herd_hands_its_timestep_to_every_horse(tmp_path) -> None:  # type: ignore[no-untyped-def]

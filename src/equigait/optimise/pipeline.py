@@ -32,7 +32,12 @@ from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
 from equigait.optimise import grammar_writer
-from equigait.optimise.calibration_data import BaseRange, load_base_gait, load_base_range
+from equigait.optimise.calibration_data import (
+    BaseRange,
+    calibration_fingerprint,
+    load_base_gait,
+    load_base_range,
+)
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig, phase_plan, phase_seed
 from equigait.optimise.encoding import Box
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
@@ -94,7 +99,7 @@ class Pipeline:
         # not the walk seed (`self.start.walk_seed`), which is only scored for reference
         self.base_gait = self.start.base_gait
         self.plan = phase_plan(config.approach, config.params.generations)
-        self.dir.prepare(config)
+        self.dir.prepare(config, calibration=calibration_fingerprint(self.base_range, base_gait))
 
     def evaluator(
         self, mode: str, gait: Gait, k: npt.ArrayLike, b: npt.ArrayLike, *, sim: SimConfig | None = None

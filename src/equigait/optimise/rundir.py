@@ -1,12 +1,13 @@
 """The run directory of one optimisation: its layout, and the state a resumed run reads back.
 
-config.json            the run's OptimiseConfig (a rerun must match it)
-sweep.json             the s-d range sweep
-grammars/<phase>.bnf   the grammars as written (a user may edit them before a (re)start)
-phases/<i>_<name>/     one search each: its checkpoint or log, stats.csv, archive.jsonl,
-                       phase.json (written when it is done), selection.json (last phase)
+config.json              the run's OptimiseConfig (a rerun must match it)
+calibration_sha256.json  the fingerprint of the calibration it began from (a rerun must match it)
+sweep.json               the s-d range sweep
+grammars/<phase>.bnf     the grammars as written (a user may edit them before a (re)start)
+phases/<i>_<name>/       one search each: its checkpoint or log, stats.csv, archive.jsonl,
+                         phase.json (written when it is done), selection.json (last phase)
 stats.csv, result.json, best_*.toml, best_phenotype.txt, fitness.png   the outputs
-.lock                  held while a command works on the run (`equigait.jobs.exclusive_dir`)
+.lock                    held while a command works on the run (`equigait.jobs.exclusive_dir`)
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from equigait.ge.stats import STATS_COLUMNS
 from equigait.io import atomic_write_text, jsonable, read_json, write_json
 from equigait.optimise.config import OptimiseConfig, without_defaults
 from equigait.optimise.sweep import SweepResult
+
+CALIBRATION_FILE = "calibration_sha256.json"
 
 
 @dataclass(frozen=True)
@@ -48,9 +51,10 @@ class RunDir:
         return self.root / "phases" / f"{index}_{name}"
 
     # ------------------------------------------------------------------ config
-    def prepare(self, config: OptimiseConfig) -> None:
-        """Create the folder (or check it is writable) and its config.json, or check that the
-        config.json there describes this run; grammars already there must parse. All before any
+    def prepare(self, config: OptimiseConfig, *, calibration: str) -> None:
+        """Create the folder (or check it is writable) and its config.json and calibration_sha256.json, or
+        check that those there describe this run (`calibration`: calibration_fingerprint of the base
+        range and base gait it runs from); grammars already there must parse. All before any
         simulation starts."""
         try:
             self.root.mkdir(parents=True, exist_ok=True)
@@ -78,12 +82,32 @@ class RunDir:
                 )
         else:
             write_json(path, config.to_json())
+        self._check_calibration(calibration)
         for g in sorted(self.grammars.glob("*.bnf")) if self.grammars.is_dir() else []:
             try:
                 text = g.read_text(encoding="utf-8")
             except UnicodeDecodeError:
                 raise InputError("is not UTF-8 text", source=str(g)) from None
             parse_grammar(text, source=str(g))
+
+    def _check_calibration(self, fingerprint: str) -> None:
+        path = self.file(CALIBRATION_FILE)
+        if not path.exists():
+            # a new run, or one begun before 2026-12-23, when folders did not record it: such a run
+            # resumes on the calibration installed now (README, "Commands")
+            write_json(path, {"sha256": fingerprint})
+            return
+        doc = read_json(path)
+        recorded = doc.get("sha256") if isinstance(doc, dict) else None
+        if not isinstance(recorded, str):
+            raise InputError('expected {"sha256": "<hex>"}', source=str(path))
+        if recorded != fingerprint:
+            raise InputError(
+                f"holds a run begun from another calibration (s-d base range or base gait, sha256 "
+                f"{recorded[:12]}, now {fingerprint[:12]}); resume it with the calibration it began "
+                "from (--calibration) or use another --out",
+                source=str(self.root),
+            )
 
     def config(self) -> OptimiseConfig:
         path = self.file("config.json")
