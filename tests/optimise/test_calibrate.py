@@ -194,3 +194,26 @@ def test_a_run_refuses_to_resume_on_another_calibration(
     (run / CALIBRATION_FILE).write_text("[1]")
     with pytest.raises(InputError, match=r"calibration_sha256.json: expected"):
         Pipeline(cfg, run)
+
+
+def test_a_calibration_refuses_to_resume_from_another_start_gait(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The first round's centre (`--start-gait`) is part of what a calibration folder pins: rerun
+    with another, the finished round would otherwise be mixed with rounds grown from the new one."""
+    import dataclasses
+
+    from equigait.gait.io import save_gait
+
+    start = tmp_path / "start.toml"
+    start.write_bytes(data_path("base_gait.toml").read_bytes())
+    out = tmp_path / "cal"
+    argv = ["calibrate", "--out", str(out), "--rounds", "1", *TINY, "--start-gait", str(start)]
+    assert main(argv) == 0
+    assert main(argv) == 0  # the same start resumes (finished: nothing redone)
+    gait = load_base_gait(start)
+    save_gait(dataclasses.replace(gait, period_s=1.1 * gait.period_s), start)
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "another calibration" in err and str(out) in err

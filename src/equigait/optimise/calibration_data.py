@@ -126,11 +126,14 @@ def load_base_gait(path: Path | None = None) -> Gait:
     return load_gait(path or data_path(BASE_GAIT_FILE))
 
 
-def calibration_fingerprint(base_range: BaseRange, base_gait: Gait) -> str:
+def calibration_fingerprint(base_range: BaseRange, base_gait: Gait, *, start_gait: Gait | None = None) -> str:
     """sha256 of what a run begins from: the s-d base range (the sweep's box) and the base gait (the
     searches' start), each as its canonical text (repr floats: equal bits, equal text). A run folder
     records it (`rundir.CALIBRATION_FILE`) because config.json names a calibration only by its
     files, or not at all for the shipped one, and the shipped base gait changes when it is
-    recalibrated: a run resumed on another calibration would not give the result it began to."""
+    recalibrated: a run resumed on another calibration would not give the result it began to.
+    `start_gait`: a calibration's first round's centre (`calibrate --start-gait`), pinned likewise."""
     text = f"k {base_range.k_multiplier!r} b {base_range.b_multiplier!r}\n{gait_to_toml(base_gait)}"
+    if start_gait is not None:
+        text += f"start\n{gait_to_toml(start_gait)}"
     return hashlib.sha256(text.encode("utf-8")).hexdigest()

@@ -76,9 +76,11 @@ class Pipeline:
         progress: Callable[[Progress], None] | None = None,
         base_gait: Gait | None = None,
         base_range: BaseRange | None = None,
+        calibration: str | None = None,
     ) -> None:
-        """`base_gait` / `base_range` replace the shipped calibration (used by calibration itself).
-        Everything is validated here, before any simulation starts."""
+        """`base_gait` / `base_range` replace the shipped calibration (used by calibration itself);
+        `calibration`: the fingerprint the run folder pins (default: calibration_fingerprint of the
+        base range and base gait). Everything is validated here, before any simulation starts."""
         self.config = config
         self.dir = RunDir(out_dir)
         self.out = self.dir.root
@@ -99,7 +101,9 @@ class Pipeline:
         # not the walk seed (`self.start.walk_seed`), which is only scored for reference
         self.base_gait = self.start.base_gait
         self.plan = phase_plan(config.approach, config.params.generations)
-        self.dir.prepare(config, calibration=calibration_fingerprint(self.base_range, base_gait))
+        self.dir.prepare(
+            config, calibration=calibration or calibration_fingerprint(self.base_range, base_gait)
+        )
 
     def evaluator(
         self, mode: str, gait: Gait, k: npt.ArrayLike, b: npt.ArrayLike, *, sim: SimConfig | None = None
