@@ -31,13 +31,8 @@ from equigait.ge import GenerationStats, map_genome, parse_grammar
 from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
+from equigait.optimise import calibration_data as cal
 from equigait.optimise import grammar_writer
-from equigait.optimise.calibration_data import (
-    BaseRange,
-    calibration_fingerprint,
-    load_base_gait,
-    load_base_range,
-)
 from equigait.optimise.config import ADULT_AGE_DAYS, OptimiseConfig, phase_plan, phase_seed
 from equigait.optimise.encoding import Box
 from equigait.optimise.evaluate import Candidate, PhenotypeFitness
@@ -75,7 +70,7 @@ class Pipeline:
         nthread: int = 0,
         progress: Callable[[Progress], None] | None = None,
         base_gait: Gait | None = None,
-        base_range: BaseRange | None = None,
+        base_range: cal.BaseRange | None = None,
         calibration: str | None = None,
     ) -> None:
         """`base_gait` / `base_range` replace the shipped calibration (used by calibration itself);
@@ -91,18 +86,18 @@ class Pipeline:
         )
         self.sim_validation = replace(self.sim, cycles=config.validation_cycles)
         self.spec = config.horse.spec()
-        self.base_range = base_range or load_base_range(
+        self.base_range = base_range or cal.load_base_range(
             Path(config.base_range_file) if config.base_range_file else None
         )
         if base_gait is None:
-            base_gait = load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
+            base_gait = cal.load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)
         self.start = start_point(self.spec, base_gait)
         # the search's start (its centre individual's gait): the base gait, transferred to this horse;
         # not the walk seed (`self.start.walk_seed`), which is only scored for reference
         self.base_gait = self.start.base_gait
         self.plan = phase_plan(config.approach, config.params.generations)
         self.dir.prepare(
-            config, calibration=calibration or calibration_fingerprint(self.base_range, base_gait)
+            config, calibration=calibration or cal.calibration_fingerprint(self.base_range, base_gait)
         )
 
     def evaluator(
