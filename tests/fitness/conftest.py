@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from equigait.anatomy.names import joint_names
-from equigait.fitness import predict
+from equigait.fitness import GaitFitnessConfig, predict
 from equigait.physics.metrics_types import Metrics
 
 HIP = 1.30
@@ -16,8 +16,10 @@ CYCLES = 10
 
 
 def ideal_metrics(batch: int = 1, **overrides: Any) -> Metrics:
-    """Candidates that walk exactly as the default Froude prediction says, with COT 0.5."""
+    """Candidates that walk exactly as the default Froude prediction says (duty factor: the default
+    fitness's target), with COT 0.5."""
     pred = predict(HIP)
+    duty = GaitFitnessConfig().duty_factor or pred.duty_factor
     period = np.full(batch, pred.stride_period_s)
     speed = np.full(batch, pred.speed_mps)
     distance = speed * CYCLES * period
@@ -28,8 +30,8 @@ def ideal_metrics(batch: int = 1, **overrides: Any) -> Metrics:
         "cost_of_transport": np.full(batch, 0.5),
         "stride_length_m": speed * period,
         "relative_stride_length": speed * period / HIP,
-        "duty_factor": np.full(batch, pred.duty_factor),
-        "duty_factors": np.full((batch, 4), pred.duty_factor),
+        "duty_factor": np.full(batch, duty),
+        "duty_factors": np.full((batch, 4), duty),
         "footfall_phases": np.tile([0.25, 0.75, 0.0, 0.5], (batch, 1)),
         "footfall_order": ("LH,LF,RH,RF",) * batch,
         "support_fraction": np.ones(batch),

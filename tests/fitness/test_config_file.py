@@ -35,6 +35,18 @@ def test_file_overrides_defaults_and_round_trips(tmp_path: Path) -> None:
     assert load_fitness(None) == FitnessConfigs()
 
 
+def test_duty_factor_froude_reads_and_round_trips(tmp_path: Path) -> None:
+    f = load_fitness(_write(tmp_path, '[gait]\nduty_factor = "froude"\nw_duty = 1.0\n'))
+    assert f.gait.duty_factor is None and f.gait.w_duty == 1.0  # the paper's weights, Froude target
+    record = json.loads(json.dumps(f.to_json()))
+    assert "duty_factor" not in record["gait"]  # as recorded before 2026-12-23: old herds resume
+    assert FitnessConfigs.from_json(record, source="x") == f
+    assert FitnessConfigs.from_json(record, source="x", recorded=False).gait.duty_factor == 0.62
+    assert load_fitness(_write(tmp_path, "[gait]\nduty_factor = 0.6\n")).gait.duty_factor == 0.6
+    with pytest.raises(InputError, match=r'gait.duty_factor: expected a number in \(0, 1\) or "froude"'):
+        load_fitness(_write(tmp_path, '[gait]\nduty_factor = "walk"\n'))
+
+
 @pytest.mark.parametrize(
     "text, needle",
     [

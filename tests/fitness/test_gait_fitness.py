@@ -53,15 +53,17 @@ def test_relative_errors_are_exact() -> None:
     )
     terms = gait_fitness_terms(m, cfg, cycles=CYCLES)
     assert terms["distance"][0] == pytest.approx(0.1)
-    assert terms["duty"][0] == pytest.approx(1.0)
+    assert terms["duty"][0] == pytest.approx(cfg.w_duty * 1.0)  # 100 % off, weighted
     assert terms["stride"][0] == pytest.approx(0.0, abs=1e-12)
 
 
-def test_duty_factor_override() -> None:
+def test_duty_factor_target_defaults_to_the_warmblood_walk_and_froude_restores_the_table() -> None:
     m = ideal_metrics(duty_factors=np.full((1, 4), 0.62))
-    off = gait_fitness_terms(m, GaitFitnessConfig(), cycles=CYCLES)["duty"][0]
-    on = gait_fitness_terms(m, GaitFitnessConfig(duty_factor=0.62), cycles=CYCLES)["duty"][0]
-    assert on == 0.0 < off
+    assert GaitFitnessConfig().duty_factor == 0.62 and GaitFitnessConfig().w_duty == 5.0
+    on = gait_fitness_terms(m, GaitFitnessConfig(), cycles=CYCLES)["duty"][0]
+    table = predict(HIP).duty_factor
+    froude = gait_fitness_terms(m, GaitFitnessConfig(duty_factor=None), cycles=CYCLES)["duty"][0]
+    assert on == 0.0 < froude == pytest.approx(5.0 * abs(0.62 - table) / table)
 
 
 def test_footfall_error_is_circular() -> None:

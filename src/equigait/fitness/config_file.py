@@ -38,9 +38,10 @@ class FitnessConfigs:
         return {"gait": self.gait.to_table(), "sd": self.sd.to_table()}
 
     @staticmethod
-    def from_json(d: dict[str, Any], *, source: str) -> FitnessConfigs:
+    def from_json(d: dict[str, Any], *, source: str, recorded: bool = True) -> FitnessConfigs:
+        """The inverse of `to_json` (`recorded`); a user's file has `recorded=False` (`load_fitness`)."""
         return FitnessConfigs(
-            GaitFitnessConfig.from_table(d.get("gait", {}), source=source, prefix="gait."),
+            GaitFitnessConfig.from_table(d.get("gait", {}), source=source, prefix="gait.", recorded=recorded),
             SDFitnessConfig.from_table(d.get("sd", {}), source=source, prefix="sd."),
         )
 
@@ -60,4 +61,4 @@ def load_fitness(path: Path | None) -> FitnessConfigs:
     unknown = sorted(set(doc) - set(TABLES))
     if unknown:
         raise InputError(f"{unknown[0]}: unknown table (expected [gait] and/or [sd])", source=str(path))
-    return FitnessConfigs.from_json(doc, source=str(path))
+    return FitnessConfigs.from_json(doc, source=str(path), recorded=False)

@@ -17,14 +17,21 @@ Every component is capped at `error_cap`; NaN (nothing measured) counts as the c
 diverged candidates score above every walker (see `failure`).
 
 Defaults, all [ESTIMATE]s (the paper gives no weights):
-- w_distance = w_stride = w_duty = 1: the paper's three kinematic components, equally weighted
-  relative errors (10 % off on one costs 0.1).
+- w_distance = w_stride = 1: two of the paper's three kinematic components, relative errors (10 %
+  off on one costs 0.1).
+- w_duty 5, duty_factor 0.62: the third, five times as heavy, towards the warmblood walk's stance
+  fraction (data/walk_curves.md, from equine-data.md Gaps item 4, [ESTIMATE]) rather than
+  the Froude table's 0.65 (LOW confidence); `duty_factor = "froude"` in a fitness file restores the
+  table's value. Weighted 1 (the paper's equal weights, the default until 2026-12-23) every
+  optimised walk kept its fore hooves down 0.53-0.54 of the cycle, under the walk checks' 0.55: the
+  fore pair's double support (~0.04 cycle) was all the optimiser bought. Weighted 5, the ten
+  must-show runs pass 178 of 200 walk checks against 175, and walk 0.004-0.09 m/s slower (8 of 10)
+  (bench/results/duty_weight_2026-12-23.md). A run folder made before keeps the weight and the
+  target it recorded (config.json holds both).
 - w_energy 0.1, reference_cot 0.137: the dimensionless COT (energy / (m g d)) of Heglund et al.
   1982 total mechanical power, 2.15 W/kg at 1.6 m/s (equine-data.md §5.2, [DERIVED]). Simulated
   servos count |tau qdot| and reach ~5x that (walking-notes: COT 0.63 -> 0.46 here), so energy
   steers between gaits of similar kinematic error without swamping it.
-- duty_factor None: the Froude table value (LOW confidence, 0.65 at Fr 0.20); set 0.62 to use the
-  warmblood walk estimate instead.
 - w_footfall 1: the walk's lateral sequence (LH, LF, RH, RF a quarter cycle apart). The open-loop
   gait commands the limb phases, but the touchdowns follow the curves: a calibration run without
   this term evolved an adult gait that touched down LH, RF, RH, LF (a diagonal sequence) while
@@ -73,6 +80,7 @@ from equigait.fitness.froude import DEFAULT_FROUDE, predict
 from equigait.physics.metrics_types import Metrics
 
 REFERENCE_COT = 0.137  # see module docstring
+FROUDE_DUTY = "froude"  # a fitness file's duty_factor for the Froude-table prediction (None here)
 WALK_FOOTFALL = (0.25, 0.75, 0.0, 0.5)  # LF, RF, LH, RH touchdown phase relative to LH
 
 _WEIGHT = Rule(high=MAX_WEIGHT)
@@ -122,12 +130,12 @@ class GaitFitnessConfig:
     froude: float = DEFAULT_FROUDE
     w_distance: float = 1.0
     w_stride: float = 1.0
-    w_duty: float = 1.0
+    w_duty: float = 5.0
     w_energy: float = 0.1
     w_footfall: float = 1.0
     w_support: float = 0.5
     reference_cot: float = REFERENCE_COT
-    duty_factor: float | None = None  # None: the Froude-table prediction
+    duty_factor: float | None = 0.62  # None ("froude" in a file): the Froude-table prediction
     error_cap: float = 10.0
     footfall_phases: tuple[float, ...] = field(default=WALK_FOOTFALL)  # order HOOVES
     w_planted: float = 1.0
@@ -162,21 +170,41 @@ class GaitFitnessConfig:
         return walking_bound(tuple(getattr(self, w) for w in _WEIGHTS), self.error_cap)
 
     @classmethod
-    def from_table(cls, table: Mapping[str, Any], *, source: str, prefix: str = "") -> GaitFitnessConfig:
-        """From a TOML table, e.g. `[fitness.gait]`; `footfall_phases` is a table {LF = 0.25, ...}."""
+    def from_table(
+        cls, table: Mapping[str, Any], *, source: str, prefix: str = "", recorded: bool = False
+    ) -> GaitFitnessConfig:
+        """From a TOML table, e.g. `[fitness.gait]`; `footfall_phases` is a table {LF = 0.25, ...}.
+
+        `recorded`: a table `to_table` wrote, where a missing duty_factor is None (the Froude table),
+        not the default a user's file gets."""
+        if recorded and isinstance(table, Mapping) and "duty_factor" not in table:
+            table = {**table, "duty_factor": FROUDE_DUTY}
         return from_table(
             cls,
             table,
             _RULES,
             source=source,
             prefix=prefix,
-            special={"footfall_phases": _footfall},
+            special={"footfall_phases": _footfall, "duty_factor": _duty_target},
         )
 
     def to_table(self) -> dict[str, Any]:
+        # duty_factor None (the Froude table) is left out, as before 2026-12-23, so that the fitness a
+        # herd or an experiment recorded then reads back the same (`from_table(recorded=True)`)
         out = {k: v for k, v in asdict(self).items() if v is not None}
         out["footfall_phases"] = dict(zip(HOOVES, self.footfall_phases, strict=True))
         return out
+
+
+def _duty_target(value: Any, key: str, source: str) -> float | None:
+    if value == FROUDE_DUTY:
+        return None
+    if isinstance(value, str):
+        raise InputError(
+            f'{key}: expected {_RULES["duty_factor"].describe()} or "{FROUDE_DUTY}", got {value!r}',
+            source=source,
+        )
+    return check_number(value, _RULES["duty_factor"], key, source)
 
 
 def _footfall(value: Any, key: str, source: str) -> tuple[float, ...]:
