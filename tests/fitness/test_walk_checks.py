@@ -49,6 +49,9 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert not sliding.extra[0].passed
+    # the duty band's figures to 3 places, so a hoof just under 0.55 does not print as 0.55
+    shown = {c.name: c for c in sliding.checks}["duty factor 0.55-0.70"].value
+    assert shown == " ".join(f"{x:.3f}" for x in sliding.nominal.duty_factors[0])
     # hurried to 0.85 of its period, the same walk lands its hind hard (10.3 N/kg here; 6.5 at its
     # own period, on the base gait calibrated with the hind-load term)
     hurried = dataclasses.replace(w.gait, period_s=0.85 * w.gait.period_s)

@@ -155,10 +155,10 @@ def check_walk(
     duty = m.duty_factors[0]
     shown = [  # the figure each nominal check prints, in nominal_passes' order
         m.footfall_order[0] or "-",
-        _fmt(duty),
+        _fmt(duty, digits=3),  # 3 places: a 0.549 that fails the 0.55 band must not print as 0.55
         f"{m.speed_mps[0]:.3f} vs {target:.3f} m/s",
         _fmt(m.touchdowns_per_cycle[0]),
-        _fmt(m.planted_duty_factors[0]),
+        _fmt(m.planted_duty_factors[0], digits=3),
         _fmt(m.slip_per_stance_m[0] * 100.0, "cm"),
         f"{abs(float(m.lateral_drift_m[0])) * 2.0:.3f} m",
         f"{float(m.crab_angle_deg[0]):.2f} deg",
@@ -229,5 +229,5 @@ def _same_walk(other: Metrics, nominal: Metrics, speed_tol_mps: float) -> bool:
     )
 
 
-def _fmt(values: np.ndarray, unit: str = "") -> str:
-    return " ".join(f"{v:.2f}" for v in np.asarray(values)) + (f" {unit}" if unit else "")
+def _fmt(values: np.ndarray, unit: str = "", *, digits: int = 2) -> str:
+    return " ".join(f"{v:.{digits}f}" for v in np.asarray(values)) + (f" {unit}" if unit else "")
