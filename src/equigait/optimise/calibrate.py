@@ -33,7 +33,7 @@ from equigait.ge import GEParams
 from equigait.ge.executors import Executor
 from equigait.io import write_json
 from equigait.jobs import exclusive_dir
-from equigait.optimise.calibration_data import BaseRange, calibration_fingerprint
+from equigait.optimise.calibration_data import BaseRange
 from equigait.optimise.config import (
     ADULT_AGE_DAYS,
     SELECTION_CANDIDATES,
@@ -154,7 +154,7 @@ def _calibrate(
         base_gait=seed_walk,
         base_range=WIDE_RANGE,
         # the first round's start too: a rerun with another --start-gait is another calibration
-        calibration=calibration_fingerprint(WIDE_RANGE, seed_walk, start_gait=start_gait),
+        calibration_start=start_gait,
     )
     sw = pipe.run_sweep(geometric=True, name="range_sweep.json")
     moving = ~np.array(sw.fallen)

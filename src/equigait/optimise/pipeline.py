@@ -71,11 +71,11 @@ class Pipeline:
         progress: Callable[[Progress], None] | None = None,
         base_gait: Gait | None = None,
         base_range: cal.BaseRange | None = None,
-        calibration: str | None = None,
+        calibration_start: Gait | None = None,
     ) -> None:
         """`base_gait` / `base_range` replace the shipped calibration (used by calibration itself);
-        `calibration`: the fingerprint the run folder pins (default: calibration_fingerprint of the
-        base range and base gait). Everything is validated here, before any simulation starts."""
+        `calibration_start`: a calibration's first-round centre, pinned with them in the folder's
+        calibration fingerprint. Everything is validated here, before any simulation starts."""
         self.config = config
         self.dir = RunDir(out_dir)
         self.out = self.dir.root
@@ -96,9 +96,8 @@ class Pipeline:
         # not the walk seed (`self.start.walk_seed`), which is only scored for reference
         self.base_gait = self.start.base_gait
         self.plan = phase_plan(config.approach, config.params.generations)
-        self.dir.prepare(
-            config, calibration=calibration or cal.calibration_fingerprint(self.base_range, base_gait)
-        )
+        fingerprint = cal.calibration_fingerprint(self.base_range, base_gait, start_gait=calibration_start)
+        self.dir.prepare(config, calibration=fingerprint)
 
     def evaluator(
         self, mode: str, gait: Gait, k: npt.ArrayLike, b: npt.ArrayLike, *, sim: SimConfig | None = None
