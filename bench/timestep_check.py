@@ -1,16 +1,22 @@
-"""Does a 2 ms timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
+"""Does the runs' timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
 
-Simulates the same perturbations of each horse's start gait (the shipped base gait moved to it by
+--dt is the timestep checked: the runs' own (OptimiseConfig.timestep, 1 ms) by default; 2 ms was
+the runs' timestep before 2026-12-19. Simulates the same perturbations of each horse's start gait (the shipped base gait moved to it by
 dynamic similarity) at both timesteps, on the gains the pipeline actually uses: the horse's own
 mass-scaled defaults times the calibrated multipliers (or --k-mult / --b-mult), or a run's best
 gait and gains (--run DIR, ages taken from it). Compares the gait fitness GE minimises (with its
 credible-walk terms; fallen and diverged candidates rank last). Prints, per horse, the Spearman
 rank correlation of the scores and of the distances, the top-5 overlap and the fall agreement; the
 last line is the smallest correlation over the horses (models II 180 d, I 540 d and the adult by
-default).
+default). Also the correlation among the candidates that walk at both timesteps, which leaves out
+the candidates whose fall flag the timestep changes.
 
     python bench/timestep_check.py [--ages 180,540,10000] [--candidates 24] [--cycles 4]
                                    [--spread 0.15] [--k-mult K --b-mult B] [--run DIR ...]
+                                   [--fitness FILE]
+
+--fitness scores with a fitness file's weights (`equigait optimise --fitness`) instead of the
+defaults, e.g. to see which term's sensitivity to the timestep moves the ranking.
 """
 
 from __future__ import annotations
@@ -25,8 +31,10 @@ from scipy.stats import spearmanr
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import build_spec  # noqa: E402
-from equigait.fitness import GaitFitnessConfig, gait_fitness  # noqa: E402
+from equigait.fitness import gait_fitness  # noqa: E402
+from equigait.fitness.config_file import load_fitness  # noqa: E402
 from equigait.gait.io import load_gait  # noqa: E402
+from equigait.optimise.config import TIMESTEP_S  # noqa: E402
 from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
@@ -43,11 +51,13 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=4.0)
     ap.add_argument("--spread", type=float, default=0.15)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--dt", type=float, default=0.002, help="the timestep to check")
+    ap.add_argument("--dt", type=float, default=TIMESTEP_S, help="the timestep to check")
     ap.add_argument("--reference-dt", type=float, default=0.0005)
     ap.add_argument("--k-mult", type=float, default=None)
     ap.add_argument("--b-mult", type=float, default=None)
+    ap.add_argument("--fitness", type=Path, default=None, help="score with this fitness file's weights")
     args = ap.parse_args()
+    args.gait_fitness = load_fitness(args.fitness).gait
 
     horses = []
     if args.run:
@@ -87,18 +97,22 @@ def check(spec, gait, kp, kv, args) -> float:  # type: ignore[no-untyped-def]
     measured = int(round(args.cycles - SimConfig().warmup_cycles))
 
     def score(m):  # type: ignore[no-untyped-def]  # higher is better: minus the gait fitness
-        return -gait_fitness(m, GaitFitnessConfig(), cycles=measured)
+        return -gait_fitness(m, args.gait_fitness, cycles=measured)
 
     rho_score = spearmanr(score(coarse), score(fine)).statistic
     rho_dist = spearmanr(coarse.distance_m, fine.distance_m).statistic
     falls_c, falls_f = coarse.fallen | coarse.diverged, fine.fallen | fine.diverged
     top_c, top_f = set(np.argsort(-score(coarse))[:5]), set(np.argsort(-score(fine))[:5])
+    # the ranking among the candidates that walk at both timesteps: apart from the fall boundary
+    both = ~falls_c & ~falls_f
+    rho_walk = spearmanr(score(coarse)[both], score(fine)[both]).statistic if both.sum() > 2 else float("nan")
     print(f"mean |duty dt - duty reference| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
     print(
         f"age={spec.age_days:g} candidates={len(gaits)} spearman_score={rho_score:.3f} "
         f"spearman_distance={rho_dist:.3f} top5_overlap={len(top_c & top_f)} "
         f"fall_agreement={int((falls_c == falls_f).sum())}/{len(gaits)} "
-        f"falls_dt={int(falls_c.sum())} falls_reference={int(falls_f.sum())}"
+        f"falls_dt={int(falls_c.sum())} falls_reference={int(falls_f.sum())} "
+        f"spearman_score_walking_at_both={rho_walk:.3f} ({int(both.sum())} candidates)"
     )
     return float(rho_score)
 
