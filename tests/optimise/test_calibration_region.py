@@ -29,6 +29,21 @@ def test_largest_rectangle_of_a_patchy_grid() -> None:
     assert largest_rectangle(np.zeros((3, 3), dtype=bool)) is None
 
 
+def test_a_line_found_first_does_not_hide_a_block_of_the_same_area() -> None:
+    # the adult's wide sweep on an elliptic friction cone (bench/results/contact_solver_2026-12-24.md):
+    # a full row of 4 (k x1.11) is found before the 2 x 2 block below it (k x1.11-1.42, b x0.63-1.59)
+    ok = np.zeros((11, 4), dtype=bool)
+    ok[6] = True
+    ok[7, 1:3] = True
+    ok[8, 0] = ok[9, 3] = ok[10, 2] = True
+    rk, rb = largest_rectangle(ok)  # type: ignore[misc]
+    assert (rk.stop - rk.start, rb.stop - rb.start) == (1, 4)  # the largest area, a line
+    rk, rb = largest_rectangle(ok, min_side=2)  # type: ignore[misc]
+    assert (rk.start, rk.stop, rb.start, rb.stop) == (6, 8, 1, 3)
+    assert ok[rk, rb].all()
+    assert largest_rectangle(np.eye(4, dtype=bool), min_side=2) is None  # no 2 x 2 block at all
+
+
 def _sweep(best: tuple[float, float]) -> SweepResult:
     return SweepResult(
         k_multipliers=(0.5, 1.0, 1.5),

@@ -48,12 +48,14 @@ from equigait.optimise.search import Progress
 WIDE_RANGE = BaseRange(k_multiplier=(0.25, 3.0), b_multiplier=(0.25, 4.0))
 
 
-def largest_rectangle(ok: np.ndarray) -> tuple[slice, slice] | None:
-    """Index ranges of the largest-area all-True rectangle of a small 2-D grid (ties: first found)."""
+def largest_rectangle(ok: np.ndarray, *, min_side: int = 1) -> tuple[slice, slice] | None:
+    """Index ranges of the largest-area all-True rectangle of a small 2-D grid with at least
+    `min_side` rows and columns (ties: first found); None if there is none. The calibration asks
+    for 2: a 1 x 4 line found first must not hide a 2 x 2 block of the same area."""
     best: tuple[int, tuple[slice, slice]] | None = None
     n, m = ok.shape
     for i0 in range(n):
-        for i1 in range(i0 + 1, n + 1):
+        for i1 in range(i0 + min_side, n + 1):
             rows = np.asarray(ok[i0:i1].all(axis=0))
             j = 0
             while j < m:
@@ -64,7 +66,7 @@ def largest_rectangle(ok: np.ndarray) -> tuple[slice, slice] | None:
                 while j1 < m and rows[j1]:
                     j1 += 1
                 area = (i1 - i0) * (j1 - j)
-                if best is None or area > best[0]:
+                if j1 - j >= min_side and (best is None or area > best[0]):
                     best = (area, (slice(i0, i1), slice(j, j1)))
                 j = j1
     return None if best is None else best[1]
@@ -163,14 +165,13 @@ def _calibrate(
             "the adult falls with every s-d double of the wide range; check the model", source=str(out_dir)
         )
     km, bm = np.array(sw.k_multipliers), np.array(sw.b_multipliers)
-    rect = largest_rectangle(moving)
-    assert rect is not None  # moving.any()
-    rk, rb = rect
-    if rk.stop - rk.start < 2 or rb.stop - rb.start < 2:
+    rect = largest_rectangle(moving, min_side=2)
+    if rect is None:
         raise InputError(
             "the adult moves on no 2 x 2 block of the wide s-d grid; the base range would be a line",
             source=str(out_dir),
         )
+    rk, rb = rect
     base_range = BaseRange(
         (float(km[rk.start]), float(km[rk.stop - 1])), (float(bm[rb.start]), float(bm[rb.stop - 1]))
     )
