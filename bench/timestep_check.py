@@ -13,10 +13,11 @@ the candidates whose fall flag the timestep changes.
 
     python bench/timestep_check.py [--ages 180,540,10000] [--candidates 24] [--cycles 4]
                                    [--spread 0.15] [--k-mult K --b-mult B] [--run DIR ...]
-                                   [--fitness FILE]
+                                   [--fitness FILE] [--calibration DIR]
 
 --fitness scores with a fitness file's weights (`equigait optimise --fitness`) instead of the
-defaults, e.g. to see which term's sensitivity to the timestep moves the ranking.
+defaults, e.g. to see which term's sensitivity to the timestep moves the ranking. --calibration
+starts from another calibration's base gait and gains (a folder `equigait calibrate --out` wrote).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sd_io import load_sd  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
+from run_walk import calibration_files  # noqa: E402
 from simulation import perturbed_seeds  # noqa: E402
 
 
@@ -56,6 +58,9 @@ def main() -> None:
     ap.add_argument("--k-mult", type=float, default=None)
     ap.add_argument("--b-mult", type=float, default=None)
     ap.add_argument("--fitness", type=Path, default=None, help="score with this fitness file's weights")
+    ap.add_argument(
+        "--calibration", type=Path, default=None, help="a calibration folder's base gait and range"
+    )
     args = ap.parse_args()
     args.gait_fitness = load_fitness(args.fitness).gait
 
@@ -70,7 +75,7 @@ def main() -> None:
     else:
         for age in (float(a) for a in args.ages.split(",")):
             spec = build_spec(age)
-            walk = default_walk(spec)
+            walk = default_walk(spec, **calibration_files(args.calibration))
             kp, kv = walk.kp, walk.kv
             if args.k_mult is not None or args.b_mult is not None:
                 k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
