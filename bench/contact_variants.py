@@ -157,7 +157,12 @@ def main() -> None:
         base_scores = None
         for name in args.variants.split(","):
             walk, wall = run(
-                spec, name, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=20.0, timestep=args.dt)
+                spec,
+                name,
+                [w.gait],
+                w.kp[None],
+                w.kv[None],
+                SimConfig(cycles=20.0, timestep=args.dt, nthread=1),
             )
             steps = 20.0 * w.gait.period_s / args.dt
             fell = bool(walk.fallen[0] or walk.diverged[0])

@@ -1,8 +1,8 @@
 """Does the runs' timestep rank gaits like a 0.5 ms reference? (printed figures, not a test)
 
 --dt is the timestep checked: the runs' own (OptimiseConfig.timestep, 1 ms) by default; 2 ms was
-the runs' timestep before 2026-12-19. Simulates the same perturbations of each horse's start gait (the shipped base gait moved to it by
-dynamic similarity) at both timesteps, on the gains the pipeline actually uses: the horse's own
+the runs' timestep before 2026-12-19. Simulates the same perturbations of each horse's start gait
+(the base gait, shipped or --calibration's, moved to it by dynamic similarity) at both timesteps, on the gains the pipeline actually uses: the horse's own
 mass-scaled defaults times the calibrated multipliers (or --k-mult / --b-mult), or a run's best
 gait and gains (--run DIR, ages taken from it). Compares the gait fitness GE minimises (with its
 credible-walk terms; fallen and diverged candidates rank last). Prints, per horse, the Spearman
@@ -104,13 +104,14 @@ def check(spec, gait, kp, kv, args) -> float:  # type: ignore[no-untyped-def]
     def score(m):  # type: ignore[no-untyped-def]  # higher is better: minus the gait fitness
         return -gait_fitness(m, args.gait_fitness, cycles=measured)
 
-    rho_score = spearmanr(score(coarse), score(fine)).statistic
+    score_c, score_f = score(coarse), score(fine)
+    rho_score = spearmanr(score_c, score_f).statistic
     rho_dist = spearmanr(coarse.distance_m, fine.distance_m).statistic
     falls_c, falls_f = coarse.fallen | coarse.diverged, fine.fallen | fine.diverged
-    top_c, top_f = set(np.argsort(-score(coarse))[:5]), set(np.argsort(-score(fine))[:5])
+    top_c, top_f = set(np.argsort(-score_c)[:5]), set(np.argsort(-score_f)[:5])
     # the ranking among the candidates that walk at both timesteps: apart from the fall boundary
     both = ~falls_c & ~falls_f
-    rho_walk = spearmanr(score(coarse)[both], score(fine)[both]).statistic if both.sum() > 2 else float("nan")
+    rho_walk = spearmanr(score_c[both], score_f[both]).statistic if both.sum() > 2 else float("nan")
     print(f"mean |duty dt - duty reference| = {np.abs(coarse.duty_factor - fine.duty_factor).mean():.4f}")
     print(
         f"age={spec.age_days:g} candidates={len(gaits)} spearman_score={rho_score:.3f} "
