@@ -28,7 +28,7 @@ from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from run_walk import calibration_files  # noqa: E402
+from run_walk import calibration_cone, calibration_files  # noqa: E402
 
 
 def main() -> None:
@@ -37,8 +37,11 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=20.0)
     ap.add_argument("--timesteps", default="0.002,0.001,0.0005")
     ap.add_argument("--calibration", type=Path, default=None)
+    ap.add_argument("--cone", default=None, help="friction cone (default: the calibration's own)")
     a = ap.parse_args()
     files = calibration_files(a.calibration)
+    cone = a.cone or calibration_cone(a.calibration)
+    print(f"cone={cone}")
     fit = GaitFitnessConfig()
     measured = int(round(a.cycles - SimConfig().warmup_cycles))  # as the searches count them
     walks = total = 0
@@ -52,7 +55,7 @@ def main() -> None:
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
         for dt in (float(x) for x in a.timesteps.split(",")):
             m = simulate(
-                spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=a.cycles, timestep=dt)
+                spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=a.cycles, timestep=dt, cone=cone)
             ).metrics
             fell = bool(m.fallen[0] or m.diverged[0])
             walks += not fell

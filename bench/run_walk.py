@@ -24,6 +24,17 @@ def calibration_files(calibration: Path | None) -> dict[str, Path]:
     }
 
 
+def calibration_cone(calibration: Path | None) -> str:
+    """The friction cone a calibration folder was made on (the shipped one's when None)."""
+    import tomllib
+
+    from equigait.io import data_path
+    from equigait.optimise.calibration_data import calibration_cone as cone_of
+
+    path = data_path("sd_base_range.toml") if calibration is None else calibration / "sd_base_range.toml"
+    return cone_of(tomllib.loads(path.read_text(encoding="utf-8")), str(path))
+
+
 def best_walk(run: Path) -> tuple[OptimiseConfig, Gait, np.ndarray, np.ndarray]:
     """config.json, best_gait.toml and best_sd.toml (kp, kv) of the run folder `run`."""
     cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))

@@ -41,7 +41,7 @@ from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sd_io import load_sd  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
-from run_walk import calibration_files  # noqa: E402
+from run_walk import calibration_cone, calibration_files  # noqa: E402
 from simulation import perturbed_seeds  # noqa: E402
 
 
@@ -61,6 +61,7 @@ def main() -> None:
     ap.add_argument(
         "--calibration", type=Path, default=None, help="a calibration folder's base gait and range"
     )
+    ap.add_argument("--cone", default=None, help="friction cone (default: the calibration's or run's own)")
     args = ap.parse_args()
     args.gait_fitness = load_fitness(args.fitness).gait
 
@@ -69,7 +70,9 @@ def main() -> None:
         import json
 
         for run in args.run:
-            age = float(json.loads((run / "config.json").read_text())["age_days"])
+            config = json.loads((run / "config.json").read_text())
+            age = float(config["age_days"])
+            args.cone = args.cone or config.get("cone", "pyramidal")
             kp, kv = load_sd(run / "best_sd.toml")
             horses.append((age, load_gait(run / "best_gait.toml"), kp, kv))
     else:
@@ -82,6 +85,8 @@ def main() -> None:
                 kp = k0 * (args.k_mult if args.k_mult is not None else walk.multipliers[0])
                 kv = b0 * (args.b_mult if args.b_mult is not None else walk.multipliers[1])
             horses.append((age, walk.gait, kp, kv))
+    args.cone = args.cone or calibration_cone(args.calibration)
+    print(f"cone={args.cone}")
     rhos = []
     for age, gait, kp, kv in horses:
         rhos.append(check(build_spec(age), gait, kp, kv, args))
@@ -94,7 +99,7 @@ def check(spec, gait, kp, kv, args) -> float:  # type: ignore[no-untyped-def]
     print(f"\n## {spec.age_days:g} d ({spec.mass_kg:.0f} kg)")
     for dt in (args.dt, args.reference_dt):
         start = time.perf_counter()
-        with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt)) as sim:
+        with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt, cone=args.cone)) as sim:
             results[dt] = sim.run(gaits, kp, kv).metrics
         print(f"dt {dt * 1e3:g} ms: {time.perf_counter() - start:.1f} s")
     coarse, fine = results[args.dt], results[args.reference_dt]

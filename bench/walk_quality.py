@@ -58,7 +58,7 @@ def main() -> None:
                 kv,
                 cycles=args.cycles,
                 froude=cfg.gait_fitness.froude,
-                base=SimConfig(timestep=cfg.timestep),
+                base=SimConfig(timestep=cfg.timestep, cone=cfg.cone),
                 sweep_on_edge=on_edge,
             )
             print(f"\n## {run}  (age {cfg.age_days:g} d, conformation {dict(cfg.conformation) or '-'})")

@@ -105,7 +105,10 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     assert main([*argv, "--calibration", str(tmp_path / "nowhere")]) == 2
     assert not (run / "config.json").exists()
     Pipeline(
-        OptimiseConfig(age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None)), run
+        OptimiseConfig(
+            age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None, "pyramidal")
+        ),
+        run,
     )
     config = json.loads((run / "config.json").read_text())
     assert config["base_range_file"] == str(user / "sd_base_range.toml")
@@ -170,7 +173,9 @@ def test_a_run_refuses_to_resume_on_another_calibration(
         (user / name).write_bytes(data_path(name).read_bytes())
     monkeypatch.setenv("EQUIGAIT_DATA_DIR", str(user))
     run = tmp_path / "run"
-    cfg = OptimiseConfig(age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None))
+    cfg = OptimiseConfig(
+        age_days=365.0, params=load_run_params(None, 1, 2), **calibration_fields(None, "pyramidal")
+    )
     Pipeline(cfg, run)  # writes config.json and the calibration's fingerprint, simulates nothing
     assert json.loads((run / CALIBRATION_FILE).read_text()) == {"sha256": fp}
     Pipeline(cfg, run)  # the same calibration resumes it

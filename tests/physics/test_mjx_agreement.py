@@ -148,17 +148,22 @@ def test_trajectories_match_before_the_first_flight(runs) -> None:  # type: igno
     assert np.abs(res.trajectory.hoof_force[0, :n] - ref.hoof_force[0, :n]).max() < 1.0  # N, of ~5 kN
 
 
-def test_one_step_and_sensors_match_c() -> None:
+@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
+def test_one_step_and_sensors_match_c(cone: str) -> None:
+    # both cones: the contact forces are decoded from constraint rows laid out differently by each
     jax, mjx = import_mjx()
     spec = build_spec(AGES[-1])
     w = default_walk(spec)
-    with BatchSimulator(spec, CONFIG) as c:
+    config = replace(CONFIG, cone=cone)
+    with BatchSimulator(spec, config) as c:
+        assert c.model.opt.cone == getattr(mujoco.mjtCone, f"mjCONE_{cone.upper()}")
         m = c.model
         set_gains(m, w.kp, w.kv)
         ctrl = c.control_table([w.gait], 1000)[0]
         layout, init = c.layout, c.initial_state
     with jax.enable_x64(True):
-        mm = mjx_model(spec, CONFIG)
+        mm = mjx_model(spec, config)
+        assert mm.opt.cone == c.model.opt.cone
         set_gains(mm, w.kp, w.kv)
         mx = mjx.put_model(mm)
         step = jax.jit(lambda dx: mjx.step(mx, dx))

@@ -130,6 +130,7 @@ HERD_FLAGS = {
     "HerdConfig.budget": "--budget",
     "HerdConfig.backend": "--backend",
     "HerdConfig.timestep": "--timestep",
+    "HerdConfig.cone": "--cone",
     "HerdConfig.selection_candidates": "--selection-candidates",
     "HerdConfig.score_frictions": "--score-frictions",
     "run_herd.executor": "--executor",

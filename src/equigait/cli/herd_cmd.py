@@ -17,6 +17,7 @@ from equigait.cli.options import (
     Growth,
     OldBreed,
     OldBudget,
+    RunCone,
     RunTimestep,
     ScoreFrictions,
     SelectionCandidates,
@@ -72,17 +73,20 @@ def herd_config(
     selection_candidates: int = 24,
     selection_walk_checks: bool = True,
     score_frictions: str | None = None,
+    cone: str = "pyramidal",
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
     from equigait.export.bundle import parse_formats
     from equigait.fitness.config_file import load_fitness
     from equigait.herd import HerdConfig, load_variation, parse_ages
-    from equigait.optimise.calibration_data import calibration_files
+    from equigait.optimise.calibration_data import calibration_files, load_base_range
 
     if count < 1:
         raise InputError(f"expected a whole number of horses >= 1, got {count}", source="--count")
     growth = load_growth(breed)
+    files = calibration_files(calibration)
+    load_base_range(files[0] if files else None, cone=cone)  # made on the herd's cone
     return HerdConfig(
         count=count,
         ages=parse_ages(ages, growth.youngest_age_days),
@@ -96,11 +100,12 @@ def herd_config(
         sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
-        calibration=(str(files[0]), str(files[1])) if (files := calibration_files(calibration)) else None,
+        calibration=(str(files[0]), str(files[1])) if files else None,
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
         timestep=float(timestep),
         score_frictions=parse_frictions(score_frictions),
+        cone=cone,
     )
 
 
@@ -162,6 +167,7 @@ def herd_command(
     backend: Backend = "mujoco",
     timestep: RunTimestep = 0.001,
     score_frictions: ScoreFrictions = None,
+    cone: RunCone = "pyramidal",
     breed: OldBreed = None,
     budget: OldBudget = None,
 ) -> None:
@@ -188,6 +194,7 @@ def herd_command(
             backend=backend,
             timestep=timestep,
             score_frictions=score_frictions,
+            cone=cone,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR

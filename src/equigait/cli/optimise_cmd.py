@@ -31,6 +31,7 @@ from equigait.cli.options import (
     Growth,
     Params,
     Population,
+    RunCone,
     RunTimestep,
     ScoreFrictions,
     Seed,
@@ -63,11 +64,12 @@ def load_run_params(params: Path | None, generations: int | None, population: in
     return p
 
 
-def calibration_fields(directory: Path | None) -> dict[str, Any]:
-    """OptimiseConfig's base_range_file / base_gait_file: a user calibration, or {} for the shipped one."""
-    from equigait.optimise.calibration_data import calibration_files
+def calibration_fields(directory: Path | None, cone: str) -> dict[str, Any]:
+    """OptimiseConfig's base_range_file / base_gait_file ({}: shipped), made on the run's cone (checked)."""
+    from equigait.optimise.calibration_data import calibration_files, load_base_range
 
     files = calibration_files(directory)
+    load_base_range(None if files is None else files[0], cone=cone)
     return {} if files is None else {"base_range_file": str(files[0]), "base_gait_file": str(files[1])}
 
 
@@ -138,6 +140,7 @@ def optimise_command(
     backend: Backend = "mujoco",
     score_frictions: ScoreFrictions = None,
     timestep: RunTimestep = 0.001,
+    cone: RunCone = "pyramidal",
 ) -> None:
     """Find spring-damper constants and a gait that walk a horse of this age (paper Fig. 2)."""
     from rich.console import Console
@@ -173,7 +176,8 @@ def optimise_command(
         backend=backend,
         score_frictions=parse_frictions(score_frictions),
         timestep=float(timestep),
-        **calibration_fields(calibration),
+        cone=cone,
+        **calibration_fields(calibration, cone),
     )
     with flag_errors(AGE_FLAGS):
         cfg.horse.spec()  # a horse too young for the growth file is named before anything is written
@@ -231,7 +235,8 @@ def print_result(console, result: dict, out: Path) -> None:  # type: ignore[no-u
         "model.xml + motion.npz"
     )
     engine = "" if result.get("backend", "mujoco") == "mujoco" else f" --backend {result['backend']}"
-    engine += f" --timestep {result.get('timestep', LEGACY_TIMESTEP_S):g}"  # the run's own
+    engine += f" --timestep {result.get('timestep', LEGACY_TIMESTEP_S):g}"  # the run's own, and its cone:
+    engine += f" --cone {result['cone']}" if result.get("cone", "pyramidal") != "pyramidal" else ""
     console.print(
         f"play it: equigait simulate --age {result['age_days']:g} --gait {out / 'best_gait.toml'} "
         f"--sd {out / 'best_sd.toml'}{engine}; deliver it: equigait export {out}, equigait render {out} --out walk.mp4"
@@ -263,6 +268,7 @@ def calibrate_command(
     workers: Workers = None,
     address: Address = None,
     timestep: RunTimestep = 0.001,
+    cone: RunCone = "pyramidal",
     start_gait: Annotated[
         Path | None,
         typer.Option(
@@ -310,6 +316,7 @@ def calibrate_command(
                 nthread=nthread,
                 progress=bars,
                 timestep=float(timestep),
+                cone=cone,
                 start_gait=start,
                 validation_cycles=float(validation_cycles),
                 selection_candidates=selection_candidates,
@@ -323,7 +330,7 @@ def calibrate_command(
             ex.close()
     console = Console(stderr=True)
     command = f"equigait calibrate --rounds {rounds} --seed {seed} --cycles {cycles:g} --write-data"
-    command += f" --timestep {timestep:g}"
+    command += f" --timestep {timestep:g}" + (f" --cone {cone}" if cone != "pyramidal" else "")
     if validation_cycles != 20.0:
         command += f" --validation-cycles {validation_cycles:g}"
     if selection_candidates != 24:

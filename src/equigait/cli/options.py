@@ -203,6 +203,25 @@ RunTimestep = Annotated[
     ),
 ]
 
+RunCone = Annotated[
+    str,
+    typer.Option(
+        "--cone",
+        help="Friction cone of every simulation: pyramidal (MuJoCo's default, every run before 2026-12-24) or "
+        "elliptic (Coulomb's circle: the hooves slide less). A search needs a calibration made on the same "
+        "cone (`equigait calibrate --cone elliptic`, then --calibration).",
+        callback=lambda value: parse_cone(value),  # checked while parsing: a bad one writes nothing
+    ),
+]
+
+
+def parse_cone(text: str) -> str:
+    from equigait.physics.sim_config import CONES
+
+    if text not in CONES:
+        raise InputError(f"expected one of {', '.join(CONES)}, got {text!r}", source="--cone")
+    return text
+
 
 def parse_frictions(text: str | None) -> tuple[float, ...]:
     """'0.6,1.2' -> (0.6, 1.2); None -> () (the nominal floor only)."""

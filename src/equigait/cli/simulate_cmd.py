@@ -71,6 +71,14 @@ def simulate_cmd(
             "--friction", help="Hoof-floor sliding friction coefficient (default 0.8, an estimate)."
         ),
     ] = None,
+    cone: Annotated[
+        str,
+        typer.Option(
+            "--cone",
+            help="Friction cone: pyramidal (the default, every run's) or elliptic (Coulomb's circle; "
+            "needs a base gait calibrated on it, `equigait calibrate --cone elliptic`).",
+        ),
+    ] = "pyramidal",
     kick: Annotated[
         str | None,
         typer.Option("--kick", help="DV@CYCLE: change the horse's lateral velocity by DV m/s at that cycle."),
@@ -120,6 +128,7 @@ def simulate_cmd(
         "SimConfig.cycles": "--cycles",
         "SimConfig.timestep": "--timestep",
         "SimConfig.friction": "--friction",
+        "SimConfig.cone": "--cone",
         "SimConfig.kick_cycle": "--kick",
         "SimConfig.push_cycle": "--push",
         "SimConfig.backend": "--backend",
@@ -129,6 +138,7 @@ def simulate_cmd(
             cycles=cycles,
             timestep=timestep,
             friction=DEFAULT_FRICTION if friction is None else friction,
+            cone=cone,
             kick_mps=kick_v,
             kick_cycle=kick_c,
             push_n=push_v,

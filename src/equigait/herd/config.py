@@ -35,6 +35,7 @@ from equigait.optimise.config import (
     check_score_frictions,
 )
 from equigait.physics.mjx_backend import BACKENDS
+from equigait.physics.sim_config import CONES, DEFAULT_CONE
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)
@@ -61,6 +62,7 @@ class HerdConfig:
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
     timestep: float = TIMESTEP_S  # every horse's physics timestep (OptimiseConfig.timestep)
     score_frictions: tuple[float, ...] = ()  # floors every horse's search scores on (OptimiseConfig)
+    cone: str = DEFAULT_CONE  # every horse's friction cone (OptimiseConfig.cone)
 
     def __post_init__(self) -> None:
         check_herd(self)
@@ -89,6 +91,7 @@ class HerdConfig:
             backend=self.backend,
             timestep=self.timestep,
             score_frictions=self.score_frictions,
+            cone=self.cone,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -123,6 +126,8 @@ class HerdConfig:
             **({"selection_walk_checks": True} if self.selection_walk_checks else {}),
             # only when set, as for the calibration
             **({"score_frictions": list(self.score_frictions)} if self.score_frictions else {}),
+            # herds made before the option simulated the pyramidal cone
+            **({"cone": self.cone} if self.cone != DEFAULT_CONE else {}),
         }
 
 
@@ -190,6 +195,8 @@ def check_herd(cfg: HerdConfig) -> None:
         cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
     )
     check_score_frictions(cfg.score_frictions, field="HerdConfig.score_frictions")
+    if cfg.cone not in CONES:
+        raise InputError(f"expected one of {', '.join(CONES)}, got {cfg.cone!r}", source="HerdConfig.cone")
 
 
 def check_out_dir(out: Path, cfg: HerdConfig) -> None:

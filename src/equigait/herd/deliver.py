@@ -33,7 +33,7 @@ from equigait.optimise.horse import HorseRef
 from equigait.physics.model import GRAVITY, build_mjcf
 from equigait.physics.rollout import simulate
 from equigait.physics.sd_io import load_sd
-from equigait.physics.sim_config import SimConfig
+from equigait.physics.sim_config import DEFAULT_CONE, SimConfig
 
 # Files of a finished run the delivery is made from.
 SOURCES = ("config.json", "result.json", "best_gait.toml", "best_sd.toml")
@@ -158,10 +158,12 @@ def record_motion(run_dir: str | Path, horse_id: str | None = None) -> tuple[str
     spec = horse.spec()
     gait = load_gait(run / "best_gait.toml")
     kp, kv = load_sd(run / "best_sd.toml")
-    # the run's own timestep (config.json leaves out the 2 ms of runs made before the setting)
+    # the run's own timestep and cone (config.json leaves out the 2 ms and the pyramidal cone of runs
+    # made before the settings)
     sim = SimConfig(
         cycles=float(result["validation_cycles"]),
         timestep=float(config.get("timestep", LEGACY_TIMESTEP_S)),
+        cone=str(config.get("cone", DEFAULT_CONE)),
         nthread=1,
         frame_rate=FPS,
     )
@@ -172,7 +174,7 @@ def record_motion(run_dir: str | Path, horse_id: str | None = None) -> tuple[str
     metrics = res.metrics.candidate(0)
     if not np.all(np.isfinite(qpos)):
         raise EquigaitError(f"{run}: the best gait's simulation diverged (non-finite joint positions)")
-    mjcf = build_mjcf(spec, kp=kp, kv=kv, timestep=sim.timestep)
+    mjcf = build_mjcf(spec, kp=kp, kv=kv, timestep=sim.timestep, cone=sim.cone)
     model = mujoco.MjModel.from_xml_string(mjcf)
     # The last whole cycle: the most settled one, after the start-up ramp and the warm-up cycles
     # (the validation run is at least 2 cycles long).

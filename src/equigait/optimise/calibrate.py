@@ -44,6 +44,7 @@ from equigait.optimise.config import (
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
+from equigait.physics.sim_config import DEFAULT_CONE
 
 WIDE_RANGE = BaseRange(k_multiplier=(0.25, 3.0), b_multiplier=(0.25, 4.0))
 
@@ -78,6 +79,7 @@ class Calibration:
     base_gait: Gait
     best_fitness: float
     sd_multipliers: tuple[float, float]
+    cone: str = DEFAULT_CONE  # the friction cone it was made on (a search must use the same)
 
 
 def calibrate(
@@ -93,6 +95,7 @@ def calibrate(
     seed_walk: Gait | None = None,
     start_gait: Gait | None = None,
     timestep: float = TIMESTEP_S,
+    cone: str = DEFAULT_CONE,
     validation_cycles: float = VALIDATION_CYCLES,
     selection_candidates: int = SELECTION_CANDIDATES,
     selection_walk_checks: bool = True,
@@ -103,7 +106,7 @@ def calibrate(
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
     first round's centre instead, e.g. an earlier calibration's base gait to go on from;
-    `timestep`: of every simulation of the calibration (OptimiseConfig.timestep);
+    `timestep`, `cone`: of every simulation of the calibration (OptimiseConfig's);
     `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
     selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
     every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
@@ -119,6 +122,7 @@ def calibrate(
         sweep_k_steps=11,
         sweep_b_steps=4,
         timestep=timestep,
+        cone=cone,
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
@@ -211,7 +215,7 @@ def _calibrate(
                 parse_phenotype(o.best_phenotype), limb_phases=gait.limb_phases, fallback=best_gait
             )
     gait = replace(best_gait, name="base_gait")
-    result = Calibration(base_range, gait, float(best), (float(sw.best[0]), float(sw.best[1])))
+    result = Calibration(base_range, gait, float(best), (float(sw.best[0]), float(sw.best[1])), cone=cfg.cone)
     write_json(
         out_dir / "calibration.json",
         {
@@ -225,6 +229,7 @@ def _calibrate(
             "round_selections": chosen,
             "cycles": cycles,
             "seed": seed,
+            "cone": cfg.cone,
         },
     )
     return result
@@ -247,6 +252,7 @@ def base_range_toml(c: Calibration, *, command: str) -> str:
             "[calibration]",
             f"sd_multipliers = [{c.sd_multipliers[0]!r}, {c.sd_multipliers[1]!r}]  # the most stable double",
             f"base_gait_fitness = {c.best_fitness!r}",
+            f'cone = "{c.cone}"  # the friction cone it was made on; a search must use the same',
             "",
         ]
     )

@@ -22,6 +22,7 @@ from equigait.errors import InputError
 from equigait.gait import Gait
 from equigait.gait.io import gait_to_toml, load_gait
 from equigait.io import data_path  # re-exported for callers that import it from here
+from equigait.physics.sim_config import CONES, DEFAULT_CONE
 
 BASE_RANGE_FILE = "sd_base_range.toml"
 BASE_GAIT_FILE = "base_gait.toml"
@@ -49,18 +50,37 @@ def _pair(doc: dict[str, object], key: str, source: str) -> tuple[float, float]:
     return float(v[0]), float(v[1])
 
 
-def load_base_range(path: Path | None = None) -> BaseRange:
+def load_base_range(path: Path | None = None, *, cone: str | None = None) -> BaseRange:
+    """The s-d base range; `cone` given: the friction cone the run simulates, which must be the one
+    the calibration was made on (`[calibration] cone`, absent: pyramidal, the cone of every
+    calibration made before the setting), since its range and base gait were found on that cone."""
     p = path or data_path(BASE_RANGE_FILE)
     try:
         doc = tomllib.loads(p.read_text(encoding="utf-8"))
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", source=str(p)) from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"not valid TOML: {exc}", source=str(p)) from None
     table = doc.get("base_range")
     if not isinstance(table, dict):
         raise InputError("missing [base_range] table", source=str(p))
+    made_on = calibration_cone(doc, str(p))
+    if cone is not None and cone != made_on:
+        raise InputError(
+            f"calibration.cone: this calibration was made on the {made_on} friction cone, the run simulates "
+            f"the {cone} one; run with --cone {made_on} or give --calibration a folder made with "
+            f"`equigait calibrate --cone {cone}`",
+            source=str(p),
+        )
     return BaseRange(_pair(table, "k_multiplier", str(p)), _pair(table, "b_multiplier", str(p)))
+
+
+def calibration_cone(doc: dict[str, object], source: str) -> str:
+    table = doc.get("calibration")
+    cone = table.get("cone", DEFAULT_CONE) if isinstance(table, dict) else DEFAULT_CONE
+    if cone not in CONES:
+        raise InputError(f"calibration.cone: expected one of {', '.join(CONES)}, got {cone!r}", source=source)
+    return str(cone)
 
 
 def load_sd_multipliers(path: Path | None = None) -> tuple[float, float]:

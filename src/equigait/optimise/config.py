@@ -22,7 +22,7 @@ from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.ge import GEParams
 from equigait.optimise.horse import HorseRef
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import DEFAULT_FRICTION, MAX_FRICTION
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION, MAX_FRICTION
 
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
@@ -45,6 +45,7 @@ OMITTED_AT_DEFAULT = {
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
     "timestep": LEGACY_TIMESTEP_S,
+    "cone": DEFAULT_CONE,
 }
 # the same for the gait fitness's settings added after run folders existed (config.json's
 # `gait_fitness`): the hind-load term came on 2026-12-23, off by default at first (on since the base
@@ -118,6 +119,10 @@ class OptimiseConfig:
     # or fall once integrated finely. It costs about twice the physics. The final selection's
     # timestep checks use only its timesteps finer than this one.
     timestep: float = TIMESTEP_S
+    # MuJoCo's friction cone of every simulation of the run (physics/sim_config.py: pyramidal, the
+    # square inside Coulomb's circle, or elliptic, the circle). A search starts from a calibration,
+    # so the calibration must have been made on the same cone (Pipeline checks it).
+    cone: str = DEFAULT_CONE
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:
@@ -136,6 +141,8 @@ class OptimiseConfig:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
         check_score_frictions(self.score_frictions, field="--score-frictions")
         limits.check_timestep(self.timestep, field="--timestep")
+        if self.cone not in CONES:
+            raise InputError(f"--cone: expected one of {', '.join(CONES)}, got {self.cone!r}")
         limits.check_count(
             self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
         )

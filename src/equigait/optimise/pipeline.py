@@ -82,12 +82,13 @@ class Pipeline:
         self.executor = executor
         self.progress = progress
         self.sim = SimConfig(
-            cycles=config.cycles, timestep=config.timestep, nthread=nthread, backend=config.backend
-        )
+            cycles=config.cycles, timestep=config.timestep, nthread=nthread, backend=config.backend,
+            cone=config.cone,
+        )  # fmt: skip
         self.sim_validation = replace(self.sim, cycles=config.validation_cycles)
         self.spec = config.horse.spec()
         self.base_range = base_range or cal.load_base_range(
-            Path(config.base_range_file) if config.base_range_file else None
+            Path(config.base_range_file) if config.base_range_file else None, cone=config.cone
         )
         if base_gait is None:
             base_gait = cal.load_base_gait(Path(config.base_gait_file) if config.base_gait_file else None)

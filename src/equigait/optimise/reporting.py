@@ -120,6 +120,7 @@ def write_result(
         "optimiser": cfg.optimiser,
         "backend": cfg.backend,
         "timestep": cfg.timestep,
+        "cone": cfg.cone,
         "seed": cfg.seed,
         "mass_kg": spec.mass_kg,
         "hip_height_m": spec.hip_height_m,

@@ -20,8 +20,8 @@ What MJX lacks, and what this backend does instead (MJX 3.17 with MuJoCo 4.0.1; 
   each sole, world frame, and the force-weighted contact centroid): `put_model` refuses them. The
   MJX model reduces them with "none" (same dimension and address, so sensordata keeps its layout)
   and their six columns are overwritten with the same quantity computed in JAX from MJX's contact
-  data (`mjx_model.hoof_wrench`): per contact, the contact-frame force decoded from the pyramidal constraint
-  forces (`contact_force_dim`), rotated to the world frame (the floor is geom1, so it is the force
+  data (`mjx_model.hoof_wrench`): per contact, the contact-frame force decoded from the constraint
+  forces of either friction cone (`contact_force_dim`), rotated to the world frame (the floor is geom1, so it is the force
   on the hoof), summed over the hoof's contacts, and the contact points averaged with each
   contact's force magnitude as weight (zeros without contact). On C MuJoCo this reconstruction
   equals the netforce sensor to 1e-15 over a walk (checked while building this).
@@ -32,7 +32,7 @@ What MJX lacks, and what this backend does instead (MJX 3.17 with MuJoCo 4.0.1; 
   spheres of radius CORNER_RADIUS_M at its bottom corners (same contact points to 1e-6 m, same
   friction, condim, solref/solimp, mass 0; the box stays, not colliding). One step from the same
   state then matches C to ~1e-6 relative in the contact forces (tests/physics/test_mjx_agreement.py).
-- Touch sensors, frame sensors (xbody), jointpos/jointvel/actuatorfrc, the pyramidal friction cone,
+- Touch sensors, frame sensors (xbody), jointpos/jointvel/actuatorfrc, both friction cones,
   the Newton solver and the implicitfast integrator are supported as they are: a step without
   contact matches C to 1e-14. SimConfig.integrator "implicit" is not in MJX and raises an error.
 - Divergence: C MuJoCo flags an unstable step and resets (the time column then stops advancing);

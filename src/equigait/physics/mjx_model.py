@@ -69,7 +69,9 @@ def mjx_model(spec: Any, config: SimConfig) -> mujoco.MjModel:
     from equigait.physics.model import build_mjcf
     from equigait.physics.rollout import set_ground_friction
 
-    root = ET.fromstring(build_mjcf(spec, timestep=config.timestep, friction=config.friction))
+    root = ET.fromstring(
+        build_mjcf(spec, timestep=config.timestep, friction=config.friction, cone=config.cone)
+    )
     r = CORNER_RADIUS_M
     for hoof in names.HOOVES:
         body = root.find(f".//body[@name='{names.hoof_body(hoof)}']")

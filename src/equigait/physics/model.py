@@ -28,7 +28,7 @@ import numpy as np
 
 from equigait.anatomy import names
 from equigait.anatomy.spec import HorseSpec, SegmentSpec
-from equigait.physics.sim_config import DEFAULT_FRICTION
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION
 
 STAND_KEY = "stand"
 ROOT_JOINT = "root"
@@ -98,9 +98,10 @@ def build_model(
     kv: np.ndarray | None = None,
     timestep: float = 0.002,
     friction: float = DEFAULT_FRICTION,
+    cone: str = DEFAULT_CONE,
 ) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(
-        build_mjcf(spec, kp=kp, kv=kv, timestep=timestep, friction=friction)
+        build_mjcf(spec, kp=kp, kv=kv, timestep=timestep, friction=friction, cone=cone)
     )
 
 
@@ -111,13 +112,17 @@ def build_mjcf(
     kv: np.ndarray | None = None,
     timestep: float = 0.002,
     friction: float = DEFAULT_FRICTION,
+    cone: str = DEFAULT_CONE,
 ) -> str:
     """MJCF text of the horse; kp/kv default to default_gains(spec); `friction` is the hoof-floor
-    sliding friction (floor and soles; see physics/sim_config.py for the default's source)."""
+    sliding friction (floor and soles) and `cone` MuJoCo's friction cone, pyramidal or elliptic
+    (physics/sim_config.py says why each default)."""
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be > 0 s, got {timestep}")
     if not (math.isfinite(friction) and friction > 0):
         raise ValueError(f"friction must be > 0, got {friction}")
+    if cone not in CONES:
+        raise ValueError(f"cone must be pyramidal or elliptic, got {cone!r}")
     dkp, dkv = default_gains(spec)
     kp_a, kv_a = _gain_arrays(dkp if kp is None else kp, dkv if kv is None else kv, len(names.joint_names()))
     armature = dict(zip(names.joint_names(), dkp / OMEGA_ARMATURE**2, strict=True))
@@ -130,7 +135,7 @@ def build_mjcf(
         timestep=_f(timestep),
         integrator="implicitfast",
         solver="Newton",
-        cone="pyramidal",
+        cone=cone,
         gravity=f"0 0 {-GRAVITY}",
     )
     ET.SubElement(

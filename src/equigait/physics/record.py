@@ -1,11 +1,12 @@
 """`--record DIR`: the exact model simulated and every step of the run, for any MuJoCo user.
 
 DIR/model.xml loads in plain MuJoCo (`mujoco.MjModel.from_xml_path`) with the run's timestep,
-integrator, friction and gains; DIR/trajectory.npz holds `time` (T,), `qpos` (T, nq), `qvel`
+integrator, friction, friction cone and gains; DIR/trajectory.npz holds `time` (T,), `qpos` (T, nq), `qvel`
 (T, nv), `ctrl` (T, nu) and `hoof_force` (T, 4, 3) (world-frame ground reaction force on each
 hoof's sole, order LF, RF, LH, RH), sample k at time k dt, up to the end of the measured window.
-Setting qpos/qvel of a sample and calling `mj_forward` reproduces every sensor, so each metric can
-be recomputed from the file. Plain arrays only (no pickle).
+Setting qpos/qvel of a sample and calling `mj_forward` reproduces every sensor (with the elliptic cone, to its Newton solve's tolerance:
+~1e-5 of a contact force, measured; the run had the solver's warm start), so each metric can be
+recomputed from the file. Plain arrays only (no pickle).
 """
 
 from __future__ import annotations
@@ -30,7 +31,9 @@ def write_recording(
         raise ValueError("the run was not recorded (record_trajectory=True)")
     try:
         out.mkdir(parents=True, exist_ok=True)
-        xml = build_mjcf(spec, kp=kp, kv=kv, timestep=config.timestep, friction=config.friction)
+        xml = build_mjcf(
+            spec, kp=kp, kv=kv, timestep=config.timestep, friction=config.friction, cone=config.cone
+        )
         xml = xml.replace('integrator="implicitfast"', f'integrator="{config.integrator}"')
         (out / "model.xml").write_text(xml, encoding="utf-8")
         n = int(traj.end[0]) + 1
@@ -47,6 +50,7 @@ def write_recording(
             "timestep": config.timestep,
             "integrator": config.integrator,
             "friction": config.friction,
+            "cone": config.cone,
             "kick_mps": config.kick_mps,
             "kick_cycle": config.kick_cycle,
             "push_n": config.push_n,

@@ -113,11 +113,13 @@ class BatchSimulator:
         else:
             from equigait.physics.model import build_model
 
-            base = build_model(spec_or_model, timestep=self.config.timestep, friction=self.config.friction)
+            c = self.config
+            base = build_model(spec_or_model, timestep=c.timestep, friction=c.friction, cone=c.cone)
             mass_kg = mass_kg if mass_kg is not None else float(spec_or_model.mass_kg)
             hip_height_m = hip_height_m if hip_height_m is not None else float(spec_or_model.hip_height_m)
         base.opt.timestep = self.config.timestep
         base.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{self.config.integrator.upper()}")
+        base.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{self.config.cone.upper()}")
         set_ground_friction(base, self.config.friction)
         self.model = base
         self.joints = names.joint_names()

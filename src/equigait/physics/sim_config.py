@@ -22,6 +22,12 @@ Policy (why each default):
   hoof-ground friction of shod and unshod hooves on concrete, tarmac and rubber and found bare
   hooves grip hard surfaces better than shod ones; their values were not available here, so 0.8 is
   an estimate, and every walk is also checked at 0.6 (`bench/walk_quality.py`).
+- Friction cone: `cone` "pyramidal" (the default, every run so far) or "elliptic". MuJoCo's
+  pyramidal cone (condim 3) bounds |f_t1| + |f_t2| <= mu f_n, a square inside Coulomb's circle
+  |f_t| <= mu f_n, which is what the elliptic cone imposes. Measured (bench/results/
+  contact_solver_2026-12-24.md): elliptic hooves slide 0.3-0.9 cm less per stance, but a search
+  needs a base gait and s-d range calibrated on the same cone (`equigait calibrate --cone`): on
+  the pyramidal calibration its walks lose must-show checks (32/40 against 36/40).
 - Perturbations (robustness checks, off by default): `kick_mps` changes the whole horse's lateral
   (world y) velocity by that much at the start of cycle `kick_cycle` (a force m_i dv / dt on every
   body for one step); `push_n` pushes the trunk sideways with that force for `push_duration_s`
@@ -43,6 +49,8 @@ def default_nthread() -> int:
 
 
 DEFAULT_FRICTION = 0.8  # [ESTIMATE], see the module docstring
+DEFAULT_CONE = "pyramidal"
+CONES = ("pyramidal", "elliptic")
 MAX_CYCLES = limits.MAX_CYCLES
 MAX_FRICTION = 5.0
 MAX_KICK_MPS = 5.0
@@ -64,6 +72,7 @@ class SimConfig:
     debounce_s: float = 0.02
     frame_rate: float = 30.0  # frames per second of recorded qpos for exporters
     friction: float = DEFAULT_FRICTION
+    cone: str = DEFAULT_CONE
     kick_mps: float = 0.0
     kick_cycle: float = 2.0
     push_n: float = 0.0
@@ -103,6 +112,8 @@ class SimConfig:
             raise ValueError(
                 f"SimConfig.integrator must be implicitfast/implicit/euler/rk4, got {self.integrator!r}"
             )
+        if self.cone not in CONES:
+            raise ValueError(f"SimConfig.cone must be pyramidal or elliptic, got {self.cone!r}")
         if self.backend not in ("mujoco", "mjx"):
             raise ValueError(f"SimConfig.backend must be mujoco or mjx, got {self.backend!r}")
         if self.nthread < 0:
