@@ -24,6 +24,7 @@ touchdown per hoof per cycle (within 0.05): the must-show checks these levers ar
 plus the two they most often break. Printed figures, one row per lever and age.
 
     python bench/gait_levers.py [--ages 10000,700,365] [--cycles 20] [--levers base,warp:0.04:0.02,...]
+        [--calibration DIR] [--cone pyramidal|elliptic]
 
 Last line: `levers_passing=<rows that pass>/<rows>` (the base rows included).
 """
@@ -31,7 +32,9 @@ Last line: `levers_passing=<rows that pass>/<rows>` (the base rows included).
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -44,6 +47,9 @@ from equigait.gait.fourier import fit_curves
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_walk import calibration_cone, calibration_files  # noqa: E402
 
 SEED_STANCE = 0.62  # walk_curves.md: the stance is curve phase [0, 0.62)
 WARP_SAMPLES = 256
@@ -111,7 +117,13 @@ def main() -> None:
     ap.add_argument("--ages", default="10000,700,365")
     ap.add_argument("--cycles", type=float, default=20.0)
     ap.add_argument("--levers", default=DEFAULT_LEVERS)
+    ap.add_argument(
+        "--calibration", type=Path, default=None, help="a calibration folder's base gait and range"
+    )
+    ap.add_argument("--cone", default=None, help="friction cone (default: the calibration's own)")
     a = ap.parse_args()
+    cone = a.cone or calibration_cone(a.calibration)
+    print(f"cone={cone}")
     levers = a.levers.split(",")
     fit = GaitFitnessConfig()
     passing = rows = 0
@@ -121,7 +133,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     for age in (float(x) for x in a.ages.split(",")):
         spec = build_spec(age)
-        w = default_walk(spec)
+        w = default_walk(spec, **calibration_files(a.calibration))
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
         played = [apply(lv, w.gait, w.kp) for lv in levers]
         m = simulate(
@@ -129,7 +141,7 @@ def main() -> None:
             [g for g, _ in played],
             np.stack([k for _, k in played]),
             np.repeat(w.kv[None], len(levers), axis=0),
-            SimConfig(cycles=a.cycles, timestep=0.001),
+            SimConfig(cycles=a.cycles, timestep=0.001, cone=cone),
         ).metrics
         for i, lv in enumerate(levers):
             fell = bool(m.fallen[i] or m.diverged[i])

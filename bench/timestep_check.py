@@ -34,14 +34,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import build_spec  # noqa: E402
 from equigait.fitness import gait_fitness  # noqa: E402
 from equigait.fitness.config_file import load_fitness  # noqa: E402
-from equigait.gait.io import load_gait  # noqa: E402
 from equigait.optimise.config import TIMESTEP_S  # noqa: E402
 from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.model import default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
-from equigait.physics.sd_io import load_sd  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
-from run_walk import calibration_cone, calibration_files  # noqa: E402
+from run_walk import best_walk, calibration_cone, calibration_files  # noqa: E402
 from simulation import perturbed_seeds  # noqa: E402
 
 
@@ -67,14 +65,10 @@ def main() -> None:
 
     horses = []
     if args.run:
-        import json
-
         for run in args.run:
-            config = json.loads((run / "config.json").read_text())
-            age = float(config["age_days"])
-            args.cone = args.cone or config.get("cone", "pyramidal")
-            kp, kv = load_sd(run / "best_sd.toml")
-            horses.append((age, load_gait(run / "best_gait.toml"), kp, kv))
+            cfg, gait, kp, kv = best_walk(run)  # the run's own horse (its conformation too) and cone
+            args.cone = args.cone or cfg.cone
+            horses.append((cfg.horse.spec(), gait, kp, kv))
     else:
         for age in (float(a) for a in args.ages.split(",")):
             spec = build_spec(age)
@@ -84,12 +78,12 @@ def main() -> None:
                 k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
                 kp = k0 * (args.k_mult if args.k_mult is not None else walk.multipliers[0])
                 kv = b0 * (args.b_mult if args.b_mult is not None else walk.multipliers[1])
-            horses.append((age, walk.gait, kp, kv))
+            horses.append((spec, walk.gait, kp, kv))
     args.cone = args.cone or calibration_cone(args.calibration)
     print(f"cone={args.cone}")
     rhos = []
-    for age, gait, kp, kv in horses:
-        rhos.append(check(build_spec(age), gait, kp, kv, args))
+    for spec, gait, kp, kv in horses:
+        rhos.append(check(spec, gait, kp, kv, args))
     print(f"horses={len(rhos)} min_spearman_score={min(rhos):.3f}")
 
 
