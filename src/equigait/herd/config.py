@@ -35,7 +35,7 @@ from equigait.optimise.config import (
     check_score_frictions,
 )
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import CONES, DEFAULT_CONE
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, LEGACY_CONE
 
 CONFIG_FILE = "herd_config.json"
 DEFAULT_AGES = (120.0, 2000.0)
@@ -127,7 +127,7 @@ class HerdConfig:
             # only when set, as for the calibration
             **({"score_frictions": list(self.score_frictions)} if self.score_frictions else {}),
             # herds made before the option simulated the pyramidal cone
-            **({"cone": self.cone} if self.cone != DEFAULT_CONE else {}),
+            **({"cone": self.cone} if self.cone != LEGACY_CONE else {}),
         }
 
 

@@ -33,7 +33,7 @@ from equigait.optimise.horse import HorseRef
 from equigait.physics.model import GRAVITY, build_mjcf
 from equigait.physics.rollout import simulate
 from equigait.physics.sd_io import load_sd
-from equigait.physics.sim_config import DEFAULT_CONE, SimConfig
+from equigait.physics.sim_config import LEGACY_CONE, SimConfig
 
 # Files of a finished run the delivery is made from.
 SOURCES = ("config.json", "result.json", "best_gait.toml", "best_sd.toml")
@@ -163,7 +163,7 @@ def record_motion(run_dir: str | Path, horse_id: str | None = None) -> tuple[str
     sim = SimConfig(
         cycles=float(result["validation_cycles"]),
         timestep=float(config.get("timestep", LEGACY_TIMESTEP_S)),
-        cone=str(config.get("cone", DEFAULT_CONE)),
+        cone=str(config.get("cone", LEGACY_CONE)),
         nthread=1,
         frame_rate=FPS,
     )

@@ -22,7 +22,7 @@ from equigait.errors import InputError
 from equigait.gait import Gait
 from equigait.gait.io import gait_to_toml, load_gait
 from equigait.io import data_path  # re-exported for callers that import it from here
-from equigait.physics.sim_config import CONES, DEFAULT_CONE
+from equigait.physics.sim_config import CONES, LEGACY_CONE
 
 BASE_RANGE_FILE = "sd_base_range.toml"
 BASE_GAIT_FILE = "base_gait.toml"
@@ -77,7 +77,7 @@ def load_base_range(path: Path | None = None, *, cone: str | None = None) -> Bas
 
 def calibration_cone(doc: dict[str, object], source: str) -> str:
     table = doc.get("calibration")
-    cone = table.get("cone", DEFAULT_CONE) if isinstance(table, dict) else DEFAULT_CONE
+    cone = table.get("cone", LEGACY_CONE) if isinstance(table, dict) else LEGACY_CONE
     if cone not in CONES:
         raise InputError(f"calibration.cone: expected one of {', '.join(CONES)}, got {cone!r}", source=source)
     return str(cone)

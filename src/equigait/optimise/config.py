@@ -22,7 +22,7 @@ from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
 from equigait.ge import GEParams
 from equigait.optimise.horse import HorseRef
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION, MAX_FRICTION
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION, LEGACY_CONE, MAX_FRICTION
 
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
@@ -45,7 +45,7 @@ OMITTED_AT_DEFAULT = {
     "selection_timesteps": (0.001, 0.0005),
     "score_frictions": (),
     "timestep": LEGACY_TIMESTEP_S,
-    "cone": DEFAULT_CONE,
+    "cone": LEGACY_CONE,
 }
 # the same for the gait fitness's settings added after run folders existed (config.json's
 # `gait_fitness`): the hind-load term came on 2026-12-23, off by default at first (on since the base

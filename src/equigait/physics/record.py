@@ -1,12 +1,13 @@
 """`--record DIR`: the exact model simulated and every step of the run, for any MuJoCo user.
 
 DIR/model.xml loads in plain MuJoCo (`mujoco.MjModel.from_xml_path`) with the run's timestep,
-integrator, friction, friction cone and gains; DIR/trajectory.npz holds `time` (T,), `qpos` (T, nq), `qvel`
-(T, nv), `ctrl` (T, nu) and `hoof_force` (T, 4, 3) (world-frame ground reaction force on each
-hoof's sole, order LF, RF, LH, RH), sample k at time k dt, up to the end of the measured window.
-Setting qpos/qvel of a sample and calling `mj_forward` reproduces every sensor (with the elliptic cone, to its Newton solve's tolerance:
-~1e-5 of a contact force, measured; the run had the solver's warm start), so each metric can be
-recomputed from the file. Plain arrays only (no pickle).
+integrator, friction, friction cone and gains; DIR/trajectory.npz holds `time` (T,), `qpos`
+(T, nq), `qvel` (T, nv), `ctrl` (T, nu) and `hoof_force` (T, 4, 3) (world-frame ground reaction
+force on each hoof's sole, order LF, RF, LH, RH), sample k at time k dt, up to the end of the
+measured window. Setting qpos/qvel of a sample and calling `mj_forward` reproduces every sensor
+(with the elliptic cone to its Newton solve's tolerance, ~1e-5 of a contact force: the run had the
+solver's warm start, a replay has not), so each metric can be recomputed from the file. Plain
+arrays only (no pickle).
 """
 
 from __future__ import annotations

@@ -51,6 +51,7 @@ def default_nthread() -> int:
 DEFAULT_FRICTION = 0.8  # [ESTIMATE], see the module docstring
 DEFAULT_CONE = "pyramidal"
 CONES = ("pyramidal", "elliptic")
+LEGACY_CONE = "pyramidal"  # of every run, herd and calibration made before the setting (2026-12-24)
 MAX_CYCLES = limits.MAX_CYCLES
 MAX_FRICTION = 5.0
 MAX_KICK_MPS = 5.0
