@@ -26,13 +26,9 @@ def calibration_files(calibration: Path | None) -> dict[str, Path]:
 
 def calibration_cone(calibration: Path | None) -> str:
     """The friction cone a calibration folder was made on (the shipped one's when None)."""
-    import tomllib
+    from equigait.optimise.calibration_data import BASE_RANGE_FILE, load_calibration_cone
 
-    from equigait.io import data_path
-    from equigait.optimise.calibration_data import calibration_cone as cone_of
-
-    path = data_path("sd_base_range.toml") if calibration is None else calibration / "sd_base_range.toml"
-    return cone_of(tomllib.loads(path.read_text(encoding="utf-8")), str(path))
+    return load_calibration_cone(None if calibration is None else calibration / BASE_RANGE_FILE)
 
 
 def best_walk(run: Path) -> tuple[OptimiseConfig, Gait, np.ndarray, np.ndarray]:

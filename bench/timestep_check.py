@@ -67,8 +67,7 @@ def main() -> None:
     if args.run:
         for run in args.run:
             cfg, gait, kp, kv = best_walk(run)  # the run's own horse (its conformation too) and cone
-            args.cone = args.cone or cfg.cone
-            horses.append((cfg.horse.spec(), gait, kp, kv))
+            horses.append((cfg.horse.spec(), gait, kp, kv, args.cone or cfg.cone))
     else:
         for age in (float(a) for a in args.ages.split(",")):
             spec = build_spec(age)
@@ -78,22 +77,20 @@ def main() -> None:
                 k0, b0 = (np.asarray(a, dtype=np.float64) for a in default_gains(spec))
                 kp = k0 * (args.k_mult if args.k_mult is not None else walk.multipliers[0])
                 kv = b0 * (args.b_mult if args.b_mult is not None else walk.multipliers[1])
-            horses.append((spec, walk.gait, kp, kv))
-    args.cone = args.cone or calibration_cone(args.calibration)
-    print(f"cone={args.cone}")
+            horses.append((spec, walk.gait, kp, kv, args.cone or calibration_cone(args.calibration)))
     rhos = []
-    for spec, gait, kp, kv in horses:
-        rhos.append(check(spec, gait, kp, kv, args))
+    for spec, gait, kp, kv, cone in horses:
+        rhos.append(check(spec, gait, kp, kv, cone, args))
     print(f"horses={len(rhos)} min_spearman_score={min(rhos):.3f}")
 
 
-def check(spec, gait, kp, kv, args) -> float:  # type: ignore[no-untyped-def]
+def check(spec, gait, kp, kv, cone, args) -> float:  # type: ignore[no-untyped-def]
     gaits = perturbed_seeds(args.candidates, np.random.default_rng(args.seed), spread=args.spread, base=gait)
     results = {}
-    print(f"\n## {spec.age_days:g} d ({spec.mass_kg:.0f} kg)")
+    print(f"\n## {spec.age_days:g} d ({spec.mass_kg:.0f} kg), cone {cone}")
     for dt in (args.dt, args.reference_dt):
         start = time.perf_counter()
-        with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt, cone=args.cone)) as sim:
+        with BatchSimulator(spec, SimConfig(cycles=args.cycles, timestep=dt, cone=cone)) as sim:
             results[dt] = sim.run(gaits, kp, kv).metrics
         print(f"dt {dt * 1e3:g} ms: {time.perf_counter() - start:.1f} s")
     coarse, fine = results[args.dt], results[args.reference_dt]

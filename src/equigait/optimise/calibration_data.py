@@ -50,17 +50,27 @@ def _pair(doc: dict[str, object], key: str, source: str) -> tuple[float, float]:
     return float(v[0]), float(v[1])
 
 
+def _read_toml(p: Path) -> dict[str, object]:
+    try:
+        return tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", source=str(p)) from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"not valid TOML: {exc}", source=str(p)) from None
+
+
+def load_calibration_cone(path: Path | None = None) -> str:
+    """The friction cone the s-d base range file's calibration was made on (the shipped one's: None)."""
+    p = path or data_path(BASE_RANGE_FILE)
+    return calibration_cone(_read_toml(p), str(p))
+
+
 def load_base_range(path: Path | None = None, *, cone: str | None = None) -> BaseRange:
     """The s-d base range; `cone` given: the friction cone the run simulates, which must be the one
     the calibration was made on (`[calibration] cone`, absent: pyramidal, the cone of every
     calibration made before the setting), since its range and base gait were found on that cone."""
     p = path or data_path(BASE_RANGE_FILE)
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", source=str(p)) from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid TOML: {exc}", source=str(p)) from None
+    doc = _read_toml(p)
     table = doc.get("base_range")
     if not isinstance(table, dict):
         raise InputError("missing [base_range] table", source=str(p))
@@ -89,12 +99,7 @@ def load_sd_multipliers(path: Path | None = None) -> tuple[float, float]:
     A file without it is an error, not 1x: the base gait was optimised at that double, and a
     silent 1x would play it on other muscles."""
     p = path or data_path(BASE_RANGE_FILE)
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", source=str(p)) from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid TOML: {exc}", source=str(p)) from None
+    doc = _read_toml(p)
     table = doc.get("calibration")
     v = table.get("sd_multipliers") if isinstance(table, dict) else None
     if v is None:
