@@ -17,6 +17,9 @@ command line as below):
 - `period:P`: the gait period times P (same curves, faster cadence for P < 1).
 - `k:JOINTS:S`: the spring constant of every joint whose name contains one of the `+`-joined
   substrings times S (damping unchanged), e.g. `k:coffin:0.5`.
+- `sd:K:B`: every joint on the horse's own mass-scaled default gains times the uniform double
+  (K, B) instead of the calibrated one (`physics.model.default_gains`; the calibration's sweep
+  grid is such doubles), e.g. `sd:1.6:0.5`.
 
 A lever passes at an age when the walk stands 20 cycles with duty factor >= 0.55 at every hoof,
 speed within 10 % of the Froude target, planted duty >= 0.50, slip per stance <= 3 cm and one
@@ -45,6 +48,7 @@ from equigait.fitness.froude import predict
 from equigait.gait import Gait
 from equigait.gait.fourier import fit_curves
 from equigait.optimise.default_walk import default_walk
+from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
@@ -93,23 +97,27 @@ def scaled(gait: Gait, channels: tuple[str, ...], s: float) -> Gait:
     return replace(gait, curves=curves)
 
 
-def apply(lever: str, gait: Gait, kp: np.ndarray) -> tuple[Gait, np.ndarray]:
+def apply(
+    lever: str, gait: Gait, kp: np.ndarray, kv: np.ndarray, defaults: tuple[np.ndarray, np.ndarray]
+) -> tuple[Gait, np.ndarray, np.ndarray]:
     kind, *args = lever.split(":")
     if kind == "base":
-        return gait, kp
+        return gait, kp, kv
     if kind == "warp":
-        return warped(gait, float(args[0]), float(args[1])), kp
+        return warped(gait, float(args[0]), float(args[1])), kp, kv
     if kind == "amp":
         named = {"prox": ("fore_shoulder", "hind_hip"), "limbs": limb_channels()}
         channels = named.get(args[0]) or tuple(args[0].split("+"))
-        return scaled(gait, channels, float(args[1])), kp
+        return scaled(gait, channels, float(args[1])), kp, kv
     if kind == "period":
-        return replace(gait, period_s=gait.period_s * float(args[0])), kp
+        return replace(gait, period_s=gait.period_s * float(args[0])), kp, kv
     if kind == "k":
         subs = args[0].split("+")
         hit = np.array([any(s in j for s in subs) for j in joint_names()])
-        return gait, np.where(hit, kp * float(args[1]), kp)
-    raise SystemExit(f"--levers: unknown lever {lever!r} (base, warp:A:B, amp:CH:S, period:P, k:J:S)")
+        return gait, np.where(hit, kp * float(args[1]), kp), kv
+    if kind == "sd":
+        return gait, defaults[0] * float(args[0]), defaults[1] * float(args[1])
+    raise SystemExit(f"--levers: unknown lever {lever!r} (base, warp:A:B, amp:CH:S, period:P, k:J:S, sd:K:B)")
 
 
 def main() -> None:
@@ -135,12 +143,13 @@ def main() -> None:
         spec = build_spec(age)
         w = default_walk(spec, **calibration_files(a.calibration))
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
-        played = [apply(lv, w.gait, w.kp) for lv in levers]
+        defaults = tuple(np.asarray(a, dtype=np.float64) for a in default_gains(spec))
+        played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]  # type: ignore[arg-type]
         m = simulate(
             spec,
-            [g for g, _ in played],
-            np.stack([k for _, k in played]),
-            np.repeat(w.kv[None], len(levers), axis=0),
+            [g for g, _, _ in played],
+            np.stack([k for _, k, _ in played]),
+            np.stack([b for _, _, b in played]),
             SimConfig(cycles=a.cycles, timestep=0.001, cone=cone),
         ).metrics
         for i, lv in enumerate(levers):

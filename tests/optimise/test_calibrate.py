@@ -222,3 +222,39 @@ def test_a_calibration_refuses_to_resume_from_another_start_gait(
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "another calibration" in err and str(out) in err
+
+
+def test_the_sweep_plays_the_sweep_gait(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`--sweep-gait G`: the s-d range sweep plays G. Given the seed walk's own file it sweeps the
+    same grid to the bit as the default; given another gait it does not, the written calibration's
+    command says so, and a folder swept with one gait refuses to resume with another."""
+    seed_file = data_path("walk_seed.toml")
+    base_file = tmp_path / "base.toml"
+    base_file.write_bytes(data_path("base_gait.toml").read_bytes())
+
+    def sweep(name: str, *extra: str) -> dict:
+        out = tmp_path / name
+        assert main(["calibrate", "--out", str(out), "--rounds", "1", *TINY, *extra]) == 0
+        return json.loads((out / "range_sweep.json").read_text(encoding="utf-8"))
+
+    default = sweep("default")
+    assert sweep("seed", "--sweep-gait", str(seed_file)) == default
+    based = sweep("base", "--sweep-gait", str(base_file))
+    assert based["scores"] != default["scores"]
+    assert f"--sweep-gait {base_file}" in (tmp_path / "base" / "sd_base_range.toml").read_text(
+        encoding="utf-8"
+    )
+    capsys.readouterr()
+    argv = [
+        "calibrate",
+        "--out",
+        str(tmp_path / "base"),
+        "--rounds",
+        "1",
+        *TINY,
+        "--sweep-gait",
+        str(seed_file),
+    ]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "another calibration" in err

@@ -28,6 +28,7 @@ _COMMANDS: tuple[tuple[str, str], ...] = (
     ("equigait.cli.simulate_cmd", "register"),
     ("equigait.cli.ge_cmd", "register"),
     ("equigait.cli.optimise_cmd", "register"),
+    ("equigait.cli.calibrate_cmd", "register"),
     ("equigait.cli.experiment_cmd", "register"),
     ("equigait.cli.herd_cmd", "register"),
     ("equigait.cli.export_cmd", "register"),

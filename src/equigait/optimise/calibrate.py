@@ -1,7 +1,8 @@
 """Base-model calibration (paper Fig. 2, done once, shipped, regenerable with `equigait calibrate`).
 
 1. s-d base range: a wide geometric sweep of uniform (k, b) multiplier doubles of the adult's
-   default gains, playing the seed walk; the adult "can move" with a double when it neither falls
+   default gains, playing the seed walk (or `seed_walk`, the CLI's `--sweep-gait`: the range is
+   where the adult walks with that gait); the adult "can move" with a double when it neither falls
    nor diverges. The base range is the largest rectangle of grid doubles that all move, inside the
    largest connected region of moving doubles -- never the hull of a patchy set, inside which the
    adult may fall. The wide box's top k keeps every joint's omega*dt <= 1 at 2 ms
@@ -242,8 +243,8 @@ def base_range_toml(c: Calibration, *, command: str) -> str:
         [
             "# s-d base range of the adult base model (paper Fig. 2): uniform multipliers of a horse's own",
             "# mass-scaled default gains (equigait.physics.model.default_gains, k = c m g h) within which the",
-            "# adult moves (neither falls nor diverges) playing the seed walk: the largest rectangle of grid",
-            "# doubles that all move. [DERIVED] by simulation, not measured.",
+            "# adult moves (neither falls nor diverges) playing the seed walk (or the command's --sweep-gait):",
+            "# the largest rectangle of grid doubles that all move. [DERIVED] by simulation, not measured.",
             f"# Regenerate with: {command}",
             "[base_range]",
             f"k_multiplier = [{lo_k!r}, {hi_k!r}]",
