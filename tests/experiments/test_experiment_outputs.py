@@ -198,3 +198,26 @@ def test_a_manifest_from_before_validation_cycles_still_resumes(tmp_path: Path) 
     for spec in run_specs(default) + run_specs(shorter):
         back = RunSpec.from_json(json.loads(json.dumps(spec.to_json())))
         assert back == spec and back.optimise_config().validation_cycles == spec.validation_cycles
+
+
+def test_a_run_started_on_other_default_weights_is_refused(tmp_path: Path) -> None:
+    """The manifest of a design without --fitness does not record the weights (the documented
+    defaults); a run folder does. Resumed after the defaults changed, the experiment would score
+    its new runs on other weights than its finished ones: refused, naming the run and the key."""
+    from equigait.experiments.runner import _check_started_fitness, run_experiment
+    from equigait.fitness.gait_fitness import GaitFitnessConfig
+
+    config = ExperimentConfig(runs=1, models=("II",), approaches=("parallel",))
+    out = tmp_path / "exp"
+    specs = prepare(config, out)
+    folder = out / "runs" / specs[0].run_id
+    folder.mkdir(parents=True)
+    same = specs[0].optimise_config()
+    (folder / "config.json").write_text(json.dumps(same.to_json()))
+    _check_started_fitness(out, specs)  # started on the weights this design gives: resumes
+    other = replace(same, gait_fitness=replace(GaitFitnessConfig(), w_distance=2.5))
+    (folder / "config.json").write_text(json.dumps(other.to_json()))
+    with pytest.raises(InputError, match=r"gait_fitness\.w_distance: this run was started with 2\.5") as err:
+        run_experiment(config, out, runner="inprocess")
+    assert str(folder / "config.json") in str(err.value)
+    assert not (out / "summary.json").exists()  # refused before any run went on

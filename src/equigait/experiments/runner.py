@@ -75,6 +75,35 @@ def prepare(config: ExperimentConfig, out: Path) -> list[RunSpec]:
     return specs
 
 
+def _check_started_fitness(out: Path, specs: Sequence[RunSpec]) -> None:
+    """A design without `--fitness` runs on the documented defaults, which the manifest does not
+    record: resumed after a release that changed them, the runs not yet started would score on the
+    new weights and the finished ones on the old, one experiment mixing two fitness functions. Each
+    started run's config.json holds the weights it was started with; refuse if they are not the
+    ones this design gives it."""
+    from equigait.optimise.config import OptimiseConfig
+
+    for spec in specs:
+        path = run_dir(out, spec) / "config.json"
+        if not path.exists():
+            continue
+        try:
+            started = OptimiseConfig.from_json(read_json(path), source=str(path))
+        except InputError:
+            continue  # not a run's config: the pipeline refuses that folder itself, as a failed run
+        wanted = spec.optimise_config()
+        for table in ("gait_fitness", "sd_fitness"):
+            was, now = asdict(getattr(started, table)), asdict(getattr(wanted, table))
+            keys = [k for k in was if was[k] != now.get(k)]
+            if keys:
+                raise InputError(
+                    f"{table}.{keys[0]}: this run was started with {was[keys[0]]!r}, this design gives "
+                    f"{now.get(keys[0])!r} (the defaults changed since?); resume with --fitness FILE holding "
+                    "the weights the runs were started with, or choose another --out",
+                    source=str(path),
+                )
+
+
 def _difference(old: dict[str, Any], new: dict[str, Any]) -> str:
     keys = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
     return "; ".join(f"{k}: was {old.get(k)!r}, now {new.get(k)!r}" for k in keys[:3]) or "run list differs"
@@ -157,6 +186,7 @@ def run_experiment(
     check_runner(runner, workers, address)
     specs = prepare(config, out)
     with exclusive_dir(out, "equigait experiment"):
+        _check_started_fitness(out, specs)  # under the lock: no other command is writing a run folder
         failures = execute(specs, out, runner=runner, workers=workers, address=address, on_done=on_done)
         summary = write_outputs(out)
     summary["failed_runs"] = [asdict(f) for f in failures]
