@@ -62,9 +62,8 @@ def calibrate_command(
         Path | None,
         typer.Option(
             "--start-gait",
-            help="Gait TOML the first round starts from (default: the gait the sweep plays, the reconstructed walk "
-            "s-d sweep plays unless --sweep-gait is given); e.g. a base_gait.toml, to go on from an earlier "
-            "calibration.",
+            help="Gait TOML the first round starts from (default: the gait the s-d sweep plays, the reconstructed "
+            "walk seed unless --sweep-gait is given); e.g. a base_gait.toml, to go on from an earlier calibration.",
         ),
     ] = None,
     sweep_gait: Annotated[
