@@ -158,6 +158,8 @@ ROWS: list[tuple[list[str], str]] = [
     (["herd", "--out", "{tmp}/h12", "--count", "1", "--timestep", "0.5"], "--timestep"),
     (["calibrate", "--out", "{tmp}/c12", "--timestep", "-1"], "--timestep"),
     (["calibrate", "--out", "{tmp}/c13", "--start-gait", "{tmp}/no_gait.toml"], "no_gait.toml"),
+    (["calibrate", "--out", "{tmp}/c21", "--sweep-gait", "{tmp}/no_gait.toml"], "no_gait.toml"),
+    (["calibrate", "--out", "{tmp}/c22", "--sweep-gait", "{latin1_txt}"], "latin1.txt"),
     (["calibrate", "--out", "{tmp}/c16", "--fitness", "{latin1_toml}"], "latin1.toml"),
     (["calibrate", "--out", "{tmp}/c14", "--start-gait", "{latin1_txt}"], "latin1.txt"),
     (["optimise", "--age", "365", "--out", "{tmp}/o2", "--validation-cycles", "2"], "--validation-cycles"),
