@@ -143,8 +143,8 @@ def main() -> None:
         spec = build_spec(age)
         w = default_walk(spec, **calibration_files(a.calibration))
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
-        defaults = tuple(np.asarray(a, dtype=np.float64) for a in default_gains(spec))
-        played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]  # type: ignore[arg-type]
+        defaults = default_gains(spec)
+        played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]
         m = simulate(
             spec,
             [g for g, _, _ in played],
