@@ -17,6 +17,7 @@ command line as below):
 - `period:P`: the gait period times P (same curves, faster cadence for P < 1).
 - `k:JOINTS:S`: the spring constant of every joint whose name contains one of the `+`-joined
   substrings times S (damping unchanged), e.g. `k:coffin:0.5`.
+- `A/B`: lever A, then lever B on its result (e.g. `amp:prox:1.2/sd:1.6:0.5`).
 - `sd:K:B`: every joint on the horse's own mass-scaled default gains times the uniform double
   (K, B) instead of the calibrated one (`physics.model.default_gains`; the calibration's sweep
   grid is such doubles), e.g. `sd:1.6:0.5`.
@@ -27,7 +28,10 @@ touchdown per hoof per cycle (within 0.05): the must-show checks these levers ar
 plus the two they most often break. Printed figures, one row per lever and age.
 
     python bench/gait_levers.py [--ages 10000,700,365] [--cycles 20] [--levers base,warp:0.04:0.02,...]
-        [--calibration DIR] [--cone pyramidal|elliptic]
+        [--calibration DIR] [--cone pyramidal|elliptic] [--gait FILE]
+
+--gait plays FILE in place of the base gait (moved to each horse by dynamic similarity, as the base
+gait is), on the calibration's gains: e.g. a stance-fitted gait from bench/stance_kinematics.py.
 
 Last line: `levers_passing=<rows that pass>/<rows>` (the base rows included).
 """
@@ -43,6 +47,7 @@ import numpy as np
 
 from equigait.anatomy import build_spec
 from equigait.anatomy.names import gait_channels, joint_names
+from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig
 from equigait.fitness.froude import predict
 from equigait.gait import Gait
@@ -97,9 +102,44 @@ def scaled(gait: Gait, channels: tuple[str, ...], s: float) -> Gait:
     return replace(gait, curves=curves)
 
 
+# lever kind -> what its arguments are: "f" a number, "c" gait channels, "j" joint-name substrings
+LEVER_ARGS = {"base": "", "warp": "ff", "amp": "cf", "period": "f", "k": "jf", "sd": "ff"}
+LEVER_SPELLING = "base, warp:A:B, amp:CHANNELS:S, period:P, k:JOINTS:S, sd:K:B, or such levers joined by /"
+CHANNEL_GROUPS = ("prox", "limbs")
+
+
+def lever_error(lever: str) -> str | None:
+    """What is wrong with a lever's spelling (None when it is well formed), checked before any run."""
+    for part in lever.split("/"):
+        kind, *args = part.split(":")
+        shape = LEVER_ARGS.get(kind)
+        if shape is None or len(args) != len(shape):
+            return f"{part!r}: expected {LEVER_SPELLING}"
+        for arg, what in zip(args, shape, strict=True):
+            if what == "f":
+                try:
+                    value = float(arg)
+                except ValueError:
+                    return f"{part!r}: {arg!r} is not a number"
+                if not np.isfinite(value) or value < 0 or (kind not in ("warp",) and value == 0):
+                    return f"{part!r}: {arg!r} must be a finite number > 0 (>= 0 for warp)"
+            elif what == "c":
+                known = set(gait_channels())
+                bad = [c for c in arg.split("+") if c not in known] if arg not in CHANNEL_GROUPS else []
+                if bad:
+                    return f"{part!r}: unknown gait channel {bad[0]!r} (prox, limbs or +-joined channels)"
+            elif not all(arg.split("+")):
+                return f"{part!r}: expected +-joined joint-name substrings, got {arg!r}"
+    return None
+
+
 def apply(
     lever: str, gait: Gait, kp: np.ndarray, kv: np.ndarray, defaults: tuple[np.ndarray, np.ndarray]
 ) -> tuple[Gait, np.ndarray, np.ndarray]:
+    if "/" in lever:  # levers joined by / apply one after another
+        for part in lever.split("/"):
+            gait, kp, kv = apply(part, gait, kp, kv, defaults)
+        return gait, kp, kv
     kind, *args = lever.split(":")
     if kind == "base":
         return gait, kp, kv
@@ -117,7 +157,7 @@ def apply(
         return gait, np.where(hit, kp * float(args[1]), kp), kv
     if kind == "sd":
         return gait, defaults[0] * float(args[0]), defaults[1] * float(args[1])
-    raise SystemExit(f"--levers: unknown lever {lever!r} (base, warp:A:B, amp:CH:S, period:P, k:J:S, sd:K:B)")
+    raise ValueError(f"{lever!r}: expected {LEVER_SPELLING}")  # main() checks every lever first
 
 
 def main() -> None:
@@ -129,10 +169,20 @@ def main() -> None:
         "--calibration", type=Path, default=None, help="a calibration folder's base gait and range"
     )
     ap.add_argument("--cone", default=None, help="friction cone (default: the calibration's own)")
+    ap.add_argument(
+        "--gait",
+        type=Path,
+        default=None,
+        help="a gait TOML played instead of the base gait (moved to each horse as it is)",
+    )
     a = ap.parse_args()
+    levers = a.levers.split(",")
+    for lv in levers:
+        if (err := lever_error(lv)) is not None:
+            print(f"gait_levers.py: --levers: {err}", file=sys.stderr)
+            raise SystemExit(2)
     cone = a.cone or calibration_cone(a.calibration)
     print(f"cone={cone}")
-    levers = a.levers.split(",")
     fit = GaitFitnessConfig()
     passing = rows = 0
     print(
@@ -141,7 +191,10 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     for age in (float(x) for x in a.ages.split(",")):
         spec = build_spec(age)
-        w = default_walk(spec, **calibration_files(a.calibration))
+        files = calibration_files(a.calibration)
+        if a.gait is not None:
+            files["base_gait_file"] = a.gait
+        w = default_walk(spec, **files)
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
         defaults = default_gains(spec)
         played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]
@@ -180,4 +233,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except InputError as exc:  # a bad --gait or --calibration file: one line, as the CLI says it
+        print(f"gait_levers.py: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -52,3 +52,34 @@ def test_zero_warp_refits_the_base_gait() -> None:
             )
             < 0.6
         )
+
+
+def test_lever_spelling_is_checked_and_joined_levers_apply_in_turn() -> None:
+    for good in (
+        "base",
+        "warp:0:0.05",
+        "amp:prox:1.2",
+        "amp:fore_shoulder+hind_hip:1.1",
+        "k:coffin:0.5",
+        "sd:1.6:0.5",
+        "amp:prox:1.2/sd:1.6:0.5",
+    ):
+        assert levers.lever_error(good) is None, good
+    for bad, why in (
+        ("amp:prox", "expected"),
+        ("sd:1:x", "not a number"),
+        ("amp:foo:1.2", "unknown gait channel"),
+        ("period:0", "> 0"),
+        ("k::1.2", "joint-name"),
+        ("base/spin:2", "expected"),
+    ):
+        err = levers.lever_error(bad)
+        assert err is not None and why in err, (bad, err)
+    gait = load_base_gait()
+    kp, kv = np.full(22, 100.0), np.full(22, 1.0)
+    defaults = (np.full(22, 50.0), np.full(22, 0.5))
+    g1, k1, b1 = levers.apply("amp:prox:1.2/sd:1.6:0.5", gait, kp, kv, defaults)
+    g0, _, _ = levers.apply("amp:prox:1.2", gait, kp, kv, defaults)
+    assert g1 == g0 and g1 != gait
+    np.testing.assert_array_equal(k1, defaults[0] * 1.6)
+    np.testing.assert_array_equal(b1, defaults[1] * 0.5)
