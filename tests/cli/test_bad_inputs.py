@@ -201,6 +201,10 @@ ROWS: list[tuple[list[str], str]] = [
     (["experiment", "paper", "--out", "{tmp}/e4", "--executor", "cloud"], "--executor"),
     (["experiment", "paper", "--out", "{tmp}/e2", "--population", "1000000000000"], "--population"),
     (["experiment", "paper", "--out", "{tmp}/e5", "--backend", "gpu"], "--backend"),
+    (["experiment", "paper", "--out", "{tmp}/e7", "--calibration", "{tmp}/no_such_dir"], "no_such_dir"),
+    (["experiment", "paper", "--out", "{tmp}/e8", "--cone", "elliptic"], "sd_base_range.toml"),
+    (["experiment", "paper", "--out", "{tmp}/e9", "--cone", "square"], "--cone"),
+    (["experiment", "estimate", "--cone", "elliptic"], "sd_base_range.toml"),
     # herd / demo
     (["herd", "--out", "{herd_cfg}", "--count", "1"], "herd_config.json"),
     (["herd", "--out", "{tmp}/h1", "--count", "100000000"], "--count"),

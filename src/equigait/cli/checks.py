@@ -148,6 +148,7 @@ EXPERIMENT_FLAGS = {
     "ExperimentConfig.sweep_steps": "--sweep-steps",
     "ExperimentConfig.base_seed": "--seed",
     "ExperimentConfig.backend": "--backend",
+    "ExperimentConfig.cone": "--cone",
     "ExperimentConfig.validation_cycles": "--validation-cycles",
     "ExperimentConfig.timestep": "--timestep",
     "ExperimentConfig.selection_candidates": "--selection-candidates",

@@ -10,8 +10,10 @@ import typer
 from equigait.cli.checks import EXPERIMENT_FLAGS, flag_errors
 from equigait.cli.options import (
     Backend,
+    CalibrationDir,
     FitnessFile,
     OldSweepSteps,
+    RunCone,
     RunTimestep,
     SelectionCandidates,
     SelectionWalkChecks,
@@ -61,6 +63,8 @@ def _design(
     timestep: float = 0.001,
     selection_candidates: int = 24,
     selection_walk_checks: bool = True,
+    calibration: Path | None = None,
+    cone: str = "pyramidal",
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -88,6 +92,12 @@ def _design(
         check_cycles(cycles)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     limits.check_timestep(timestep, field="--timestep")
+    from equigait.optimise.calibration_data import calibration_files, load_base_range
+
+    # --calibration given: its files, recorded in the manifest; not given: None, each run picking up
+    # the user data folder's calibration or the shipped one itself, as experiments always did
+    files = calibration_files(calibration) if calibration is not None else None
+    load_base_range(files[0] if files else None, cone=cone)  # made on the experiment's cone
     steps = parse_steps(sweep, sweep_source)
     for n in steps:
         limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)
@@ -106,6 +116,8 @@ def _design(
         timestep=float(timestep),
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
+        calibration=(str(files[0]), str(files[1])) if files else None,
+        cone=cone,
     )
 
 
@@ -168,6 +180,8 @@ def paper_cmd(
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
     timestep: RunTimestep = 0.001,
+    calibration: CalibrationDir = None,
+    cone: RunCone = "pyramidal",
 ) -> None:
     """Run models x approaches x runs of the paper's experiment, then write all_generations.csv, the
     figures (Figs. 3-5 and a series comparison), summary.json and a self-contained report.html.
@@ -185,7 +199,7 @@ def paper_cmd(
             scale, models, approaches, runs, generations, population, cycles, seed, sweep_text, source,
             fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
             selection_candidates=selection_candidates,
-            selection_walk_checks=selection_walk_checks,
+            selection_walk_checks=selection_walk_checks, calibration=calibration, cone=cone,
         )  # fmt: skip
     console = Console(stderr=True)
 
@@ -236,6 +250,8 @@ def estimate_cmd(
         int | None, typer.Option("--cores", help="Cores to spread the runs over (default: here).")
     ] = None,
     timestep: RunTimestep = 0.001,
+    calibration: CalibrationDir = None,
+    cone: RunCone = "pyramidal",
 ) -> None:
     """Time one generation per model and search mode here and extrapolate the design's wall time."""
     import json
@@ -244,7 +260,10 @@ def estimate_cmd(
     from equigait.experiments.runner import available_cpus
 
     with flag_errors(EXPERIMENT_FLAGS):
-        cfg = _design(scale, models, approaches, runs, generations, population, cycles, 1, timestep=timestep)
+        cfg = _design(
+            scale, models, approaches, runs, generations, population, cycles, 1, timestep=timestep,
+            calibration=calibration, cone=cone,
+        )  # fmt: skip
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")
     typer.echo(json.dumps(estimate(cfg, cores or available_cpus()), indent=2))

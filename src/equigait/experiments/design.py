@@ -38,10 +38,15 @@ from equigait.optimise.config import (
     without_defaults,
 )
 from equigait.physics.mjx_backend import BACKENDS
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, LEGACY_CONE
 
 # manifest.json settings added after experiments existed: written only when not at their default,
 # so an experiment made before them still resumes with the same manifest
-MANIFEST_OMITTED_AT_DEFAULT = {**OMITTED_AT_DEFAULT, "validation_cycles": LEGACY_VALIDATION_CYCLES}
+MANIFEST_OMITTED_AT_DEFAULT = {
+    **OMITTED_AT_DEFAULT,
+    "validation_cycles": LEGACY_VALIDATION_CYCLES,
+    "calibration": None,
+}
 
 
 @dataclass(frozen=True)
@@ -93,9 +98,17 @@ class ExperimentConfig:
     timestep: float = TIMESTEP_S  # every run's physics timestep (OptimiseConfig.timestep)
     selection_candidates: int = SELECTION_CANDIDATES  # every run's final selection (OptimiseConfig)
     selection_walk_checks: bool = True  # likewise
+    # `--calibration DIR`: (s-d base range file, base gait file), absolute paths; None: the one every
+    # run picks up itself (the user data folder's if written, else the shipped one), as before
+    calibration: tuple[str, str] | None = None
+    cone: str = DEFAULT_CONE  # every run's friction cone (OptimiseConfig.cone)
 
     def __post_init__(self) -> None:
         limits.check_timestep(self.timestep, field="ExperimentConfig.timestep")
+        if self.cone not in CONES:
+            raise InputError(
+                f"expected one of {', '.join(CONES)}, got {self.cone!r}", source="ExperimentConfig.cone"
+            )
         limits.check_count(
             self.selection_candidates,
             1,
@@ -156,6 +169,8 @@ class ExperimentConfig:
         d["models"] = {m: MODELS[m] for m in self.models}
         d["approaches"] = list(self.approaches)
         d["sweep_steps"] = list(self.sweep_steps)
+        if self.calibration is not None:
+            d["calibration"] = list(self.calibration)
         d["ge_params"] = asdict(self.ge_params())
         # only when set: experiments made before the option resume with the same manifest
         d.pop("fitness")
@@ -202,6 +217,8 @@ class RunSpec:
     timestep: float = TIMESTEP_S
     selection_candidates: int = SELECTION_CANDIDATES
     selection_walk_checks: bool = True
+    calibration: tuple[str, str] | None = None  # ExperimentConfig.calibration
+    cone: str = DEFAULT_CONE
 
     @property
     def run_id(self) -> str:
@@ -228,6 +245,9 @@ class RunSpec:
             timestep=self.timestep,
             selection_candidates=self.selection_candidates,
             selection_walk_checks=self.selection_walk_checks,
+            base_range_file=self.calibration[0] if self.calibration else None,
+            base_gait_file=self.calibration[1] if self.calibration else None,
+            cone=self.cone,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -236,6 +256,8 @@ class RunSpec:
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
         d["sweep_steps"] = list(self.sweep_steps)
+        if self.calibration is not None:
+            d["calibration"] = list(self.calibration)
         d["run_id"] = self.run_id
         d["pipeline_approach"] = self.series.pipeline_approach
         d["optimiser"] = self.series.optimiser
@@ -263,6 +285,10 @@ class RunSpec:
             timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
             selection_candidates=int(d.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
             selection_walk_checks=bool(d.get("selection_walk_checks", False)),  # before the setting
+            calibration=(str(d["calibration"][0]), str(d["calibration"][1]))
+            if d.get("calibration")
+            else None,
+            cone=str(d.get("cone", LEGACY_CONE)),  # manifests from before the setting: pyramidal
         )
 
 
@@ -285,6 +311,8 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             timestep=float(config.timestep),
             selection_candidates=int(config.selection_candidates),
             selection_walk_checks=bool(config.selection_walk_checks),
+            calibration=config.calibration,
+            cone=config.cone,
         )
         for k in range(1, config.runs + 1)
         for m in config.models

@@ -1,7 +1,9 @@
 """Wall-time estimate of a design, from a few measured generations per (model, search mode).
 
 For each model, one sequential and one parallel pipeline run of PROBE_GENERATIONS generations are
-timed here on one thread (an experiment runs one single-threaded run per core). Generation 0 (a
+timed here on one thread (an experiment runs one single-threaded run per core), with the design's
+own run settings (timestep, friction cone, calibration, fitness; before 2026-12-24 the probes ran
+the defaults whatever `--timestep` said). Generation 0 (a
 fresh RampedFullGrow population, every phenotype new) and the later generations (the GE fitness
 cache already answering repeats: measured on a Table-1 run, later s-d generations evaluate ~35 of
 75 and cost ~40 % of generation 0) are timed apart; the s-d sweep, the final selection and the
@@ -22,11 +24,10 @@ from __future__ import annotations
 
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from equigait.experiments.design import SERIES, ExperimentConfig, table1_params
-from equigait.experiments.models import MODELS
+from equigait.experiments.design import SERIES, ExperimentConfig, run_specs
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.rundir import stats_rows
@@ -46,8 +47,14 @@ class GenerationTimes:
     combined_first_s: float = 0.0
 
 
-def time_generations(model: str, population: int, cycles: float) -> GenerationTimes:
-    params = table1_params(PROBE_GENERATIONS, population)
+def probe_config(config: ExperimentConfig, model: str, approach: str) -> OptimiseConfig:
+    """The probe run of `model` and `approach`: the design's own run settings (timestep, cone,
+    calibration, fitness, sweep, final selection), seed 1, PROBE_GENERATIONS generations."""
+    spec = replace(run_specs(replace(config, models=(model,), approaches=(approach,), runs=1))[0], seed=1)
+    return replace(spec, generations=PROBE_GENERATIONS).optimise_config()
+
+
+def time_generations(model: str, config: ExperimentConfig) -> GenerationTimes:
     times: dict[str, float] = {}
     first: dict[str, float] = {}
     overheads = []
@@ -55,9 +62,7 @@ def time_generations(model: str, population: int, cycles: float) -> GenerationTi
         for approach in ("sequential", "parallel"):
             out = Path(tmp) / approach
             t0 = time.perf_counter()
-            cfg = OptimiseConfig(
-                age_days=MODELS[model], params=params, approach=approach, seed=1, cycles=cycles
-            )
+            cfg = probe_config(config, model, approach)
             Pipeline(cfg, out, nthread=1).run()
             total = time.perf_counter() - t0
             gen = 0.0
@@ -95,7 +100,7 @@ def run_seconds(t: GenerationTimes, approach: str, generations: int) -> float:
 
 
 def estimate(config: ExperimentConfig, cores: int) -> dict[str, object]:
-    per_model = {m: time_generations(m, config.population, config.cycles) for m in config.models}
+    per_model = {m: time_generations(m, config) for m in config.models}
     per_run = {
         m: {a: run_seconds(t, a, config.generations) for a in config.approaches} for m, t in per_model.items()
     }
