@@ -60,3 +60,27 @@ def test_on_edge() -> None:
     assert not _sweep((1.0, 1.0)).on_edge
     assert _sweep((1.5, 1.0)).on_edge
     assert _sweep((1.0, 0.5)).on_edge
+
+
+def test_the_range_holds_the_best_double() -> None:
+    # the wide sweep of a calibration from a longer stride (bench/results/speed_levers_2026-12-24.md
+    # §9), moving doubles, k x0.25-3 down, b x0.25-4 across: its largest block (k x1.42-3, b x1.59-4)
+    # leaves out the best double (k x1.42, b x0.63: row 7, column 1)
+    fallen = np.array(
+        [
+            [1, 1, 1, 1, 1, 1, 0, 0, 1, 0, 0],
+            [1, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0],
+            [1, 1, 1, 0, 0, 0, 1, 0, 0, 0, 0],
+            [1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0],
+        ],
+        dtype=bool,
+    ).T
+    ok = ~fallen
+    rk, rb = largest_rectangle(ok, min_side=2)  # type: ignore[misc]
+    assert (rk.start, rk.stop, rb.start, rb.stop) == (7, 11, 2, 4)  # beside the best double
+    rk, rb = largest_rectangle(ok, min_side=2, containing=(7, 1))  # type: ignore[misc]
+    assert (rk.start, rk.stop, rb.start, rb.stop) == (6, 8, 0, 2)  # k x1.11-1.42, b x0.25-0.63
+    assert ok[rk, rb].all() and rk.start <= 7 < rk.stop and rb.start <= 1 < rb.stop
+    # a moving double on no 2 x 2 block of moving doubles (k x0.41, b x0.63), and a fallen one: none
+    assert ok[2, 1] and largest_rectangle(ok, min_side=2, containing=(2, 1)) is None
+    assert largest_rectangle(ok, min_side=2, containing=(0, 0)) is None

@@ -3,9 +3,9 @@
 1. s-d base range: a wide geometric sweep of uniform (k, b) multiplier doubles of the adult's
    default gains, playing the seed walk (or `seed_walk`, the CLI's `--sweep-gait`: the range is
    where the adult walks with that gait); the adult "can move" with a double when it neither falls
-   nor diverges. The base range is the largest rectangle of grid doubles that all move, inside the
-   largest connected region of moving doubles -- never the hull of a patchy set, inside which the
-   adult may fall. The wide box's top k keeps every joint's omega*dt <= 1 at 2 ms
+   nor diverges. The base range is the largest rectangle of grid doubles that all move and that
+   holds the sweep's best double (the default walk's gains) -- never the hull of a patchy set,
+   inside which the adult may fall, nor a block beside the best double. The wide box's top k keeps every joint's omega*dt <= 1 at 2 ms
    (omega = sqrt(k / I), I the joint-space inertia plus armature at the stand pose): about 3.1x the
    default gains at every age (physics/stability.py). Calibration fails loudly if the sweep's best
    double sits on the wide box's edge: the box would then be cutting off the optimum.
@@ -50,10 +50,13 @@ from equigait.physics.sim_config import DEFAULT_CONE
 WIDE_RANGE = BaseRange(k_multiplier=(0.25, 3.0), b_multiplier=(0.25, 4.0))
 
 
-def largest_rectangle(ok: np.ndarray, *, min_side: int = 1) -> tuple[slice, slice] | None:
+def largest_rectangle(
+    ok: np.ndarray, *, min_side: int = 1, containing: tuple[int, int] | None = None
+) -> tuple[slice, slice] | None:
     """Index ranges of the largest-area all-True rectangle of a small 2-D grid with at least
     `min_side` rows and columns (ties: first found); None if there is none. The calibration asks
-    for 2: a 1 x 4 line found first must not hide a 2 x 2 block of the same area."""
+    for 2: a 1 x 4 line found first must not hide a 2 x 2 block of the same area. `containing`
+    (row, column): only rectangles that hold that cell count."""
     best: tuple[int, tuple[slice, slice]] | None = None
     n, m = ok.shape
     for i0 in range(n):
@@ -68,7 +71,8 @@ def largest_rectangle(ok: np.ndarray, *, min_side: int = 1) -> tuple[slice, slic
                 while j1 < m and rows[j1]:
                     j1 += 1
                 area = (i1 - i0) * (j1 - j)
-                if j1 - j >= min_side and (best is None or area > best[0]):
+                holds = containing is None or (i0 <= containing[0] < i1 and j <= containing[1] < j1)
+                if j1 - j >= min_side and holds and (best is None or area > best[0]):
                     best = (area, (slice(i0, i1), slice(j, j1)))
                 j = j1
     return None if best is None else best[1]
@@ -170,10 +174,16 @@ def _calibrate(
             "the adult falls with every s-d double of the wide range; check the model", source=str(out_dir)
         )
     km, bm = np.array(sw.k_multipliers), np.array(sw.b_multipliers)
-    rect = largest_rectangle(moving, min_side=2)
+    # The range must hold the sweep's best double: it is the calibration's sd_multipliers (the
+    # default walk's gains, the rounds' gains), and a range beside it sends every run's sweep to
+    # the range's edge nearest it (measured: a calibration whose largest block lay at b x1.59-4
+    # while its best double was b x0.63; both its must-show runs' sweeps ended on b x1.59).
+    at = (int(np.argmin(np.abs(km - sw.best[0]))), int(np.argmin(np.abs(bm - sw.best[1]))))
+    rect = largest_rectangle(moving, min_side=2, containing=at)
     if rect is None:
         raise InputError(
-            "the adult moves on no 2 x 2 block of the wide s-d grid; the base range would be a line",
+            f"the sweep's best s-d double (k x{sw.best[0]:.3g}, b x{sw.best[1]:.3g}) is on no 2 x 2 block of "
+            "doubles where the adult moves; the base range would be a line or would leave it out",
             source=str(out_dir),
         )
     rk, rb = rect
@@ -244,7 +254,8 @@ def base_range_toml(c: Calibration, *, command: str) -> str:
             "# s-d base range of the adult base model (paper Fig. 2): uniform multipliers of a horse's own",
             "# mass-scaled default gains (equigait.physics.model.default_gains, k = c m g h) within which the",
             "# adult moves (neither falls nor diverges) playing the seed walk (or the command's --sweep-gait):",
-            "# the largest rectangle of grid doubles that all move. [DERIVED] by simulation, not measured.",
+            "# the largest rectangle of grid doubles that all move and hold the most stable double below.",
+            "# [DERIVED] by simulation, not measured.",
             f"# Regenerate with: {command}",
             "[base_range]",
             f"k_multiplier = [{lo_k!r}, {hi_k!r}]",
