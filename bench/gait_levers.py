@@ -14,6 +14,8 @@ command line as below):
   A > 0 lands the hoof earlier, B > 0 lifts it off later, if the contacts follow the curves.
 - `amp:CHANNELS:S`: every term amplitude of those gait channels times S (CHANNELS is `prox` for
   fore_shoulder and hind_hip, `limbs` for every limb channel, or a `+`-joined channel list).
+- `shift:CHANNELS:D`: those channels' curves played D of a cycle earlier (D < 0: later), e.g.
+  `shift:prox:0.03` brings the shoulder's and hip's peak protraction 0.03 cycle before touchdown.
 - `period:P`: the gait period times P (same curves, faster cadence for P < 1).
 - `k:JOINTS:S`: the spring constant of every joint whose name contains one of the `+`-joined
   substrings times S (damping unchanged), e.g. `k:coffin:0.5`.
@@ -103,8 +105,9 @@ def scaled(gait: Gait, channels: tuple[str, ...], s: float) -> Gait:
 
 
 # lever kind -> what its arguments are: "f" a number, "c" gait channels, "j" joint-name substrings
-LEVER_ARGS = {"base": "", "warp": "ff", "amp": "cf", "period": "f", "k": "jf", "sd": "ff"}
-LEVER_SPELLING = "base, warp:A:B, amp:CHANNELS:S, period:P, k:JOINTS:S, sd:K:B, or such levers joined by /"
+# ("s": a signed number)
+LEVER_ARGS = {"base": "", "warp": "ff", "amp": "cf", "shift": "cs", "period": "f", "k": "jf", "sd": "ff"}
+LEVER_SPELLING = "base, warp:A:B, amp:CHANNELS:S, shift:CHANNELS:D, period:P, k:JOINTS:S, sd:K:B, or such levers joined by /"
 CHANNEL_GROUPS = ("prox", "limbs")
 
 
@@ -116,12 +119,14 @@ def lever_error(lever: str) -> str | None:
         if shape is None or len(args) != len(shape):
             return f"{part!r}: expected {LEVER_SPELLING}"
         for arg, what in zip(args, shape, strict=True):
-            if what == "f":
+            if what in "fs":
                 try:
                     value = float(arg)
                 except ValueError:
                     return f"{part!r}: {arg!r} is not a number"
-                if not np.isfinite(value) or value < 0 or (kind not in ("warp",) and value == 0):
+                if what == "s" and not np.isfinite(value):
+                    return f"{part!r}: {arg!r} must be a finite number"
+                if what == "f" and (not np.isfinite(value) or value < 0 or (kind != "warp" and value == 0)):
                     return f"{part!r}: {arg!r} must be a finite number > 0 (>= 0 for warp)"
             elif what == "c":
                 known = set(gait_channels())
@@ -131,6 +136,16 @@ def lever_error(lever: str) -> str | None:
             elif not all(arg.split("+")):
                 return f"{part!r}: expected +-joined joint-name substrings, got {arg!r}"
     return None
+
+
+def shifted(gait: Gait, channels: tuple[str, ...], d: float) -> Gait:
+    """Those channels' curves played `d` of a cycle earlier: new(u) = old(u + d)."""
+    curves = dict(gait.curves)
+    for c in channels:
+        curve = curves[c]
+        terms = tuple(replace(t, phase_rad=t.phase_rad + 2.0 * np.pi * t.harmonic * d) for t in curve.terms)
+        curves[c] = replace(curve, terms=terms)
+    return replace(gait, curves=curves)
 
 
 def apply(
@@ -145,10 +160,11 @@ def apply(
         return gait, kp, kv
     if kind == "warp":
         return warped(gait, float(args[0]), float(args[1])), kp, kv
-    if kind == "amp":
+    if kind in ("amp", "shift"):
         named = {"prox": ("fore_shoulder", "hind_hip"), "limbs": limb_channels()}
         channels = named.get(args[0]) or tuple(args[0].split("+"))
-        return scaled(gait, channels, float(args[1])), kp, kv
+        change = scaled if kind == "amp" else shifted
+        return change(gait, channels, float(args[1])), kp, kv
     if kind == "period":
         return replace(gait, period_s=gait.period_s * float(args[0])), kp, kv
     if kind == "k":

@@ -83,3 +83,14 @@ def test_lever_spelling_is_checked_and_joined_levers_apply_in_turn() -> None:
     assert g1 == g0 and g1 != gait
     np.testing.assert_array_equal(k1, defaults[0] * 1.6)
     np.testing.assert_array_equal(b1, defaults[1] * 0.5)
+    # shift:CH:D plays those curves D of a cycle earlier: new(u) = old(u + D), other curves untouched
+    moved, _, _ = levers.apply("shift:fore_shoulder+hind_hip:0.1", gait, kp, kv, defaults)
+    u = np.linspace(0.0, 1.0, 200, endpoint=False)
+    for ch in ("fore_shoulder", "hind_hip"):
+        np.testing.assert_allclose(
+            moved.curve(ch).evaluate_deg(u), gait.curve(ch).evaluate_deg(u + 0.1), atol=1e-9
+        )
+    assert moved.curve("fore_elbow") == gait.curve("fore_elbow")
+    assert levers.lever_error("shift:prox:-0.03") is None and "not a number" in str(
+        levers.lever_error("shift:prox:x")
+    )
