@@ -72,6 +72,11 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     f["exp_list"] = d / "exp_list"
     f["exp_list"].mkdir()
     (f["exp_list"] / "manifest.json").write_text("[]")
+    # a calibration folder whose base gait is not a gait (its range file the shipped one)
+    f["cal_bad_gait"] = d / "cal_bad_gait"
+    f["cal_bad_gait"].mkdir()
+    (f["cal_bad_gait"] / "sd_base_range.toml").write_bytes(data_path("sd_base_range.toml").read_bytes())
+    (f["cal_bad_gait"] / "base_gait.toml").write_text("name = 3\n")
     f["herd_cfg"] = d / "herd_cfg"
     f["herd_cfg"].mkdir()
     (f["herd_cfg"] / "herd_config.json").write_bytes(b"\xff\xfe{")
@@ -205,6 +210,7 @@ ROWS: list[tuple[list[str], str]] = [
     (["experiment", "paper", "--out", "{tmp}/e8", "--cone", "elliptic"], "sd_base_range.toml"),
     (["experiment", "paper", "--out", "{tmp}/e9", "--cone", "square"], "--cone"),
     (["experiment", "estimate", "--cone", "elliptic"], "sd_base_range.toml"),
+    (["experiment", "paper", "--out", "{tmp}/e10", "--calibration", "{cal_bad_gait}"], "base_gait.toml"),
     # herd / demo
     (["herd", "--out", "{herd_cfg}", "--count", "1"], "herd_config.json"),
     (["herd", "--out", "{tmp}/h1", "--count", "100000000"], "--count"),
