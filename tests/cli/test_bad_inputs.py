@@ -211,6 +211,7 @@ ROWS: list[tuple[list[str], str]] = [
     (["experiment", "paper", "--out", "{tmp}/e9", "--cone", "square"], "--cone"),
     (["experiment", "estimate", "--cone", "elliptic"], "sd_base_range.toml"),
     (["experiment", "paper", "--out", "{tmp}/e10", "--calibration", "{cal_bad_gait}"], "base_gait.toml"),
+    (["herd", "--count", "2", "--out", "{tmp}/h10", "--calibration", "{cal_bad_gait}"], "base_gait.toml"),
     # herd / demo
     (["herd", "--out", "{herd_cfg}", "--count", "1"], "herd_config.json"),
     (["herd", "--out", "{tmp}/h1", "--count", "100000000"], "--count"),
