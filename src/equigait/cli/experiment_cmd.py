@@ -92,14 +92,12 @@ def _design(
         check_cycles(cycles)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     limits.check_timestep(timestep, field="--timestep")
-    from equigait.optimise.calibration_data import calibration_files, load_base_gait, load_base_range
+    from equigait.optimise.calibration_data import checked_calibration_files
 
-    # --calibration given: its files, recorded in the manifest; not given: None, each run picking up
-    # the user data folder's calibration or the shipped one itself, as experiments always did
-    files = calibration_files(calibration) if calibration is not None else None
-    load_base_range(files[0] if files else None, cone=cone)  # made on the experiment's cone
-    if files:
-        load_base_gait(files[1])  # a bad base gait is one line now, not a failure of every run
+    # made on the experiment's cone, its base gait readable; recorded in the manifest only when
+    # --calibration is given: without it each run picks up the user data folder's calibration or
+    # the shipped one itself, as experiments always did
+    files = checked_calibration_files(calibration, cone)
     steps = parse_steps(sweep, sweep_source)
     for n in steps:
         limits.check_count(n, 2, limits.MAX_SWEEP_STEPS, field=sweep_source)
@@ -118,7 +116,7 @@ def _design(
         timestep=float(timestep),
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
-        calibration=(str(files[0]), str(files[1])) if files else None,
+        calibration=(str(files[0]), str(files[1])) if calibration is not None and files else None,
         cone=cone,
     )
 

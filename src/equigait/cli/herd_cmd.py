@@ -80,15 +80,12 @@ def herd_config(
     from equigait.export.bundle import parse_formats
     from equigait.fitness.config_file import load_fitness
     from equigait.herd import HerdConfig, load_variation, parse_ages
-    from equigait.optimise.calibration_data import calibration_files, load_base_gait, load_base_range
+    from equigait.optimise.calibration_data import checked_calibration_files
 
     if count < 1:
         raise InputError(f"expected a whole number of horses >= 1, got {count}", source="--count")
     growth = load_growth(breed)
-    files = calibration_files(calibration)
-    load_base_range(files[0] if files else None, cone=cone)  # made on the herd's cone
-    if files:
-        load_base_gait(files[1])  # a bad base gait is one line now, not a failure of every horse
+    files = checked_calibration_files(calibration, cone)  # made on the herd's cone, its gait readable
     return HerdConfig(
         count=count,
         ages=parse_ages(ages, growth.youngest_age_days),

@@ -65,11 +65,10 @@ def load_run_params(params: Path | None, generations: int | None, population: in
 
 
 def calibration_fields(directory: Path | None, cone: str) -> dict[str, Any]:
-    """OptimiseConfig's base_range_file / base_gait_file ({}: shipped), made on the run's cone (checked)."""
-    from equigait.optimise.calibration_data import calibration_files, load_base_range
+    """OptimiseConfig's base_range_file / base_gait_file ({}: shipped), made on the run's cone, its base gait readable (checked)."""
+    from equigait.optimise.calibration_data import checked_calibration_files
 
-    files = calibration_files(directory)
-    load_base_range(None if files is None else files[0], cone=cone)
+    files = checked_calibration_files(directory, cone)
     return {} if files is None else {"base_range_file": str(files[0]), "base_gait_file": str(files[1])}
 
 

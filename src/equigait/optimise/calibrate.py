@@ -5,8 +5,8 @@
    where the adult walks with that gait); the adult "can move" with a double when it neither falls
    nor diverges. The base range is the largest rectangle of grid doubles that all move and that
    holds the sweep's best double (the default walk's gains) -- never the hull of a patchy set,
-   inside which the adult may fall, nor a block beside the best double. The wide box's top k keeps every joint's omega*dt <= 1 at 2 ms
-   (omega = sqrt(k / I), I the joint-space inertia plus armature at the stand pose): about 3.1x the
+   inside which the adult may fall, nor a block beside the best double. The wide box's top k
+   keeps every joint's omega*dt <= 1 at 2 ms (omega = sqrt(k / I), I the joint-space inertia plus armature at the stand pose): about 3.1x the
    default gains at every age (physics/stability.py). Calibration fails loudly if the sweep's best
    double sits on the wide box's edge: the box would then be cutting off the optimum.
 2. Base-model gait: GE gait optimisation of the seed walk on the adult, with the sweep's most

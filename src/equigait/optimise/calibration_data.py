@@ -151,6 +151,16 @@ def load_base_gait(path: Path | None = None) -> Gait:
     return load_gait(path or data_path(BASE_GAIT_FILE))
 
 
+def checked_calibration_files(directory: Path | None, cone: str) -> tuple[Path, Path] | None:
+    """`calibration_files(directory)`, checked before a command writes anything: its s-d range made
+    on the run's `cone` and its base gait readable (else one InputError naming the file, where every
+    run or horse would fail on it later). None: the shipped calibration, checked the same way."""
+    files = calibration_files(directory)
+    load_base_range(files[0] if files else None, cone=cone)
+    load_base_gait(files[1] if files else None)
+    return files
+
+
 def calibration_fingerprint(base_range: BaseRange, base_gait: Gait, *, start_gait: Gait | None = None) -> str:
     """sha256 of what a run begins from: the s-d base range (the sweep's box) and the base gait (the
     searches' start), each as its canonical text (repr floats: equal bits, equal text). A run folder
