@@ -50,8 +50,8 @@ class GenerationTimes:
 def probe_config(config: ExperimentConfig, model: str, approach: str) -> OptimiseConfig:
     """The probe run of `model` and `approach`: the design's own run settings (timestep, cone,
     calibration, fitness, sweep, final selection), seed 1, PROBE_GENERATIONS generations."""
-    spec = replace(run_specs(replace(config, models=(model,), approaches=(approach,), runs=1))[0], seed=1)
-    return replace(spec, generations=PROBE_GENERATIONS).optimise_config()
+    spec = run_specs(replace(config, models=(model,), approaches=(approach,), runs=1))[0]
+    return replace(spec, seed=1, generations=PROBE_GENERATIONS).optimise_config()
 
 
 def time_generations(model: str, config: ExperimentConfig) -> GenerationTimes:
