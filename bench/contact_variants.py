@@ -98,8 +98,8 @@ def variant(spec, name: str, timestep: float = TIMESTEP_S) -> mujoco.MjModel:  #
             m.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
         elif part.startswith("impratio"):
             m.opt.impratio = float(part[len("impratio") :])
-        elif part == "noslip":
-            m.opt.noslip_iterations = 3
+        elif part.startswith("noslip"):
+            m.opt.noslip_iterations = int(part[len("noslip") :] or 3)
         elif part == "solimp":
             for s in SOLES:
                 m.geom(s).solimp[:3] = (0.95, 0.99, 0.001)

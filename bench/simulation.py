@@ -68,14 +68,21 @@ _TRIVIAL = (
 )
 
 
-def raw_step_us(sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.ndarray, runs: int) -> float:
+def raw_step_us(
+    sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.ndarray, runs: int, rows: np.ndarray
+) -> float:
     """Per-step CPU cost of MuJoCo's own stepping of exactly the batch's work.
 
     Every candidate is stepped by `mj_step` from the same start state with its own gains and the
-    same per-step controls, so it follows the same trajectory as in the rollout (bit for bit). The
+    same per-step controls, so it follows the same trajectory as in the rollout (bit for bit), for
+    exactly the `rows` steps run() simulated of it (its early stop's): steps differ in cost (a
+    fallen horse's, with fewer hooves on the ground, are cheaper), so a baseline that stepped every
+    candidate to the batch's end would average in steps run() never takes. The
     Python cost of that loop (a ctrl copy and one binding call a step) is measured by the same loop
-    on a one-hinge model and subtracted; that model's own stepping is subtracted too, so the raw
-    figure errs low and the overhead ratio errs high.
+    on a one-hinge model and subtracted; that model's own stepping, which the subtraction takes away
+    too, is added back as measured by the same number of its steps in one C loop (`mj_step(...,
+    nstep=)`, no Python between steps). What remains errs low by the binding's per-call cost, so
+    the overhead ratio errs high.
     """
     _, nstep = sim.schedule(gaits)
     nb = len(gaits)
@@ -91,19 +98,22 @@ def raw_step_us(sim: BatchSimulator, gaits: list[Gait], kp: np.ndarray, kv: np.n
         start = time.process_time()
         for b, (m, d) in enumerate(zip(models, datas, strict=True)):
             ctrl = control[b]
-            for t in range(nstep):
+            for t in range(int(rows[b])):
                 d.ctrl[:] = ctrl[t]
                 mujoco.mj_step(m, d)
         loop = time.process_time() - start
         start = time.process_time()
         for b in range(nb):
             ctrl = control[b]
-            for t in range(nstep):
+            for t in range(int(rows[b])):
                 tiny_data.ctrl[:] = ctrl[t, :1]
                 mujoco.mj_step(tiny, tiny_data)
         python = time.process_time() - start
-        best = min(best, loop - python)
-    return 1e6 * best / (nb * nstep)
+        start = time.process_time()
+        mujoco.mj_step(tiny, tiny_data, nstep=int(rows.sum()))
+        tiny_own = time.process_time() - start
+        best = min(best, loop - python + tiny_own)
+    return 1e6 * best / int(rows.sum())
 
 
 def python_side_ms(
@@ -171,7 +181,7 @@ def main() -> None:
             parts = python_side_ms(sim, gaits, kp, kv, args.repeats)
             model = sim.model
             if nthread == 1:
-                raw = raw_step_us(sim, gaits, kp, kv, args.repeats)
+                raw = raw_step_us(sim, gaits, kp, kv, args.repeats, sim.steps.last_rows)
     m = result.metrics
     print(
         f"batch {len(gaits)} candidates x {nstep} steps ({config.cycles:g} cycles, dt {config.timestep} s; "

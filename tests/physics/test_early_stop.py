@@ -104,6 +104,24 @@ def test_early_stop_gives_the_full_runs_metrics_and_fitness_bit_for_bit(spec, ba
     assert counted.full == full_steps
     assert counted.simulated < 0.85 * counted.full
     assert counted.fallen_after < 0.25 * counted.fallen_after_full
+    # the per-candidate rows of that run: they add up to the count, the fallers' are the fewer
+    assert counted.last_rows.shape == (len(gaits),) and int(counted.last_rows.sum()) == counted.simulated
+    fallers = np.array([k == "faller" for k in kind])
+    assert counted.last_rows[fallers].max() < counted.last_rows[walkers].min()
+
+
+def test_sub_batches_report_the_whole_batchs_rows(spec, batch):
+    gaits, kp_b, kv_b, _ = batch
+    with BatchSimulator(spec, SimConfig(cycles=CYCLES)) as sim:
+        sim.run(gaits, kp_b, kv_b)
+        whole = sim.steps.last_rows
+        sim.max_batch_bytes = 1  # one candidate per sub-batch
+        assert sim.batch_limit(sim.schedule(gaits)[1]) == 1
+        sim.run(gaits, kp_b, kv_b)
+        split = sim.steps.last_rows
+    assert split.shape == whole.shape
+    # the blow-up (last) runs to its batch's end, which alone is its own: compare the others
+    np.testing.assert_array_equal(split[:-1], whole[:-1])
 
 
 def test_a_candidate_gets_the_same_metrics_alone_and_in_a_mixed_early_stopped_batch(spec, batch):

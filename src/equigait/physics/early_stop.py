@@ -38,7 +38,9 @@ CHUNK_CYCLES = 0.5
 @dataclass
 class StepCount:
     """Physics steps of a simulator's runs so far: simulated, and what full-length runs would take.
-    `fallen_after`: steps simulated past a fallen candidate's first fall (work no metric reads)."""
+    `fallen_after`: steps simulated past a fallen candidate's first fall (work no metric reads).
+    `last_rows`: (B,) the rows each candidate of the latest run simulated (a benchmark's like-for-like
+    baseline steps exactly these)."""
 
     runs: int = 0
     candidates: int = 0
@@ -46,6 +48,7 @@ class StepCount:
     full: int = 0
     fallen_after: int = 0
     fallen_after_full: int = 0
+    last_rows: np.ndarray | None = None
 
     def add(self, metrics: Metrics, windows: Windows, nstep: int, simulated: np.ndarray | None) -> None:
         nb = windows.end.shape[0]
@@ -59,6 +62,7 @@ class StepCount:
         self.full += int(full.sum())
         self.fallen_after += int(np.maximum(rows - fall, 0)[fallen].sum())
         self.fallen_after_full += int((full - fall)[fallen].sum())
+        self.last_rows = rows.copy()
 
 
 def fall_sample(metrics: Metrics, windows: Windows) -> np.ndarray:

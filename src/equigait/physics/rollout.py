@@ -241,16 +241,15 @@ class BatchSimulator:
             # balanced sub-batches, one after another: memory bounded by max_batch_bytes
             parts = -(-nb // limit)
             size = -(-nb // parts)
-            return BatchResult(
-                metrics=concat_metrics(
-                    [
-                        self.run(
-                            gaits[i : i + size], kp_b[i : i + size], kv_b[i : i + size], early_stop=early_stop
-                        ).metrics
-                        for i in range(0, nb, size)
-                    ]
-                )
-            )
+            part_metrics: list[Metrics] = []
+            part_rows: list[np.ndarray] = []
+            for i in range(0, nb, size):
+                sl = slice(i, i + size)
+                part_metrics.append(self.run(gaits[sl], kp_b[sl], kv_b[sl], early_stop=early_stop).metrics)
+                assert self.steps.last_rows is not None  # set by the run just made
+                part_rows.append(self.steps.last_rows)
+            self.steps.last_rows = np.concatenate(part_rows)  # the whole batch's, as for one call
+            return BatchResult(metrics=concat_metrics(part_metrics))
         models = self.models_for(kp_b, kv_b)
 
         control_spec = CTRL

@@ -1,0 +1,157 @@
+"""A mobile pelvis, measured on the default walk: does a lumbosacral hinge keep the hind hoof planted?
+
+The trunk is one rigid body and the hips hang from it. A real horse's pelvis pitches on the
+lumbosacral joint, so the hind limb's angle to the world need not follow the trunk's exactly;
+whether that compliance lets a stance hind hoof stay put (the walks slide 3-4.6 cm per hind stance
+on the longer strides, bench/results/speed_levers_2026-12-24.md §10) is what this measures.
+
+The model variant: the horse's own MJCF with both thighs moved into a `pelvis` body hinged on the
+trunk at the lumbosacral point, `--dx` m ahead of and `--dz` m above the hip joints ([ESTIMATE]:
+the lumbosacral joint lies over the tuber sacrale, dorsal to the hip joint; equine-data.md gives
+no pelvis dimension but "~0.30 m" tuber coxae -> hip, item 2.2). The hinge is passive, a MuJoCo
+joint spring towards standing: stiffness K x (mass / 538 kg)^(4/3) N m/rad (mass x length
+scaling from the adult) and damping `--zeta` x that stiffness (N m s/rad). `--pelvis-mass` kg
+(adult, scaled with mass) move from the trunk into the pelvis body (at the hip joints): 0.5 kg
+isolates the compliance; 30 kg also moves mass back. K `rigid` is the shipped model itself. The
+gait and gains are the default walk's (the shipped base gait moved to the horse, on its calibrated
+gains), optionally changed by one of `bench/gait_levers.py`'s levers; 20 cycles at 1 ms.
+
+    python bench/pelvis_hinge.py [--ages 10000,700,365] [--K rigid,20000,50000,100000,1e7]
+        [--zeta 0.3] [--dx 0.15] [--dz 0.30] [--pelvis-mass 0.5] [--levers base,...]
+
+One row per age, lever and K: falls, speed (Froude target), duty, planted duty, slip per stance,
+touchdowns per cycle. Last line: `rows_walking=<rows that stand 20 cycles>/<rows>`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from equigait.anatomy import HorseSpec, build_spec  # noqa: E402
+from equigait.anatomy.names import joint_names  # noqa: E402
+from equigait.fitness import GaitFitnessConfig  # noqa: E402
+from equigait.fitness.froude import predict  # noqa: E402
+from equigait.optimise.default_walk import default_walk  # noqa: E402
+from equigait.physics.model import build_mjcf, default_gains  # noqa: E402
+from equigait.physics.rollout import BatchSimulator  # noqa: E402
+from equigait.physics.sim_config import SimConfig  # noqa: E402
+from gait_levers import apply, lever_error  # noqa: E402
+
+ADULT_KG = 538.0
+TIMESTEP_S = 0.001
+
+
+def pelvis_model(
+    spec: HorseSpec, stiffness: float, damping: float, dx: float, dz: float, mass_kg: float
+) -> mujoco.MjModel:
+    """The horse's model with its thighs on a passive lumbosacral hinge (see the module docstring)."""
+    root = ET.fromstring(build_mjcf(spec, timestep=TIMESTEP_S))
+    trunk = root.find(".//body[@name='trunk']")
+    key = root.find(".//key")
+    assert trunk is not None and key is not None
+    thighs = [b for b in trunk.findall("body") if str(b.get("name")).endswith("hind_thigh")]
+    pelvis = ET.SubElement(trunk, "body", name="pelvis", pos=f"{dx} 0 {dz}")
+    ET.SubElement(
+        pelvis, "joint", name="lumbosacral", type="hinge", axis="0 1 0", range="-0.35 0.35",
+        stiffness=repr(stiffness), damping=repr(damping), armature="0.05",
+    )  # fmt: skip
+    ET.SubElement(pelvis, "inertial", pos=f"{-dx} 0 {-dz}", mass=repr(mass_kg), diaginertia="0.5 0.5 0.5")
+    for thigh in thighs:
+        trunk.remove(thigh)
+        x, y, z = (float(v) for v in str(thigh.get("pos")).split())
+        thigh.set("pos", f"{x - dx!r} {y!r} {z - dz!r}")
+        pelvis.append(thigh)
+    inertial = trunk.find("inertial")
+    assert inertial is not None
+    inertial.set("mass", repr(float(str(inertial.get("mass"))) - mass_kg))
+    # the hinge's coordinate sits after the fore limbs' (bodies are numbered depth first)
+    qpos = str(key.get("qpos")).split()
+    fore = sum(1 for j in joint_names() if "fore" in j or j in ("neck", "head"))
+    qpos.insert(7 + fore, "0")
+    key.set("qpos", " ".join(qpos))
+    return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--ages", default="10000,700,365")
+    ap.add_argument("--K", default="rigid,20000,50000,100000,1e7", help="adult hinge stiffness, N m/rad")
+    ap.add_argument("--zeta", type=float, default=0.3, help="damping over stiffness, s")
+    ap.add_argument("--dx", type=float, default=0.15)
+    ap.add_argument("--dz", type=float, default=0.30)
+    ap.add_argument("--pelvis-mass", type=float, default=0.5, help="adult kg moved from the trunk")
+    ap.add_argument("--levers", default="base")
+    ap.add_argument("--cycles", type=float, default=20.0)
+    a = ap.parse_args()
+    levers = a.levers.split(",")
+    for lv in levers:
+        if (err := lever_error(lv)) is not None:
+            print(f"pelvis_hinge.py: --levers: {err}", file=sys.stderr)
+            raise SystemExit(2)
+    try:
+        stiffnesses = [None if k == "rigid" else float(k) for k in a.K.split(",")]
+    except ValueError:
+        print(
+            f"pelvis_hinge.py: --K: expected 'rigid' or N m/rad numbers joined by commas, got {a.K!r}",
+            file=sys.stderr,
+        )
+        raise SystemExit(2) from None
+    fit = GaitFitnessConfig()
+    walking = rows = 0
+    print(
+        "| age d | lever | K N m/rad | falls | speed (target) m/s | duty LF RF LH RH | planted | slip cm | touchdowns |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for age in (float(x) for x in a.ages.split(",")):
+        spec = build_spec(age)
+        w = default_walk(spec)
+        target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
+        scale = spec.mass_kg / ADULT_KG
+        for lv in levers:
+            gait, kp, kv = apply(lv, w.gait, w.kp, w.kv, default_gains(spec))
+            for k in stiffnesses:
+                if k is None:
+                    model = mujoco.MjModel.from_xml_string(build_mjcf(spec, timestep=TIMESTEP_S))
+                else:
+                    kh = k * scale ** (4.0 / 3.0)
+                    model = pelvis_model(spec, kh, a.zeta * kh, a.dx, a.dz, a.pelvis_mass * scale)
+                config = SimConfig(cycles=a.cycles, timestep=TIMESTEP_S)
+                with BatchSimulator(
+                    model, config, mass_kg=spec.mass_kg, hip_height_m=spec.hip_height_m
+                ) as sim:
+                    m = sim.run([gait], kp[None], kv[None]).metrics
+                fell = bool(m.fallen[0] or m.diverged[0])
+                rows += 1
+                walking += not fell
+                figures = (
+                    "| | | |"
+                    if fell
+                    else "| "
+                    + " | ".join(
+                        " ".join(f"{x:{fmt}}" for x in np.asarray(v[0]) * s)
+                        for v, fmt, s in (
+                            (m.duty_factors, ".3f", 1.0),
+                            (m.planted_duty_factors, ".2f", 1.0),
+                            (m.slip_per_stance_m, ".1f", 100.0),
+                            (m.touchdowns_per_cycle, ".2f", 1.0),
+                        )
+                    )
+                    + " |"
+                )
+                print(
+                    f"| {age:g} | {lv} | {'rigid' if k is None else f'{k:g}'} | {'yes' if fell else 'no'} | "
+                    f"{m.speed_mps[0]:.3f} ({target:.3f}) {figures}",
+                    flush=True,
+                )
+    print(f"rows_walking={walking}/{rows}")
+
+
+if __name__ == "__main__":
+    main()
