@@ -32,6 +32,7 @@ import argparse
 import sys
 import time
 import xml.etree.ElementTree as ET
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -122,6 +123,10 @@ def variant(spec, name: str, timestep: float = TIMESTEP_S) -> mujoco.MjModel:  #
 
 def run(spec, name: str, gaits, kp, kv, config: SimConfig):  # type: ignore[no-untyped-def]
     """Metrics and wall seconds of one batch on the variant model."""
+    if "elliptic" in name.split("+"):
+        # BatchSimulator sets the cone from its SimConfig on every model it is given (a run
+        # setting since bf8a5aa), so the variant's own opt.cone alone would be undone
+        config = replace(config, cone="elliptic")
     sim = BatchSimulator(
         variant(spec, name, config.timestep), config, mass_kg=spec.mass_kg, hip_height_m=spec.hip_height_m
     )
