@@ -258,3 +258,49 @@ def test_the_sweep_plays_the_sweep_gait(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "another calibration" in err
+
+
+def test_a_sweep_only_calibration_keeps_the_start_gait(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`--rounds 0`: no GE round; the base gait is the start gait as given, its fitness the start
+    gait's at the sweep's best double, and a start gait that falls there is refused (one line)."""
+    import dataclasses
+
+    from equigait.gait import Curve, Term
+    from equigait.gait.io import save_gait
+
+    start = tmp_path / "start.toml"
+    start.write_bytes(data_path("base_gait.toml").read_bytes())
+    out = tmp_path / "cal"
+    argv = ["calibrate", "--out", str(out), "--rounds", "0", *TINY, "--start-gait", str(start)]
+    argv += ["--sweep-gait", str(start)]
+    assert main(argv) == 0
+    given, kept = load_base_gait(start), load_base_gait(out / "base_gait.toml")
+    assert kept.curves == given.curves and kept.period_s == given.period_s
+    doc = json.loads((out / "calibration.json").read_text(encoding="utf-8"))
+    assert doc["rounds"] == 0 and doc["round_selections"] == []
+    assert not (out / "phases").exists() and not (out / "grammars" / "gait_1.bnf").exists()
+    rng = (out / "sd_base_range.toml").read_text(encoding="utf-8")
+    assert f"base_gait_fitness = {doc['best_fitness']!r}" in rng and "--rounds 0" in rng
+    assert np.isfinite(doc["best_fitness"]) and "unchanged" in (out / "base_gait.toml").read_text()
+    lo, hi = load_base_range(out / "sd_base_range.toml").k_multiplier
+    assert lo <= load_sd_multipliers(out / "sd_base_range.toml")[0] <= hi
+
+    # a start gait that cannot walk at the double the sweep found for the sweep gait
+    wild = dataclasses.replace(
+        given,
+        curves={
+            ch: Curve(
+                c.offset_deg,
+                tuple(Term(6 * t.amplitude_deg, t.harmonic, t.phase_rad, t.kind) for t in c.terms),
+            )
+            for ch, c in given.curves.items()
+        },
+    )
+    save_gait(wild, tmp_path / "wild.toml")
+    capsys.readouterr()
+    bad = ["calibrate", "--out", str(tmp_path / "bad"), "--rounds", "0", *TINY]
+    assert main([*bad, "--start-gait", str(tmp_path / "wild.toml"), "--sweep-gait", str(start)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "falls at the sweep's best" in err

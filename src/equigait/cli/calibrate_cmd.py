@@ -36,7 +36,14 @@ def calibrate_command(
     out: Annotated[Path, typer.Option("--out", help="Calibration run directory (resumable).")] = Path(
         "runs/calibration"
     ),
-    rounds: Annotated[int, typer.Option("--rounds", help="Successive GE gait runs, each re-centred.")] = 3,
+    rounds: Annotated[
+        int,
+        typer.Option(
+            "--rounds",
+            help="Successive GE gait runs, each re-centred; 0: sweep only, the base gait is the --start-gait "
+            "unchanged (e.g. a gait changed by hand, given its own range).",
+        ),
+    ] = 3,
     params: Params = None,
     generations: Generations = None,
     population: Population = None,
@@ -88,7 +95,7 @@ def calibrate_command(
     from equigait.optimise.search import open_executor
 
     p = load_run_params(params, generations, population)
-    check_count(rounds, 1, limits.MAX_ROUNDS, field="--rounds")
+    check_count(rounds, 0, limits.MAX_ROUNDS, field="--rounds")
     check_cycles(cycles, timestep=timestep)
     limits.check_range(validation_cycles, 2.0, limits.MAX_CYCLES, field="--validation-cycles")
     limits.check_count(

@@ -13,7 +13,9 @@
    stable double, in `rounds` successive GE runs (Table 1 each); every round's grammar is written
    around the best gait so far, so the gait may move further than one +-25 % box. Each round's
    answer is chosen by the final selection of an optimise run (`selection.select_robust`: walks
-   the validation cycles under the harder conditions and at the finer timesteps).
+   the validation cycles under the harder conditions and at the finer timesteps). `rounds` 0:
+   no GE, the base gait is the start gait as given (a sweep-only calibration: the range and the
+   most stable double for a gait changed by hand, which must walk at that double).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import numpy as np
 
 from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
+from equigait.fitness import gait_fitness as gait_scores  # calibrate() has a gait_fitness argument
 from equigait.gait import Gait
 from equigait.gait.io import save_gait
 from equigait.gait.seed import seed_gait
@@ -42,6 +45,7 @@ from equigait.optimise.config import (
     VALIDATION_CYCLES,
     OptimiseConfig,
 )
+from equigait.optimise.evaluate import Candidate
 from equigait.optimise.phenotype import gait_of, parse_phenotype
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.search import Progress
@@ -85,6 +89,7 @@ class Calibration:
     best_fitness: float
     sd_multipliers: tuple[float, float]
     cone: str = DEFAULT_CONE  # the friction cone it was made on (a search must use the same)
+    rounds: int = 3  # GE rounds; 0: the base gait is the start gait, unchanged
 
 
 def calibrate(
@@ -116,8 +121,8 @@ def calibrate(
     selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
     every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
     counting (OptimiseConfig.score_frictions; the sweep plays the nominal floor)."""
-    if rounds < 1:
-        raise InputError(f"must be >= 1, got {rounds}", source="calibrate.rounds")
+    if rounds < 0:
+        raise InputError(f"must be >= 0, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
         age_days=ADULT_AGE_DAYS,
         params=params,
@@ -200,6 +205,8 @@ def _calibrate(
     best_key: tuple[float, ...] = (np.inf,)
     best, best_gait = np.inf, gait
     chosen: list[dict[str, Any]] = []
+    if rounds == 0:
+        best = _start_gait_fitness(pipe, cfg, start_gait, k, b, out_dir)
     for r in range(rounds):
         name = f"gait_{r + 1}"
         o = pipe.run_phase(r, name, "gait", params.generations, best_gait, k, b)
@@ -226,7 +233,9 @@ def _calibrate(
                 parse_phenotype(o.best_phenotype), limb_phases=gait.limb_phases, fallback=best_gait
             )
     gait = replace(best_gait, name="base_gait")
-    result = Calibration(base_range, gait, float(best), (float(sw.best[0]), float(sw.best[1])), cone=cfg.cone)
+    result = Calibration(
+        base_range, gait, float(best), (float(sw.best[0]), float(sw.best[1])), cone=cfg.cone, rounds=rounds
+    )
     write_json(
         out_dir / "calibration.json",
         {
@@ -244,6 +253,22 @@ def _calibrate(
         },
     )
     return result
+
+
+def _start_gait_fitness(
+    pipe: Pipeline, cfg: OptimiseConfig, gait: Gait, k: np.ndarray, b: np.ndarray, out_dir: Path
+) -> float:
+    """A sweep-only calibration's base gait fitness: the start gait's gait fitness at the sweep's
+    best double (as `result.json`'s base_gait_fitness is measured); it must walk there."""
+    ev = pipe.evaluator("gait", gait, k, b)
+    m = ev.simulate([Candidate(gait, k, b)]).metrics
+    if bool(m.fallen[0] or m.diverged[0]):
+        raise InputError(
+            "--rounds 0 keeps the start gait as the base gait, but it falls at the sweep's best s-d double; "
+            "give it as --sweep-gait too, or calibrate with rounds",
+            source=str(out_dir),
+        )
+    return float(gait_scores(m, cfg.gait_fitness, cycles=ev.measured_cycles)[0])
 
 
 def base_range_toml(c: Calibration, *, command: str) -> str:
@@ -281,6 +306,8 @@ def write_calibration(c: Calibration, data_dir: Path, *, command: str) -> tuple[
         header=(
             "Base-model gait: the seed walk (walk_seed.toml, a RECONSTRUCTION from published values) "
             f"optimised by GE for the adult base model [DERIVED by simulation]. Regenerate with: {command}"
+            if c.rounds
+            else f"Base-model gait: the calibration's --start-gait, unchanged (a sweep-only calibration). Made with: {command}"
         ),
     )
     return rng_path, gait_path
