@@ -184,7 +184,7 @@ ROWS: list[tuple[list[str], str]] = [
     (["calibrate", "--out", "{tmp}/c1", "--cycles", "0"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c2", "--cycles", "nan"], "--cycles"),
     (["calibrate", "--out", "{tmp}/c5", "--cycles", "-1"], "--cycles"),
-    (["calibrate", "--out", "{tmp}/c3", "--rounds", "0"], "--rounds"),
+    (["calibrate", "--out", "{tmp}/c3", "--rounds", "-1"], "--rounds"),
     (["calibrate", "--out", "{tmp}/c4", "--rounds", "1000000"], "--rounds"),
     (["play", "{cfg_corrupt}", "{latin1_txt}"], "config.json"),
     (["play", "{cfg_latin1}", "{latin1_txt}"], "config.json"),
