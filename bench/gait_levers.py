@@ -55,6 +55,7 @@ from equigait.fitness.froude import predict
 from equigait.gait import Gait
 from equigait.gait.fourier import fit_curves
 from equigait.optimise.default_walk import default_walk
+from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
@@ -176,6 +177,26 @@ def apply(
     raise ValueError(f"{lever!r}: expected {LEVER_SPELLING}")  # main() checks every lever first
 
 
+def check_levers(levers: list[str], prog: str) -> None:
+    """Every lever spelled right, else one line naming the first that is not, exit 2."""
+    for lv in levers:
+        if (err := lever_error(lv)) is not None:
+            print(f"{prog}: --levers: {err}", file=sys.stderr)
+            raise SystemExit(2)
+
+
+def walk_figures(m: Metrics, i: int) -> str:
+    """Candidate i's duty, planted duty, slip (cm) and touchdown cells of the lever tables."""
+    if bool(m.fallen[i] or m.diverged[i]):
+        return "| | | | |"
+    duty, planted = np.asarray(m.duty_factors[i]), np.asarray(m.planted_duty_factors[i])
+    slip, td = np.asarray(m.slip_per_stance_m[i]), np.asarray(m.touchdowns_per_cycle[i])
+    return (
+        f"| {' '.join(f'{d:.3f}' for d in duty)} | {' '.join(f'{p:.2f}' for p in planted)} | "
+        f"{' '.join(f'{s * 100:.1f}' for s in slip)} | {' '.join(f'{t:.2f}' for t in td)} |"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ages", default="10000,700,365")
@@ -193,10 +214,7 @@ def main() -> None:
     )
     a = ap.parse_args()
     levers = a.levers.split(",")
-    for lv in levers:
-        if (err := lever_error(lv)) is not None:
-            print(f"gait_levers.py: --levers: {err}", file=sys.stderr)
-            raise SystemExit(2)
+    check_levers(levers, "gait_levers.py")
     cone = a.cone or calibration_cone(a.calibration)
     print(f"cone={cone}")
     fit = GaitFitnessConfig()
@@ -235,14 +253,8 @@ def main() -> None:
             )
             passing += ok
             rows += 1
-            figures = (
-                "| | | | |"
-                if fell
-                else f"| {' '.join(f'{d:.3f}' for d in duty)} | {' '.join(f'{p:.2f}' for p in planted)} | "
-                f"{' '.join(f'{s * 100:.1f}' for s in slip)} | {' '.join(f'{t:.2f}' for t in td)} |"
-            )
             print(
-                f"| {age:g} | {lv} | {'yes' if fell else 'no'} | {m.speed_mps[i]:.3f} ({target:.3f}) {figures} "
+                f"| {age:g} | {lv} | {'yes' if fell else 'no'} | {m.speed_mps[i]:.3f} ({target:.3f}) {walk_figures(m, i)} "
                 f"{'yes' if ok else 'no'} |"
             )
     print(f"levers_passing={passing}/{rows}")

@@ -31,7 +31,6 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from equigait.anatomy import HorseSpec, build_spec  # noqa: E402
@@ -39,10 +38,10 @@ from equigait.anatomy.names import joint_names  # noqa: E402
 from equigait.fitness import GaitFitnessConfig  # noqa: E402
 from equigait.fitness.froude import predict  # noqa: E402
 from equigait.optimise.default_walk import default_walk  # noqa: E402
-from equigait.physics.model import build_mjcf, default_gains  # noqa: E402
+from equigait.physics.model import build_mjcf, build_model, default_gains  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
-from gait_levers import apply, lever_error  # noqa: E402
+from gait_levers import apply, check_levers, walk_figures  # noqa: E402
 
 ADULT_KG = 538.0
 TIMESTEP_S = 0.001
@@ -91,10 +90,7 @@ def main() -> None:
     ap.add_argument("--cycles", type=float, default=20.0)
     a = ap.parse_args()
     levers = a.levers.split(",")
-    for lv in levers:
-        if (err := lever_error(lv)) is not None:
-            print(f"pelvis_hinge.py: --levers: {err}", file=sys.stderr)
-            raise SystemExit(2)
+    check_levers(levers, "pelvis_hinge.py")
     try:
         stiffnesses = [None if k == "rigid" else float(k) for k in a.K.split(",")]
     except ValueError:
@@ -114,11 +110,12 @@ def main() -> None:
         w = default_walk(spec)
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
         scale = spec.mass_kg / ADULT_KG
+        defaults = default_gains(spec)
         for lv in levers:
-            gait, kp, kv = apply(lv, w.gait, w.kp, w.kv, default_gains(spec))
+            gait, kp, kv = apply(lv, w.gait, w.kp, w.kv, defaults)
             for k in stiffnesses:
                 if k is None:
-                    model = mujoco.MjModel.from_xml_string(build_mjcf(spec, timestep=TIMESTEP_S))
+                    model = build_model(spec, timestep=TIMESTEP_S)
                 else:
                     kh = k * scale ** (4.0 / 3.0)
                     model = pelvis_model(spec, kh, a.zeta * kh, a.dx, a.dz, a.pelvis_mass * scale)
@@ -130,24 +127,9 @@ def main() -> None:
                 fell = bool(m.fallen[0] or m.diverged[0])
                 rows += 1
                 walking += not fell
-                figures = (
-                    "| | | |"
-                    if fell
-                    else "| "
-                    + " | ".join(
-                        " ".join(f"{x:{fmt}}" for x in np.asarray(v[0]) * s)
-                        for v, fmt, s in (
-                            (m.duty_factors, ".3f", 1.0),
-                            (m.planted_duty_factors, ".2f", 1.0),
-                            (m.slip_per_stance_m, ".1f", 100.0),
-                            (m.touchdowns_per_cycle, ".2f", 1.0),
-                        )
-                    )
-                    + " |"
-                )
                 print(
                     f"| {age:g} | {lv} | {'rigid' if k is None else f'{k:g}'} | {'yes' if fell else 'no'} | "
-                    f"{m.speed_mps[0]:.3f} ({target:.3f}) {figures}",
+                    f"{m.speed_mps[0]:.3f} ({target:.3f}) {walk_figures(m, 0)}",
                     flush=True,
                 )
     print(f"rows_walking={walking}/{rows}")
