@@ -91,3 +91,29 @@ def test_score_frictions_reach_every_horse_and_the_herd_config() -> None:
         assert plain.optimise_config(horse).score_frictions == ()
     assert graded.to_json()["score_frictions"] == [0.6, 0.8]
     assert "score_frictions" not in plain.to_json()
+
+
+def test_a_horse_started_on_other_default_weights_is_refused(tmp_path: Path) -> None:
+    """herd_config.json of a herd without --fitness does not record the weights (the documented
+    defaults); each horse's run folder does. Resumed after the defaults changed, the herd would
+    score its new horses on other weights than its finished ones: refused in one line naming the
+    horse's config.json and the key, before any horse runs."""
+    import json
+    from dataclasses import replace
+
+    from equigait.errors import InputError
+    from equigait.herd import HerdConfig
+    from equigait.herd.run import herd_jobs, run_herd
+
+    cfg = HerdConfig(count=2, ages=(200.0, 900.0))
+    out = tmp_path / "herd"
+    first, second = herd_jobs(cfg, out, nthread=1)
+    first.horse_dir.mkdir(parents=True)
+    old = replace(first.optimise, gait_fitness=replace(first.optimise.gait_fitness, w_planted=1.0))
+    (first.horse_dir / "config.json").write_text(json.dumps(old.to_json()))
+    with pytest.raises(
+        InputError, match=r"gait_fitness\.w_planted: this run was started with 1\.0, this herd gives 3\.0"
+    ) as err:
+        run_herd(cfg, out)
+    assert str(first.horse_dir / "config.json") in str(err.value)
+    assert not second.horse_dir.exists() and not (out / "herd.json").exists()  # no horse went on

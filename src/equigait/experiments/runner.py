@@ -76,32 +76,17 @@ def prepare(config: ExperimentConfig, out: Path) -> list[RunSpec]:
 
 
 def _check_started_fitness(out: Path, specs: Sequence[RunSpec]) -> None:
-    """A design without `--fitness` runs on the documented defaults, which the manifest does not
-    record: resumed after a release that changed them, the runs not yet started would score on the
-    new weights and the finished ones on the old, one experiment mixing two fitness functions. Each
-    started run's config.json holds the weights it was started with; refuse if they are not the
-    ones this design gives it."""
-    from equigait.optimise.config import OptimiseConfig
+    """Each started run's config.json holds the weights it began with: refuse if they are not the
+    ones this design gives it (`optimise.rundir.check_started_fitness`)."""
+    from equigait.optimise.rundir import check_started_fitness
 
     for spec in specs:
-        path = run_dir(out, spec) / "config.json"
-        if not path.exists():
-            continue
-        try:
-            started = OptimiseConfig.from_json(read_json(path), source=str(path))
-        except InputError:
-            continue  # not a run's config: the pipeline refuses that folder itself, as a failed run
-        wanted = spec.optimise_config()
-        for table in ("gait_fitness", "sd_fitness"):
-            was, now = asdict(getattr(started, table)), asdict(getattr(wanted, table))
-            keys = [k for k in was if was[k] != now.get(k)]
-            if keys:
-                raise InputError(
-                    f"{table}.{keys[0]}: this run was started with {was[keys[0]]!r}, this design gives "
-                    f"{now.get(keys[0])!r} (the defaults changed since?); resume with --fitness FILE holding "
-                    "the weights the runs were started with, or choose another --out",
-                    source=str(path),
-                )
+        check_started_fitness(
+            run_dir(out, spec) / "config.json",
+            spec.optimise_config(),
+            whole="design",
+            remedy="resume with --fitness FILE holding the weights the runs were started with, or choose another --out",
+        )
 
 
 def _difference(old: dict[str, Any], new: dict[str, Any]) -> str:

@@ -16,7 +16,8 @@ same herd (the simulation does not depend on the thread count: the control table
 horse that fails is reported and the others go on (the jobs layer's one failure policy); the herd
 then stays incomplete, and a rerun of the same command retries it. A killed herd, rerun with the
 same command, skips the horses that are done and resumes the others from their pipeline
-checkpoints. The herd folder is locked while a command works on it.
+checkpoints; a horse started on other fitness weights (the defaults changed since) is refused
+in one line, as an experiment's run is. The herd folder is locked while a command works on it.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from equigait.herd.config import HerdConfig, check_out_dir
 from equigait.herd.horse_job import HorseJob, read_done_entry, run_horse
 from equigait.io import write_json
 from equigait.jobs import check_executor, exclusive_dir, run_jobs
+from equigait.optimise.rundir import check_started_fitness
 from equigait.optimise.search import Progress
 from equigait.viewer.manifest import MANIFEST_NAME
 
@@ -109,6 +111,17 @@ def run_herd(
             on_horse(entry, len(entries), cfg.count)
 
     with exclusive_dir(out, "equigait herd"):
+        # under the lock: no other command is writing a horse's folder; a finished herd runs
+        # nothing new, so it cannot mix and is left to rerun as it always did
+        for job in jobs if todo else ():
+            # a herd records --fitness in herd_config.json when given, so only one begun without
+            # it gets here, and a --fitness file now would change that record: another --out
+            check_started_fitness(
+                job.horse_dir / "config.json",
+                job.optimise,
+                whole="herd",
+                remedy="start the herd again with another --out (or finish it with the release it began on)",
+            )
         if executor == "inprocess" and progress is not None:
             jobs_fn: Callable[[HorseJob], Entry] = functools.partial(_run_with_progress, progress)
         else:

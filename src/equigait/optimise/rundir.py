@@ -28,6 +28,32 @@ from equigait.optimise.sweep import SweepResult
 CALIBRATION_FILE = "calibration_sha256.json"
 
 
+def check_started_fitness(config_path: Path, wanted: OptimiseConfig, *, whole: str, remedy: str) -> None:
+    """Refuse a started run whose recorded fitness weights are not the ones `wanted` gives it.
+
+    A herd or an experiment without `--fitness` runs on the documented defaults, which its own
+    record does not hold: resumed after a release that changed them, its runs not yet started
+    would score on the new weights and the finished ones on the old, one `whole` ("herd",
+    "design") mixing two fitness functions. A run's config.json holds the weights it began with.
+    No config.json, or one that is not a run's: nothing to check (the pipeline refuses the latter
+    itself, as a failed run). `remedy` ends the one-line refusal: what the user can do."""
+    if not config_path.exists():
+        return
+    try:
+        started = OptimiseConfig.from_json(read_json(config_path), source=str(config_path))
+    except InputError:
+        return
+    for table in ("gait_fitness", "sd_fitness"):
+        was, now = asdict(getattr(started, table)), asdict(getattr(wanted, table))
+        keys = [k for k in was if was[k] != now.get(k)]
+        if keys:
+            raise InputError(
+                f"{table}.{keys[0]}: this run was started with {was[keys[0]]!r}, this {whole} gives "
+                f"{now.get(keys[0])!r} (the defaults changed since?); {remedy}",
+                source=str(config_path),
+            )
+
+
 @dataclass(frozen=True)
 class PhaseOutcome:
     name: str
