@@ -14,9 +14,15 @@ For each variant of the horse model (a change to the horse's MJCF or to the comp
 
     python bench/contact_variants.py [--ages 180,10000] [--candidates 16] [--dt 0.001] [--against-base]
         [--variants base,elliptic,solref01,impratio10,solimp,arm2,arm4,arm8,arm4sr01,noslip]
+        [--calibration DIR]
+
+`--calibration DIR` plays that calibration folder's default walk (base gait and range, and its
+friction cone) in place of the shipped one.
 
 Variants (join several with +, e.g. spheres3+elliptic): elliptic cone; sole contact time constant
-10 ms (solref01; default 20 ms); impratioN (impratio N); solimp (0.95, 0.99, 0.001); hinge
+10 ms (solref01; default 20 ms); srN: sole contact time constant N ms (sr40: softer); swN: sole
+solimp (0.5, 0.95, N mm), the impedance rising from 0.5 over N mm of penetration (a softer, deeper
+contact); impratioN (impratio N); solimp (0.95, 0.99, 0.001); hinge
 armature x2 / x4 / x8 (numerical inertia, see physics/model.py); noslip (noslip_iterations 3);
 spheres4 / spheres3 / spheres2: each box sole replaced by small spheres (5 mm) on its bottom face,
 at its 4 corners / toe centre and both heel corners / toe and heel centres, the contact sensors
@@ -47,6 +53,7 @@ from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.model import build_mjcf, sole_geom  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sim_config import SimConfig  # noqa: E402
+from run_walk import calibration_cone, calibration_files  # noqa: E402
 from simulation import perturbed_seeds  # noqa: E402
 
 SOLES = [f"{names.hoof_body(h)}_sole" for h in names.HOOVES]
@@ -115,6 +122,12 @@ def variant(spec, name: str, timestep: float = TIMESTEP_S) -> mujoco.MjModel:  #
         if "solref01" in part or "sr01" in part:
             for s in SOLES:
                 m.geom(s).solref[:] = (0.01, 1.0)
+        elif part.startswith("sr") and part[2:].isdigit():
+            for s in SOLES:
+                m.geom(s).solref[:] = (int(part[2:]) / 1000.0, 1.0)
+        elif part.startswith("sw") and part[2:].isdigit():
+            for s in SOLES:
+                m.geom(s).solimp[:3] = (0.5, 0.95, int(part[2:]) / 1000.0)
         for k in (2, 4, 8):
             if f"arm{k}" in part:
                 m.dof_armature[6:] *= k
@@ -151,12 +164,15 @@ def main() -> None:
     ap.add_argument(
         "--variants", default="base,elliptic,solref01,impratio10,solimp,arm2,arm4,arm8,arm4sr01,noslip"
     )
+    ap.add_argument("--calibration", type=Path, default=None, help="a calibration folder's default walk")
     args = ap.parse_args()
+    files = calibration_files(args.calibration)
+    cone = calibration_cone(args.calibration)
     cfg = GaitFitnessConfig()
     measured = int(round(args.cycles - SimConfig().warmup_cycles))
     for age in (float(a) for a in args.ages.split(",")):
         spec = build_spec(age)
-        w = default_walk(spec)
+        w = default_walk(spec, **files)
         gaits = perturbed_seeds(args.candidates, np.random.default_rng(1), spread=0.15, base=w.gait)
         print(f"\n## {age:g} d")
         base_scores = None
@@ -167,7 +183,7 @@ def main() -> None:
                 [w.gait],
                 w.kp[None],
                 w.kv[None],
-                SimConfig(cycles=20.0, timestep=args.dt, nthread=1),
+                SimConfig(cycles=20.0, timestep=args.dt, nthread=1, cone=cone),
             )
             steps = 20.0 * w.gait.period_s / args.dt
             fell = bool(walk.fallen[0] or walk.diverged[0])
@@ -182,7 +198,9 @@ def main() -> None:
             res = {}
             t0 = time.perf_counter()
             for dt in (args.dt, args.reference_dt):
-                res[dt] = run(spec, name, gaits, w.kp, w.kv, SimConfig(cycles=args.cycles, timestep=dt))[0]
+                res[dt] = run(
+                    spec, name, gaits, w.kp, w.kv, SimConfig(cycles=args.cycles, timestep=dt, cone=cone)
+                )[0]
             a, b = res[args.dt], res[args.reference_dt]
             score_a = gait_fitness(a, cfg, cycles=measured)
             rho = spearmanr(score_a, gait_fitness(b, cfg, cycles=measured)).statistic

@@ -151,10 +151,11 @@ def test_credible_walk_terms_known_answers() -> None:
         crab_angle_deg=np.array([4.0]),
     )
     t = gait_fitness_terms(m, cfg, cycles=CYCLES)
-    # planted: shortfalls below 0.5, relative: (0.5 + 0 + 0 + 1) / 4
-    assert t["planted"][0] == pytest.approx(1.0 * (0.5 + 0.0 + 0.0 + 1.0) / 4)
-    # slip: 1, 2, 0 and the cap (10) for an unmeasurable stance, in units of 3 cm
-    assert t["slip"][0] == pytest.approx(0.5 * (1.0 + 2.0 + 0.0 + 10.0) / 4)
+    # planted: weight 3, shortfalls below 0.53, relative: (0.28 + 0.03 + 0 + 0.53) / 0.53 / 4
+    assert (cfg.w_planted, cfg.planted_duty) == (3.0, 0.53)
+    assert t["planted"][0] == pytest.approx(3.0 * (0.28 + 0.03 + 0.0 + 0.53) / 0.53 / 4)
+    # slip: weight 1; 1, 2, 0 and the cap (10) for an unmeasurable stance, in units of 3 cm
+    assert t["slip"][0] == pytest.approx(1.0 * (1.0 + 2.0 + 0.0 + 10.0) / 4)
     assert t["touchdown"][0] == pytest.approx(0.5 * 1.0 / 4)
     assert t["load"][0] == pytest.approx(0.5 * (14.2 - 7.1) / 7.1)  # the fore peak only
     assert t["hind_load"][0] == pytest.approx(0.5 * (9.0 - 4.7) / 4.7)  # on by default, the hind peak only

@@ -44,10 +44,17 @@ Credible-walk terms (the kinematic terms above are met by gaits whose hooves ska
 drift; definitions of each measure in physics/walk_metrics.py). Defaults [ESTIMATE]s, chosen so a
 gait that misses a credibility check by its own margin costs about as much as a 10-30 % kinematic
 error, which the optimiser then trades against them:
-- w_planted 1, planted_duty 0.5: a hoof should be loaded and still for at least half the cycle
-  (a walking horse's stance is 0.6-0.65 of it and its hoof stays put after touchdown).
-- w_slip 0.5, slip_scale_m 0.03: 3 cm of sliding per stance costs 0.5 (real hooves slide a few mm
-  to a few cm at touchdown on firm ground, walking-notes.md).
+- w_planted 3, planted_duty 0.53: a hoof should be loaded and still for more than half the cycle
+  (a walking horse's stance is 0.6-0.65 of it and its hoof stays put after touchdown); the target
+  sits 0.03 over the walk checks' 0.50 so that a search keeps a margin. Until 2026-12-24 the term
+  asked for the check's own 0.50 at weight 1: a walk planted 0.49 cost 0.02, a tenth of what 2 %
+  more speed bought back, and searches settled on the limit. A hoof's duty factor is never below
+  its planted duty, so the margin lifts the duty factor too: the ten must-show walks pass 182 of
+  200 walk checks against 178 (the duty band at 4 of 10 against 2; the pushes at all ten), at
+  19-27 % below the Froude speed against 18-25 % (bench/results/stance_margin_2026-12-24.md §4).
+- w_slip 1 (0.5 until 2026-12-24), slip_scale_m 0.03: 3 cm of sliding per stance costs 1 (real
+  hooves slide a few mm to a few cm at touchdown on firm ground, walking-notes.md).
+  A run folder made before keeps the weights and the target it recorded (config.json holds them).
 - w_touchdown 0.5: one extra touchdown per cycle on every hoof costs 0.5.
 - w_load 0.5, load_n_per_kg 7.1: forelimb peak vertical force at the walk, Bobbert et al. 2007
   (equine-data.md, H confidence); only loads above it cost.
@@ -138,12 +145,12 @@ class GaitFitnessConfig:
     duty_factor: float | None = 0.62  # None ("froude" in a file): the Froude-table prediction
     error_cap: float = 10.0
     footfall_phases: tuple[float, ...] = field(default=WALK_FOOTFALL)  # order HOOVES
-    w_planted: float = 1.0
-    w_slip: float = 0.5
+    w_planted: float = 3.0
+    w_slip: float = 1.0
     w_touchdown: float = 0.5
     w_load: float = 0.5
     w_straight: float = 0.5
-    planted_duty: float = 0.5
+    planted_duty: float = 0.53
     slip_scale_m: float = 0.03
     load_n_per_kg: float = 7.1
     drift_scale_m: float = 0.15
