@@ -33,18 +33,13 @@ from pathlib import Path
 import mujoco
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from equigait.anatomy import HorseSpec, build_spec  # noqa: E402
+from equigait.anatomy import HorseSpec  # noqa: E402
 from equigait.anatomy.names import joint_names  # noqa: E402
-from equigait.fitness import GaitFitnessConfig  # noqa: E402
-from equigait.fitness.froude import predict  # noqa: E402
-from equigait.optimise.default_walk import default_walk  # noqa: E402
-from equigait.physics.model import build_mjcf, build_model, default_gains  # noqa: E402
-from equigait.physics.rollout import BatchSimulator  # noqa: E402
-from equigait.physics.sim_config import SimConfig  # noqa: E402
-from gait_levers import apply, check_levers, walk_figures  # noqa: E402
+from equigait.physics.model import build_mjcf  # noqa: E402
+from gait_levers import check_levers  # noqa: E402
+from variant_walks import TIMESTEP_S, parse_stiffnesses, print_variant_table  # noqa: E402
 
 ADULT_KG = 538.0
-TIMESTEP_S = 0.001
 
 
 def pelvis_model(
@@ -91,48 +86,21 @@ def main() -> None:
     a = ap.parse_args()
     levers = a.levers.split(",")
     check_levers(levers, "pelvis_hinge.py")
-    try:
-        stiffnesses = [None if k == "rigid" else float(k) for k in a.K.split(",")]
-    except ValueError:
-        print(
-            f"pelvis_hinge.py: --K: expected 'rigid' or N m/rad numbers joined by commas, got {a.K!r}",
-            file=sys.stderr,
-        )
-        raise SystemExit(2) from None
-    fit = GaitFitnessConfig()
-    walking = rows = 0
-    print(
-        "| age d | lever | K N m/rad | falls | speed (target) m/s | duty LF RF LH RH | planted | slip cm | touchdowns |"
-    )
-    print("|---|---|---|---|---|---|---|---|---|")
-    for age in (float(x) for x in a.ages.split(",")):
-        spec = build_spec(age)
-        w = default_walk(spec)
-        target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
+    stiffnesses = parse_stiffnesses(a.K, "N m/rad", "pelvis_hinge.py")
+
+    def model_for(spec: HorseSpec, k: float) -> mujoco.MjModel:
         scale = spec.mass_kg / ADULT_KG
-        defaults = default_gains(spec)
-        for lv in levers:
-            gait, kp, kv = apply(lv, w.gait, w.kp, w.kv, defaults)
-            for k in stiffnesses:
-                if k is None:
-                    model = build_model(spec, timestep=TIMESTEP_S)
-                else:
-                    kh = k * scale ** (4.0 / 3.0)
-                    model = pelvis_model(spec, kh, a.zeta * kh, a.dx, a.dz, a.pelvis_mass * scale)
-                config = SimConfig(cycles=a.cycles, timestep=TIMESTEP_S)
-                with BatchSimulator(
-                    model, config, mass_kg=spec.mass_kg, hip_height_m=spec.hip_height_m
-                ) as sim:
-                    m = sim.run([gait], kp[None], kv[None]).metrics
-                fell = bool(m.fallen[0] or m.diverged[0])
-                rows += 1
-                walking += not fell
-                print(
-                    f"| {age:g} | {lv} | {'rigid' if k is None else f'{k:g}'} | {'yes' if fell else 'no'} | "
-                    f"{m.speed_mps[0]:.3f} ({target:.3f}) {walk_figures(m, 0)}",
-                    flush=True,
-                )
-    print(f"rows_walking={walking}/{rows}")
+        kh = k * scale ** (4.0 / 3.0)
+        return pelvis_model(spec, kh, a.zeta * kh, a.dx, a.dz, a.pelvis_mass * scale)
+
+    print_variant_table(
+        [float(x) for x in a.ages.split(",")],
+        levers,
+        stiffnesses,
+        unit="N m/rad",
+        model_for=model_for,
+        cycles=a.cycles,
+    )
 
 
 if __name__ == "__main__":
