@@ -7,7 +7,9 @@ A RUN_DIR is an `equigait optimise` run (config.json, best_gait.toml, best_sd.to
 floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (half and a quarter
 of the run's own timestep; definitions and limits: equigait.fitness.walk_checks). Beyond that list,
 each is also replayed on a grippier floor (friction 1.2) and its slip per stance read at a quarter of
-the run's timestep, where it has converged (`extra_checks_passed`, counted apart). The last line reads
+the run's timestep, where it has converged (`extra_checks_passed`, counted apart). Not a check: the
+same walk measured after `--settled` (5) start-up cycles instead of one, over as many cycles (the
+start from standing biases the first few: bench/start_up.py). The last line reads
 walk_checks_passed=<passed>/<total>.
 """
 
@@ -16,10 +18,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from equigait.fitness.walk_checks import check_walk
 from equigait.optimise.sweep import SweepResult
+from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -39,12 +43,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dirs", nargs="+", type=Path)
     ap.add_argument("--cycles", type=float, default=20.0)
+    ap.add_argument("--settled", type=float, default=5.0, help="start-up cycles of the settled line")
     args = ap.parse_args()
     passed = total = 0
     extra_passed = extra_total = 0
     for d in args.dirs:
         for run in run_dirs(d):
             cfg, gait, kp, kv = best_walk(run)
+            base = SimConfig(timestep=cfg.timestep, cone=cfg.cone)
             sweep = run / "sweep.json"
             on_edge = (
                 SweepResult.from_json(json.loads(sweep.read_text(encoding="utf-8"))).on_edge
@@ -58,7 +64,7 @@ def main() -> None:
                 kv,
                 cycles=args.cycles,
                 froude=cfg.gait_fitness.froude,
-                base=SimConfig(timestep=cfg.timestep, cone=cfg.cone),
+                base=base,
                 sweep_on_edge=on_edge,
             )
             print(f"\n## {run}  (age {cfg.age_days:g} d, conformation {dict(cfg.conformation) or '-'})")
@@ -68,6 +74,13 @@ def main() -> None:
             for c in report.extra:
                 print(f"| (extra) {c.name} | {'yes' if c.passed else 'NO'} | {c.value} |")
             print(f"passed {report.passed}/{report.total}")
+            settled = replace(base, cycles=args.settled + args.cycles - 1.0, warmup_cycles=args.settled)
+            m = simulate(cfg.horse.spec(), [gait], kp[None], kv[None], settled).metrics
+            duty = " ".join(f"{x:.3f}" for x in m.duty_factors[0])
+            print(
+                f"settled (cycles {args.settled:g}-{settled.cycles:g}, not a check): fallen {bool(m.fallen[0])}, "
+                f"duty {duty}, speed {m.speed_mps[0]:.3f} m/s"
+            )
             passed += report.passed
             total += report.total
             extra_passed += sum(c.passed for c in report.extra)

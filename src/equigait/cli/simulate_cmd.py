@@ -57,6 +57,15 @@ def simulate_cmd(
         ),
     ] = None,
     cycles: SimCycles = 4.0,
+    warmup: Annotated[
+        float,
+        typer.Option(
+            "--warmup",
+            help="Start-up cycles left out of the metrics (default 1, as every run measures; at least the "
+            "0.5-cycle ramp into the gait). A walk from standing settles in about 5: --warmup 5 measures "
+            "the steady walk.",
+        ),
+    ] = 1.0,
     timestep: Annotated[
         float,
         typer.Option(
@@ -122,6 +131,7 @@ def simulate_cmd(
     if age_days <= 0:
         raise InputError(f"--age: expected a positive number of days, got {age}")
     check_cycles(cycles, timestep=timestep)
+    check_warmup(warmup, cycles)
     kick_v, kick_c = _perturbation(kick, "--kick", "DV", MAX_KICK_MPS)
     push_v, push_c = _perturbation(push, "--push", "NEWTONS", MAX_PUSH_N)
     flags = {
@@ -136,6 +146,7 @@ def simulate_cmd(
     with flag_errors(flags):
         config = SimConfig(
             cycles=cycles,
+            warmup_cycles=warmup,
             timestep=timestep,
             friction=DEFAULT_FRICTION if friction is None else friction,
             cone=cone,
@@ -174,6 +185,18 @@ def simulate_cmd(
     print_metrics(
         result.metrics.candidate(0), as_json=as_json, title=f"{g.name} on a {age_days:g}-day-old horse"
     )
+
+
+def check_warmup(warmup: float, cycles: float) -> None:
+    """--warmup: the ramp into the gait (SimConfig.ramp_cycles) is start-up, and a window must remain."""
+    from equigait.physics.sim_config import SimConfig
+
+    ramp = SimConfig().ramp_cycles
+    if not (math.isfinite(warmup) and ramp <= warmup < cycles):
+        raise InputError(
+            f"--warmup: expected a number of cycles >= {ramp:g} (the ramp into the gait) and below --cycles "
+            f"({cycles:g}), got {warmup}"
+        )
 
 
 def check_gains(k: Any, b: Any, k0: Any, b0: Any, *, source: str | None) -> None:
