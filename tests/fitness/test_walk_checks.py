@@ -36,11 +36,12 @@ def test_checks_fail_for_a_walk_that_falls() -> None:
     assert np.isfinite(report.nominal.speed_mps[0])
 
 
-def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse() -> None:
+def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_standing_horse() -> None:
     spec = build_spec(365.0)
     w = default_walk(spec)
-    # the shipped default walk at 365 d, at the checks' default 2 ms, falls at friction 1.2: it relies
-    # on its hooves sliding (`equigait simulate --age 365 --cycles 20 --friction 1.2 --timestep 0.002`)
+    # the shipped default walk at 365 d, at the checks' default 2 ms, walks the same walk at friction
+    # 1.2 on the same floor (it fell there while MuJoCo's pyramid also softened the floor:
+    # tests/physics/test_floor_softness.py)
     sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
     assert [c.name for c in sliding.extra] == [
         "same walk at friction 1.2",
@@ -48,7 +49,7 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
         "slip per stance <= 3 cm at 0.5 ms",
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
-    assert not sliding.extra[0].passed
+    assert sliding.extra[0].passed
     # the duty band's figures to 3 places, so a hoof just under 0.55 does not print as 0.55
     shown = {c.name: c for c in sliding.checks}["duty factor 0.55-0.70"].value
     assert shown == " ".join(f"{x:.3f}" for x in sliding.nominal.duty_factors[0])
@@ -59,6 +60,8 @@ def test_grip_check_fails_a_walk_that_needs_sliding_and_passes_a_standing_horse(
     assert {c.name: c for c in hard.checks}["never falls"].passed
     hind = float(hard.nominal.peak_hoof_load_n_per_kg[0, 1])
     assert hind > 6.6 and not hard.extra[1].passed
+    # and on the grippier floor it is another walk (footfall LH, RF, LF, RH; 0.54 m/s against 1.00)
+    assert not hard.extra[0].passed
     assert hard.extra[1].value == f"{hind:.2f} N/kg"
     # a horse standing square (every target its standing angle) stands at any friction
     standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)

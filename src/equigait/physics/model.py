@@ -28,7 +28,7 @@ import numpy as np
 
 from equigait.anatomy import names
 from equigait.anatomy.spec import HorseSpec, SegmentSpec
-from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION
+from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION, floor_impratio
 
 STAND_KEY = "stand"
 ROOT_JOINT = "root"
@@ -137,6 +137,8 @@ def build_mjcf(
         solver="Newton",
         cone=cone,
         gravity=f"0 0 {-GRAVITY}",
+        # the floor's softness kept whatever its friction (sim_config.py); 1 is MuJoCo's default
+        **({} if (ir := floor_impratio(friction, cone)) == 1.0 else {"impratio": repr(ir)}),
     )
     ET.SubElement(
         root, "statistic", center=f"0.5 0 {_f(spec.hip_height_m * 0.7)}", extent=_f(2.5 * spec.hip_height_m)

@@ -28,6 +28,15 @@ Policy (why each default):
   contact_solver_2026-12-24.md): elliptic hooves slide 0.3-0.9 cm less per stance, but a search
   needs a base gait and s-d range calibrated on the same cone (`equigait calibrate --cone`): on
   the pyramidal calibration its walks lose must-show checks (32/40 against 36/40).
+- A floor of another friction is the same floor with another grip. On MuJoCo's pyramidal cone
+  the contact's softness grows with mu: every pyramid edge row gets the regulariser
+  R_py = 2 mu^2 (1 + mu^2) w (1 - d)/d / impratio (engine_core_constraint.c, mj_diagApprox and
+  mj_makeImpedance; MJX's constraint.py the same), so at impratio 1 the standing adult sinks 0.87 mm
+  at mu 0.6, 1.80 at 0.8 and 5.48 at 1.2 (the elliptic cone: 3.22 mm at every mu), and a walk
+  replayed at mu 1.2 fell from the softer floor, not the grip (bench/results/
+  cone_friction_2026-12-24.md). So on the pyramid `impratio` is `floor_impratio(friction)`,
+  mu^2 (1 + mu^2) / (mu0^2 (1 + mu0^2)) with mu0 = DEFAULT_FRICTION: R_py, and the standing sink
+  (1.72-1.79 mm at mu 0.4-2.0), stay the default floor's. At the default friction it is exactly 1.
 - Perturbations (robustness checks, off by default): `kick_mps` changes the whole horse's lateral
   (world y) velocity by that much at the start of cycle `kick_cycle` (a force m_i dv / dt on every
   body for one step); `push_n` pushes the trunk sideways with that force for `push_duration_s`
@@ -54,6 +63,15 @@ CONES = ("pyramidal", "elliptic")
 LEGACY_CONE = "pyramidal"  # of every run, herd and calibration made before the setting (2026-12-24)
 MAX_CYCLES = limits.MAX_CYCLES
 MAX_FRICTION = 5.0
+
+
+def floor_impratio(friction: float, cone: str) -> float:
+    """MuJoCo's opt.impratio that keeps the floor's softness at `friction` that of DEFAULT_FRICTION
+    (module docstring): 1 on the elliptic cone, whose normal rows do not depend on mu."""
+    if cone != "pyramidal":
+        return 1.0
+    return friction**2 * (1.0 + friction**2) / (DEFAULT_FRICTION**2 * (1.0 + DEFAULT_FRICTION**2))
+
 MAX_KICK_MPS = 5.0
 MAX_PUSH_N = 1e5
 
