@@ -129,7 +129,7 @@ def build_mjcf(
 
     root = ET.Element("mujoco", model=f"equigait_horse_{spec.age_days:g}d")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
-    ET.SubElement(
+    option = ET.SubElement(
         root,
         "option",
         timestep=_f(timestep),
@@ -137,9 +137,9 @@ def build_mjcf(
         solver="Newton",
         cone=cone,
         gravity=f"0 0 {-GRAVITY}",
-        # the floor's softness kept whatever its friction (sim_config.py); 1 is MuJoCo's default
-        **({} if (ir := floor_impratio(friction, cone)) == 1.0 else {"impratio": repr(ir)}),
     )
+    if (impratio := floor_impratio(friction, cone)) != 1.0:  # the floor's softness kept (sim_config.py)
+        option.set("impratio", repr(impratio))
     ET.SubElement(
         root, "statistic", center=f"0.5 0 {_f(spec.hip_height_m * 0.7)}", extent=_f(2.5 * spec.hip_height_m)
     )

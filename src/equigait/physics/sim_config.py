@@ -72,6 +72,7 @@ def floor_impratio(friction: float, cone: str) -> float:
         return 1.0
     return friction**2 * (1.0 + friction**2) / (DEFAULT_FRICTION**2 * (1.0 + DEFAULT_FRICTION**2))
 
+
 MAX_KICK_MPS = 5.0
 MAX_PUSH_N = 1e5
 
