@@ -8,8 +8,8 @@ each age's default walk (the calibrated base gait and gains, `equigait simulate 
 walk and floor friction: fallen, speed, and the median slip per stance of the fore and hind hooves.
 A real walk walks on any firm floor from a wet field to rubber matting, and slides less where
 the floor grips more. Each floor is the default floor with another grip (physics/sim_config.py;
-until 2026-12-24 MuJoCo's pyramid also softened the floor as friction rose, and the falls at 1.2
-read as "relies on sliding" came from that: bench/cone_friction.py). The last line reads `friction_band_walks=<walks>/<total>`:
+until 2026-12-24 MuJoCo's pyramid also softened the floor as friction rose, and some of the falls
+at 1.2 read as "relies on sliding" came from that: bench/cone_friction.py). The last line reads `friction_band_walks=<walks>/<total>`:
 walks that do not fall at any friction in [0.6, 1.2] (the walk checks' low friction and their
 grip check).
 """

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from equigait.anatomy import build_spec
-from equigait.physics.model import build_model
-from equigait.physics.rollout import BatchSimulator, set_ground_friction
+from equigait.physics.model import build_model, set_ground_friction
+from equigait.physics.rollout import BatchSimulator
 from equigait.physics.sim_config import DEFAULT_FRICTION, SimConfig, floor_impratio
 
 AGE = 10000.0

@@ -18,8 +18,8 @@ Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals 
 - walks on a grippier floor, friction 1.2 [ESTIMATE: rubber-like footing]: does not fall, same
   footfall order, speed within 10 % of the nominal run (0.02 m/s for a horse that hardly moves).
   Every friction replay is the same floor with another grip (physics/sim_config.py: before
-  2026-12-24 MuJoCo's pyramid also made the floor 3x softer at 1.2 and 2x harder at 0.6, and
-  every walk fell at 1.2 from the softer floor).
+  2026-12-24 MuJoCo's pyramid also made the floor 3x softer at 1.2 and 2x harder at 0.6: the
+  adult's default walk fell at 1.2 from the softer floor; bench/cone_friction.py).
 - peak hind-hoof load <= 6.6 N/kg [ESTIMATE: the fore limit's margin, 10 / 7.1 = 1.4x Bobbert et
   al. 2007's walking fore peak, applied to their hind peak 4.7 N/kg, H confidence]. The list checks
   the fore only; the shipped default walks land the hind at 9.2 N/kg (adult, 1 ms), an impact at

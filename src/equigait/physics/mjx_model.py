@@ -66,8 +66,7 @@ def mjx_model(spec: Any, config: SimConfig) -> mujoco.MjModel:
       `hoof_wrench` overwrites their columns with the netforce values."""
     import xml.etree.ElementTree as ET
 
-    from equigait.physics.model import build_mjcf
-    from equigait.physics.rollout import set_ground_friction
+    from equigait.physics.model import build_mjcf, set_ground_friction
 
     root = ET.fromstring(
         build_mjcf(spec, timestep=config.timestep, friction=config.friction, cone=config.cone)

@@ -91,6 +91,24 @@ def set_gains(model: mujoco.MjModel, kp: np.ndarray, kv: np.ndarray) -> None:
     model.actuator_biasprm[:, 2] = -kv_a
 
 
+def set_ground_friction(model: mujoco.MjModel, mu: float) -> None:
+    """Sliding friction of the floor and of every hoof sole (MuJoCo uses the larger of a pair's).
+    On the pyramidal cone impratio is rescaled from the floor's old friction to `mu` by
+    sim_config.floor_impratio, so the floor's softness stays as it was (a factor of exactly 1 at
+    the same friction)."""
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+    if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL and floor >= 0:
+        old = float(model.geom_friction[floor, 0])
+        if old != mu:
+            model.opt.impratio *= floor_impratio(mu, "pyramidal") / floor_impratio(old, "pyramidal")
+    ids = [floor] + [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
+    ]
+    for i in ids:
+        if i >= 0:
+            model.geom_friction[i, 0] = mu
+
+
 def build_model(
     spec: HorseSpec,
     *,

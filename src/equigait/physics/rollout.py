@@ -28,7 +28,7 @@ from equigait.physics.control_table import batch_targets
 from equigait.physics.early_stop import CHUNK_CYCLES, ChunkedRollout, StepCount, unconfirmed
 from equigait.physics.metrics import SensorLayout, Windows, compute_metrics, margin_samples
 from equigait.physics.metrics_types import Metrics, concat_metrics
-from equigait.physics.sim_config import SimConfig, floor_impratio
+from equigait.physics.sim_config import SimConfig
 
 FULL_PHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
@@ -120,6 +120,8 @@ class BatchSimulator:
         base.opt.timestep = self.config.timestep
         base.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{self.config.integrator.upper()}")
         base.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{self.config.cone.upper()}")
+        from equigait.physics.model import set_ground_friction
+
         set_ground_friction(base, self.config.friction)
         self.model = base
         self.joints = names.joint_names()
@@ -370,24 +372,6 @@ class BatchSimulator:
         return BatchResult(
             metrics=metrics, qpos=qpos, frame_times=self.t0 + steps * dt, frames_valid=frames_valid
         )
-
-
-def set_ground_friction(model: mujoco.MjModel, mu: float) -> None:
-    """Sliding friction of the floor and of every hoof sole (MuJoCo uses the larger of a pair's).
-    On the pyramidal cone impratio is rescaled from the floor's old friction to `mu` by
-    sim_config.floor_impratio, so the floor's softness stays as it was (a factor of exactly 1 at
-    the same friction)."""
-    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL and floor >= 0:
-        old = float(model.geom_friction[floor, 0])
-        if old != mu:
-            model.opt.impratio *= floor_impratio(mu, "pyramidal") / floor_impratio(old, "pyramidal")
-    ids = [floor] + [
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{names.hoof_body(h)}_sole") for h in names.HOOVES
-    ]
-    for i in ids:
-        if i >= 0:
-            model.geom_friction[i, 0] = mu
 
 
 def simulate(

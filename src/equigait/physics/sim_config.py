@@ -32,9 +32,10 @@ Policy (why each default):
   the contact's softness grows with mu: every pyramid edge row gets the regulariser
   R_py = 2 mu^2 (1 + mu^2) w (1 - d)/d / impratio (engine_core_constraint.c, mj_diagApprox and
   mj_makeImpedance; MJX's constraint.py the same), so at impratio 1 the standing adult sinks 0.87 mm
-  at mu 0.6, 1.80 at 0.8 and 5.48 at 1.2 (the elliptic cone: 3.22 mm at every mu), and a walk
-  replayed at mu 1.2 fell from the softer floor, not the grip (bench/results/
-  cone_friction_2026-12-24.md). So on the pyramid `impratio` is `floor_impratio(friction)`,
+  at mu 0.6, 1.80 at 0.8 and 5.48 at 1.2 (the elliptic cone: 3.22 mm at every mu), and its
+  default walk replayed at mu 1.2 fell from the softer floor, not the grip (bench/results/
+  cone_friction_2026-12-24.md; younger horses' walks still fall at some grippier floors on the
+  held pyramid, not on the ellipse). So on the pyramid `impratio` is `floor_impratio(friction)`,
   mu^2 (1 + mu^2) / (mu0^2 (1 + mu0^2)) with mu0 = DEFAULT_FRICTION: R_py, and the standing sink
   (1.72-1.79 mm at mu 0.4-2.0), stay the default floor's. At the default friction it is exactly 1.
 - Perturbations (robustness checks, off by default): `kick_mps` changes the whole horse's lateral
