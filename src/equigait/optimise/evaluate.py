@@ -61,10 +61,9 @@ class PhenotypeFitness:
     gait_config: GaitFitnessConfig
     sd_config: SDFitnessConfig
     # Given: every candidate is simulated on a floor of each of these frictions (in place of the
-    # nominal `sim.friction`; list it to score it too) and scored by its worst run. A walk that falls
-    # when the ground grips better relies on its hooves sliding (the limbs fight and slip relieves
-    # them), one that falls when it grips less needs more grip than a field gives: a real walk does
-    # neither. Empty: the nominal floor only.
+    # nominal `sim.friction`; list it to score it too) and scored by its worst run: the same floor
+    # with another grip (physics/sim_config.py). A real walk walks on a wet field and on rubber
+    # matting alike. Empty: the nominal floor only.
     score_frictions: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
