@@ -148,13 +148,15 @@ def test_trajectories_match_before_the_first_flight(runs) -> None:  # type: igno
     assert np.abs(res.trajectory.hoof_force[0, :n] - ref.hoof_force[0, :n]).max() < 1.0  # N, of ~5 kN
 
 
-@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
-def test_one_step_and_sensors_match_c(cone: str) -> None:
-    # both cones: the contact forces are decoded from constraint rows laid out differently by each
+@pytest.mark.parametrize(("cone", "friction"), [("pyramidal", 0.8), ("elliptic", 0.8), ("pyramidal", 1.2)])
+def test_one_step_and_sensors_match_c(cone: str, friction: float) -> None:
+    # both cones: the contact forces are decoded from constraint rows laid out differently by each;
+    # and a grippier floor held at the default floor's softness (impratio, sim_config.floor_impratio),
+    # which MJX's pyramid rows read as C's do
     jax, mjx = import_mjx()
     spec = build_spec(AGES[-1])
     w = default_walk(spec)
-    config = replace(CONFIG, cone=cone)
+    config = replace(CONFIG, cone=cone, friction=friction)
     with BatchSimulator(spec, config) as c:
         assert c.model.opt.cone == getattr(mujoco.mjtCone, f"mjCONE_{cone.upper()}")
         m = c.model
@@ -163,7 +165,7 @@ def test_one_step_and_sensors_match_c(cone: str) -> None:
         layout, init = c.layout, c.initial_state
     with jax.enable_x64(True):
         mm = mjx_model(spec, config)
-        assert mm.opt.cone == c.model.opt.cone
+        assert mm.opt.cone == c.model.opt.cone and mm.opt.impratio == c.model.opt.impratio
         set_gains(mm, w.kp, w.kv)
         mx = mjx.put_model(mm)
         step = jax.jit(lambda dx: mjx.step(mx, dx))
