@@ -24,6 +24,7 @@ import argparse
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.stats import spearmanr
@@ -33,7 +34,9 @@ PHASES = ("gait", "sd")
 SEEDS = (1, 2)
 
 
-def score(out: Path) -> None:
+def generation_zero(age: float, seed: int, phase: str, run_dir: Path) -> tuple[Any, list[str]]:
+    """The Table-1 search's problem fitness and its first generation's phenotypes for that horse,
+    seed and phase ("sd" or "gait"), from the shipped calibration (a pipeline in `run_dir`)."""
     from equigait.ge import Engine, dialect_for, load_params, parse_grammar
     from equigait.io import data_path
     from equigait.optimise.calibration_data import load_sd_multipliers
@@ -43,22 +46,22 @@ def score(out: Path) -> None:
 
     params = load_params(data_path("table1.toml"))
     km, bm = load_sd_multipliers()
+    pipe = Pipeline(OptimiseConfig(age_days=age, params=params, seed=seed), run_dir)
+    k, b = joint_gains_to_channels(pipe.start.base_kp * km, pipe.start.base_kv * bm)
+    index = 0 if phase == "sd" else 1
+    problem = pipe.problem(index, phase, phase, params.generations, pipe.base_gait, k, b)
+    grammar = parse_grammar(problem.grammar_text, dialect=dialect_for(problem.params.codon_consumption))
+    seeds = [problem.start_genome] if problem.start_genome is not None else []
+    return problem.fitness, Engine(grammar, problem.params, problem.seed, seed_genomes=seeds).ask()
+
+
+def score(out: Path) -> None:
     arrays: dict[str, np.ndarray] = {}
     for age in AGES:
         for phase in PHASES:
             for seed in SEEDS:
                 with tempfile.TemporaryDirectory() as tmp:
-                    cfg = OptimiseConfig(age_days=age, params=params, seed=seed)
-                    pipe = Pipeline(cfg, Path(tmp) / "run")
-                    k, b = joint_gains_to_channels(pipe.start.base_kp * km, pipe.start.base_kv * bm)
-                    index = 0 if phase == "sd" else 1
-                    problem = pipe.problem(index, phase, phase, params.generations, pipe.base_gait, k, b)
-                    grammar = parse_grammar(
-                        problem.grammar_text, dialect=dialect_for(problem.params.codon_consumption)
-                    )
-                    seeds = [problem.start_genome] if problem.start_genome is not None else []
-                    phenotypes = Engine(grammar, problem.params, problem.seed, seed_genomes=seeds).ask()
-                    fit = problem.fitness
+                    fit, phenotypes = generation_zero(age, seed, phase, Path(tmp) / "run")
                     bound = fit.gait_config.walking_bound  # type: ignore[attr-defined]
                     if phase == "sd":
                         bound += fit.sd_config.walking_bound  # type: ignore[attr-defined]

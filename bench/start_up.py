@@ -25,6 +25,7 @@ Last line: `start_settled=<ages whose fore and hind pairs' duty factors agree wi
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -38,6 +39,8 @@ from equigait.fitness.froude import predict
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # rank_agreement, a sibling bench
 
 MIRROR = {"LH": 0.5, "LF": 0.75, "RH": 0.0, "RF": 0.25}
 WINDOWS = (("1-4", 1.0, 4.0, False), ("1-20", 1.0, 20.0, False), ("5-25", 5.0, 25.0, False))
@@ -86,15 +89,8 @@ def window_scores(fit: Any, phenotypes: list[str], warmup: float, cycles: float)
 def ranking() -> None:
     from scipy.stats import spearmanr
 
-    from equigait.ge import Engine, dialect_for, load_params, parse_grammar
-    from equigait.io import data_path
-    from equigait.optimise.calibration_data import load_sd_multipliers
-    from equigait.optimise.config import OptimiseConfig
-    from equigait.optimise.pipeline import Pipeline
-    from equigait.optimise.space import joint_gains_to_channels
+    from rank_agreement import generation_zero
 
-    params = load_params(data_path("table1.toml"))
-    km, bm = load_sd_multipliers()
     ref_name = f"{RANK_REFERENCE[0]:g}-{RANK_REFERENCE[1]:g}"
     print(
         f"\n| age d | seed | window vs {ref_name} | rho (walkers) | rho (all) | walk/fall agreement | same of 10 best |"
@@ -103,15 +99,7 @@ def ranking() -> None:
     for age in (4000.0, 700.0, 365.0):
         for seed in (1, 2):
             with tempfile.TemporaryDirectory() as tmp:
-                pipe = Pipeline(OptimiseConfig(age_days=age, params=params, seed=seed), Path(tmp) / "run")
-                k, b = joint_gains_to_channels(pipe.start.base_kp * km, pipe.start.base_kv * bm)
-                problem = pipe.problem(1, "gait", "gait", params.generations, pipe.base_gait, k, b)
-                grammar = parse_grammar(
-                    problem.grammar_text, dialect=dialect_for(problem.params.codon_consumption)
-                )
-                seeds = [problem.start_genome] if problem.start_genome is not None else []
-                phenotypes = Engine(grammar, problem.params, problem.seed, seed_genomes=seeds).ask()
-                fit = problem.fitness
+                fit, phenotypes = generation_zero(age, seed, "gait", Path(tmp) / "run")
                 bound = fit.gait_config.walking_bound  # type: ignore[attr-defined]
                 ref = window_scores(fit, phenotypes, *RANK_REFERENCE)
                 for warmup, cycles in RANK_WINDOWS:
