@@ -38,13 +38,11 @@ from pathlib import Path
 import mujoco
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from equigait.anatomy import build_spec  # noqa: E402
 from equigait.optimise.config import TIMESTEP_S  # noqa: E402
-from equigait.optimise.default_walk import default_walk  # noqa: E402
 from equigait.physics.model import build_model  # noqa: E402
 from equigait.physics.rollout import BatchSimulator  # noqa: E402
 from equigait.physics.sim_config import DEFAULT_FRICTION, SimConfig  # noqa: E402
-from run_walk import best_walk  # noqa: E402
+from run_walk import replay_walks  # noqa: E402
 
 FLOORS = ("raw", "held", "elliptic")  # MuJoCo's own pyramid (impratio 1), the project's, Coulomb's
 STAND_S = 2.0
@@ -106,14 +104,8 @@ def main() -> None:
     high = args.cause_mu
     if high not in mus:
         raise SystemExit(f"--cause-mu {high:g}: expected one of --mus")
-    horses = []
-    for age in (float(a) for a in args.ages.split(",")):
-        spec = build_spec(age)
-        w = default_walk(spec)
-        horses.append((f"{age:g} d default walk", spec, w.gait, w.kp, w.kv, TIMESTEP_S))
-    for run in args.runs:
-        cfg, gait, kp, kv = best_walk(run)
-        horses.append((str(run), cfg.horse.spec(), gait, kp, kv, cfg.timestep))
+    ages = [float(a) for a in args.ages.split(",")]
+    horses = list(replay_walks(ages, args.runs, default_timestep=TIMESTEP_S))
 
     spread = held = 0.0
     ratio = None

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 
+from equigait.anatomy import HorseSpec, build_spec
 from equigait.gait import Gait
 from equigait.gait.io import load_gait
 from equigait.optimise.config import OptimiseConfig
+from equigait.optimise.default_walk import default_walk
 from equigait.physics.sd_io import load_sd
 
 
@@ -36,3 +39,18 @@ def best_walk(run: Path) -> tuple[OptimiseConfig, Gait, np.ndarray, np.ndarray]:
     cfg = OptimiseConfig.from_json(json.loads((run / "config.json").read_text(encoding="utf-8")))
     kp, kv = load_sd(run / "best_sd.toml")
     return cfg, load_gait(run / "best_gait.toml"), kp, kv
+
+
+def replay_walks(
+    ages: list[float], runs: list[Path], *, default_timestep: float, calibration: Path | None = None
+) -> Iterator[tuple[str, HorseSpec, Gait, np.ndarray, np.ndarray, float]]:
+    """(label, spec, gait, kp, kv, timestep): each age's default walk of `calibration` (the shipped
+    one when None) at `default_timestep`, then each run folder's best walk at the run's own."""
+    files = calibration_files(calibration)
+    for age in ages:
+        spec = build_spec(age)
+        w = default_walk(spec, **files)
+        yield f"default walk {age:g} d", spec, w.gait, w.kp, w.kv, default_timestep
+    for run in runs:
+        cfg, gait, kp, kv = best_walk(run)
+        yield f"{run} ({cfg.age_days:g} d)", cfg.horse.spec(), gait, kp, kv, cfg.timestep

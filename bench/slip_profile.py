@@ -30,10 +30,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from equigait.anatomy import build_spec, names
+from equigait.anatomy import names
 from equigait.gait import Gait
 from equigait.optimise.config import LEGACY_TIMESTEP_S
-from equigait.optimise.default_walk import default_walk
 from equigait.physics.metrics import stance_contact
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
@@ -41,7 +40,7 @@ from equigait.physics.sim_config import SimConfig
 from equigait.physics.walk_metrics import contact_point_speed
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from run_walk import best_walk  # noqa: E402
+from run_walk import replay_walks  # noqa: E402
 
 CONVERGED_M = 0.01
 
@@ -132,19 +131,6 @@ def profile(spec, gait: Gait, kp: np.ndarray, kv: np.ndarray, config: SimConfig)
     return out
 
 
-def cases(args: argparse.Namespace) -> list[tuple[str, object, Gait, np.ndarray, np.ndarray, float]]:
-    out = []
-    for age in (float(a) for a in args.ages.split(",") if a):
-        spec = build_spec(age)
-        w = default_walk(spec)
-        # the shipped calibration, which the default walk is, was made at 2 ms
-        out.append((f"default walk {age:g} d", spec, w.gait, w.kp, w.kv, LEGACY_TIMESTEP_S))
-    for run in args.runs:
-        cfg, gait, kp, kv = best_walk(run)
-        out.append((str(run), cfg.horse.spec(), gait, kp, kv, cfg.timestep))
-    return out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="*", type=Path)
@@ -158,7 +144,11 @@ def main() -> None:
         "| gait | run dt ms | dt ms | hoof | slip cm | metric cm | net cm | excursion cm | slip by fifths of stance | drag vx m/s |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for label, spec, gait, kp, kv, run_dt in cases(args):
+    ages = [float(a) for a in args.ages.split(",") if a]
+    # the shipped calibration, which the default walk is, was made at 2 ms
+    for label, spec, gait, kp, kv, run_dt in replay_walks(
+        ages, args.runs, default_timestep=LEGACY_TIMESTEP_S
+    ):
         by_dt = {}
         for dt in steps:
             p = by_dt[dt] = profile(spec, gait, kp, kv, SimConfig(cycles=args.cycles, timestep=dt))

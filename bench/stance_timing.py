@@ -43,22 +43,20 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from equigait.anatomy import HorseSpec, build_spec, names
+from equigait.anatomy import names
 from equigait.gait import Gait
-from equigait.optimise.default_walk import default_walk
 from equigait.physics.metrics import stance_contact
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from run_walk import best_walk, calibration_files  # noqa: E402
+from run_walk import replay_walks  # noqa: E402
 
 PARTNER = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
 MIN_LAG = 0.05  # duty 0.55 = 0.5 + 0.05
@@ -85,19 +83,6 @@ def joint_minus_target_deg(
     """(T, len(joints)) joint angle minus its target, degrees; q_targets = with_targets(...)."""
     adr = [int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in joints]
     return np.degrees((qpos - q_targets)[:, adr])
-
-
-def walks(
-    ages: list[float], runs: list[Path], calibration: Path | None = None
-) -> Iterator[tuple[str, HorseSpec, Gait, np.ndarray, np.ndarray]]:
-    files = calibration_files(calibration)
-    for age in ages:
-        spec = build_spec(age)
-        w = default_walk(spec, **files)
-        yield f"default walk {age:g} d", spec, w.gait, w.kp, w.kv
-    for run in runs:
-        cfg, gait, kp, kv = best_walk(run)
-        yield f"{run.name} ({cfg.age_days:g} d)", cfg.horse.spec(), gait, kp, kv
 
 
 def edges(on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -170,8 +155,10 @@ def main() -> None:
         "| pair double support (cycles) | sweep m, simulated / targets | duty x stride m |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for label, spec, gait, kp, kv in walks(ages, a.runs, a.calibration):
-        config = SimConfig(cycles=a.cycles, timestep=0.001)
+    config = SimConfig(cycles=a.cycles, timestep=0.001)
+    for label, spec, gait, kp, kv, _ in replay_walks(
+        ages, a.runs, default_timestep=0.001, calibration=a.calibration
+    ):
         res = simulate(spec, [gait], kp[None], kv[None], config, record_trajectory=True)
         traj = res.trajectory
         assert traj is not None
