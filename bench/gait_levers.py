@@ -16,9 +16,12 @@ command line as below):
   fore_shoulder and hind_hip, `limbs` for every limb channel, or a `+`-joined channel list).
 - `shift:CHANNELS:D`: those channels' curves played D of a cycle earlier (D < 0: later), e.g.
   `shift:prox:0.03` brings the shoulder's and hip's peak protraction 0.03 cycle before touchdown.
+- `off:CHANNELS:DEG`: those channels' curves DEG degrees further flexed throughout (DEG < 0:
+  more extended), e.g. `off:fore_fetlock:-2`: the limb's length through its stance.
 - `period:P`: the gait period times P (same curves, faster cadence for P < 1).
 - `k:JOINTS:S`: the spring constant of every joint whose name contains one of the `+`-joined
   substrings times S (damping unchanged), e.g. `k:coffin:0.5`.
+- `b:JOINTS:S`: the same for the damping (springs unchanged), e.g. `b:fore+hind:0.8`.
 - `A/B`: lever A, then lever B on its result (e.g. `amp:prox:1.2/sd:1.6:0.5`).
 - `sd:K:B`: every joint on the horse's own mass-scaled default gains times the uniform double
   (K, B) instead of the calibrated one (`physics.model.default_gains`; the calibration's sweep
@@ -107,8 +110,18 @@ def scaled(gait: Gait, channels: tuple[str, ...], s: float) -> Gait:
 
 # lever kind -> what its arguments are: "f" a number, "c" gait channels, "j" joint-name substrings
 # ("s": a signed number)
-LEVER_ARGS = {"base": "", "warp": "ff", "amp": "cf", "shift": "cs", "period": "f", "k": "jf", "sd": "ff"}
-LEVER_SPELLING = "base, warp:A:B, amp:CHANNELS:S, shift:CHANNELS:D, period:P, k:JOINTS:S, sd:K:B, or such levers joined by /"
+LEVER_ARGS = {
+    "base": "",
+    "warp": "ff",
+    "amp": "cf",
+    "shift": "cs",
+    "period": "f",
+    "k": "jf",
+    "b": "jf",
+    "off": "cs",
+    "sd": "ff",
+}
+LEVER_SPELLING = "base, warp:A:B, amp:CHANNELS:S, shift:CHANNELS:D, off:CHANNELS:DEG, period:P, k:JOINTS:S, b:JOINTS:S, sd:K:B, or such levers joined by /"
 CHANNEL_GROUPS = ("prox", "limbs")
 
 
@@ -149,6 +162,14 @@ def shifted(gait: Gait, channels: tuple[str, ...], d: float) -> Gait:
     return replace(gait, curves=curves)
 
 
+def offset(gait: Gait, channels: tuple[str, ...], deg: float) -> Gait:
+    """Those channels' curves `deg` degrees further flexed throughout (deg < 0: extended)."""
+    curves = dict(gait.curves)
+    for c in channels:
+        curves[c] = replace(curves[c], offset_deg=curves[c].offset_deg + deg)
+    return replace(gait, curves=curves)
+
+
 def apply(
     lever: str, gait: Gait, kp: np.ndarray, kv: np.ndarray, defaults: tuple[np.ndarray, np.ndarray]
 ) -> tuple[Gait, np.ndarray, np.ndarray]:
@@ -161,17 +182,19 @@ def apply(
         return gait, kp, kv
     if kind == "warp":
         return warped(gait, float(args[0]), float(args[1])), kp, kv
-    if kind in ("amp", "shift"):
+    if kind in ("amp", "shift", "off"):
         named = {"prox": ("fore_shoulder", "hind_hip"), "limbs": limb_channels()}
         channels = named.get(args[0]) or tuple(args[0].split("+"))
-        change = scaled if kind == "amp" else shifted
+        change = {"amp": scaled, "shift": shifted, "off": offset}[kind]
         return change(gait, channels, float(args[1])), kp, kv
     if kind == "period":
         return replace(gait, period_s=gait.period_s * float(args[0])), kp, kv
-    if kind == "k":
+    if kind in ("k", "b"):
         subs = args[0].split("+")
         hit = np.array([any(s in j for s in subs) for j in joint_names()])
-        return gait, np.where(hit, kp * float(args[1]), kp), kv
+        if kind == "k":
+            return gait, np.where(hit, kp * float(args[1]), kp), kv
+        return gait, kp, np.where(hit, kv * float(args[1]), kv)
     if kind == "sd":
         return gait, defaults[0] * float(args[0]), defaults[1] * float(args[1])
     raise ValueError(f"{lever!r}: expected {LEVER_SPELLING}")  # main() checks every lever first
