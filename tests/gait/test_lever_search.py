@@ -122,3 +122,30 @@ def test_a_walk_inside_every_band_misses_nothing_and_each_miss_is_its_distance_o
     edge = _set(walked, speed_mps=np.array([0.9]), duty_factors=np.full((1, 4), 0.55))
     assert search.misses(edge, target)[0] == pytest.approx(0.0, abs=1e-12)
     assert search.misses(edge, target, margin=1.0)[0] == pytest.approx(0.2 + 4 * 0.1)
+
+
+def test_write_calibration_writes_the_point_it_is_given(tmp_path: Path) -> None:
+    """The search's origin written as a calibration is the shipped calibration again (gait, double and
+    range); a point with gain levers scales the double by them and changes nothing else."""
+    import tomllib
+
+    from equigait.gait.io import load_gait
+    from equigait.optimise.calibration_data import load_sd_multipliers
+
+    origin = search.lever_string(np.zeros(search.N_LEVERS))
+    search.write_calibration(origin, tmp_path / "same", None, "test")
+    assert load_gait(tmp_path / "same" / "base_gait.toml") == load_base_gait()
+    km, bm = load_sd_multipliers()
+    assert load_sd_multipliers(tmp_path / "same" / "sd_base_range.toml") == pytest.approx((km, bm), rel=1e-12)
+    made = tomllib.loads((tmp_path / "same" / "sd_base_range.toml").read_text(encoding="utf-8"))
+    shipped = tomllib.loads(search.SHIPPED_RANGE.read_text(encoding="utf-8"))
+    assert made["base_range"] == shipped["base_range"]
+    assert np.isfinite(made["calibration"]["base_gait_fitness"])
+    x = np.zeros(search.N_LEVERS)
+    x[4], x[9], x[10] = -2.0, 1.0, -1.0  # period x exp(-0.1), k x exp(0.2), b x exp(-0.3)
+    search.write_calibration(search.lever_string(x), tmp_path / "moved", None, "test")
+    moved = load_gait(tmp_path / "moved" / "base_gait.toml")
+    assert moved.period_s == pytest.approx(load_base_gait().period_s * 0.9048, rel=1e-9)
+    assert moved.curves == load_base_gait().curves
+    k2, b2 = load_sd_multipliers(tmp_path / "moved" / "sd_base_range.toml")
+    assert (k2 / km, b2 / bm) == pytest.approx((1.2214, 0.7408), rel=1e-12)
