@@ -30,13 +30,15 @@ the walk checks' drift, crab, fore load and energy bounds, and the extra check's
     fore, hind peak load      max(0, load - 10 N/kg) / 1 N/kg, max(0, load - 6.6 N/kg) / 1 N/kg
     cost of transport         max(0, per-joint COT - 0.6) / 0.1
 
+`--grip` and `--ellipse` also replay each candidate at friction 1.2 (the walk checks' grip check)
+and on the elliptic cone, and add `same_walk_misses` for each: 0 when it walks the same walk there.
 A candidate's score is the sum of its ages' misses. The best candidate is replayed at `--verify`
 ages with the levers bench's own table (`gait_levers.py --levers <printed string>` gives the same
 rows), so a result can be checked by hand.
 
     python bench/lever_search.py [--ages 10000,365] [--generations 30] [--popsize 12] [--seed 1]
         [--cycles 20] [--verify 10000,700,540,365,180,120] [--x0 X,...] [--sigma 0.5]
-        [--margin 0] [--calibration DIR] [--write-calibration DIR]
+        [--margin 0] [--grip] [--ellipse] [--calibration DIR] [--write-calibration DIR]
 
 --write-calibration DIR writes the best point as a calibration folder (base_gait.toml and
 sd_base_range.toml: the base gait with the gait levers, the s-d double times the gain levers, the
@@ -50,6 +52,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import cma
@@ -129,14 +132,37 @@ def misses(m: Metrics, target_mps: float, margin: float = 0.0) -> np.ndarray:
     return np.where(fell, 10.0 + 10.0 * (1.0 - up), walking)
 
 
+def same_walk_misses(nominal: Metrics, other: Metrics) -> np.ndarray:
+    """Each candidate's miss of one harder condition's replay (`--grip`, `--ellipse`): 0 where it
+    walks there the walk it walks nominally (walk_checks' "same walk": no fall, the same footfall
+    order, speed within 5 %); a fall 10 + 10 (1 - upright fraction); another footfall order 1; each
+    0.05 of speed beyond the 5 % adds 1."""
+    fell = np.asarray(other.fallen, bool) | np.asarray(other.diverged, bool)
+    up = np.asarray(other.upright_fraction, float)
+    with np.errstate(all="ignore"):
+        ratio = np.asarray(other.speed_mps) / np.asarray(nominal.speed_mps)
+    speed = np.nan_to_num(np.maximum(0.0, np.abs(ratio - 1.0) - 0.05) / 0.05, nan=10.0, posinf=10.0)
+    order = np.array(
+        [a != b for a, b in zip(other.footfall_order, nominal.footfall_order, strict=True)], float
+    )
+    return np.where(fell, 10.0 + 10.0 * (1.0 - up), speed + order)
+
+
 class Horses:
     """The default walk of each age (of `calibration`, the shipped one when None), ready to play lever
-    strings on."""
+    strings on; `conditions`: SimConfig changes each candidate is also replayed under, its miss
+    growing by `same_walk_misses` for each."""
 
     def __init__(
-        self, ages: list[float], cycles: float, margin: float = 0.0, calibration: Path | None = None
+        self,
+        ages: list[float],
+        cycles: float,
+        margin: float = 0.0,
+        calibration: Path | None = None,
+        conditions: tuple[dict[str, object], ...] = (),
     ) -> None:
         self.margin = margin
+        self.conditions = conditions
         self.fit = GaitFitnessConfig()
         self.config = SimConfig(cycles=cycles, timestep=0.001)
         self.horses = []
@@ -157,7 +183,17 @@ class Horses:
                 np.stack([b for _, _, b in played]),
                 self.config,
             ).metrics
-            out.append((age, target, m, misses(m, target, self.margin)))
+            miss = misses(m, target, self.margin)
+            for change in self.conditions:
+                other = simulate(
+                    spec,
+                    [g for g, _, _ in played],
+                    np.stack([k for _, k, _ in played]),
+                    np.stack([b for _, _, b in played]),
+                    replace(self.config, **change),  # type: ignore[arg-type]
+                ).metrics
+                miss = miss + same_walk_misses(m, other)
+            out.append((age, target, m, miss))
         return out
 
 
@@ -224,8 +260,16 @@ def main() -> None:
     ap.add_argument(
         "--write-calibration", type=Path, default=None, help="write the best point as a calibration folder"
     )
+    ap.add_argument("--grip", action="store_true", help="also replay each candidate at friction 1.2")
+    ap.add_argument("--ellipse", action="store_true", help="also replay each candidate on the elliptic cone")
     a = ap.parse_args()
-    search = Horses([float(x) for x in a.ages.split(",")], a.cycles, a.margin, a.calibration)
+    conditions: list[dict[str, object]] = []
+    if a.grip:
+        conditions.append({"friction": 1.2})
+    if a.ellipse:
+        conditions.append({"cone": "elliptic"})
+    ages = [float(x) for x in a.ages.split(",")]
+    search = Horses(ages, a.cycles, a.margin, a.calibration, tuple(conditions))
     x0 = np.zeros(N_LEVERS) if a.x0 is None else np.array([float(v) for v in a.x0.split(",")])
     if x0.shape != (N_LEVERS,):
         print(f"lever_search.py: --x0: expected {N_LEVERS} comma-separated numbers", file=sys.stderr)

@@ -149,3 +149,16 @@ def test_write_calibration_writes_the_point_it_is_given(tmp_path: Path) -> None:
     assert moved.curves == load_base_gait().curves
     k2, b2 = load_sd_multipliers(tmp_path / "moved" / "sd_base_range.toml")
     assert (k2 / km, b2 / bm) == pytest.approx((1.2214, 0.7408), rel=1e-12)
+
+
+def test_a_harder_condition_misses_nothing_when_it_walks_the_same_walk(walked) -> None:  # type: ignore[no-untyped-def]
+    nominal = _set(walked)
+    order = nominal.footfall_order
+    assert search.same_walk_misses(nominal, nominal)[0] == 0.0
+    slower = _set(walked, speed_mps=np.array([0.9]))  # 10 % slower: 0.05 beyond the 5 %, in units of 0.05
+    assert search.same_walk_misses(nominal, slower)[0] == pytest.approx(1.0)
+    assert search.same_walk_misses(nominal, _set(walked, speed_mps=np.array([0.96])))[0] == 0.0
+    other = replace(nominal, footfall_order=tuple("LH,RF,LF,RH" for _ in order))
+    assert search.same_walk_misses(nominal, other)[0] == pytest.approx(1.0)
+    fell = _set(walked, fallen=np.array([True]), upright_fraction=np.array([0.5]))
+    assert search.same_walk_misses(nominal, fell)[0] == pytest.approx(15.0)
