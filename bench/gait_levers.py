@@ -50,14 +50,15 @@ from pathlib import Path
 
 import numpy as np
 
-from equigait.anatomy import build_spec
+from equigait.anatomy import HorseSpec, build_spec
 from equigait.anatomy.names import gait_channels, joint_names
 from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig
 from equigait.fitness.froude import predict
+from equigait.fitness.walk_checks import LIMITS
 from equigait.gait import Gait
 from equigait.gait.fourier import fit_curves
-from equigait.optimise.default_walk import default_walk
+from equigait.optimise.default_walk import DefaultWalk, default_walk
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
@@ -200,6 +201,19 @@ def apply(
     raise ValueError(f"{lever!r}: expected {LEVER_SPELLING}")  # main() checks every lever first
 
 
+def play_levers(spec: HorseSpec, walk: DefaultWalk, levers: list[str], config: SimConfig) -> Metrics:
+    """Each lever applied to `walk` (its gait and gains, the horse's own defaults for `sd:`), all
+    played in one batch under `config`."""
+    played = [apply(lv, walk.gait, walk.kp, walk.kv, default_gains(spec)) for lv in levers]
+    return simulate(
+        spec,
+        [g for g, _, _ in played],
+        np.stack([k for _, k, _ in played]),
+        np.stack([b for _, _, b in played]),
+        config,
+    ).metrics
+
+
 def check_levers(levers: list[str], prog: str) -> None:
     """Every lever spelled right, else one line naming the first that is not, exit 2."""
     for lv in levers:
@@ -253,25 +267,17 @@ def main() -> None:
             files["base_gait_file"] = a.gait
         w = default_walk(spec, **files)
         target = float(predict(spec.hip_height_m, fit.froude).speed_mps)
-        defaults = default_gains(spec)
-        played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]
-        m = simulate(
-            spec,
-            [g for g, _, _ in played],
-            np.stack([k for _, k, _ in played]),
-            np.stack([b for _, _, b in played]),
-            SimConfig(cycles=a.cycles, timestep=0.001, cone=cone),
-        ).metrics
+        m = play_levers(spec, w, levers, SimConfig(cycles=a.cycles, timestep=0.001, cone=cone))
         for i, lv in enumerate(levers):
             fell = bool(m.fallen[i] or m.diverged[i])
             duty, planted = np.asarray(m.duty_factors[i]), np.asarray(m.planted_duty_factors[i])
             slip, td = np.asarray(m.slip_per_stance_m[i]), np.asarray(m.touchdowns_per_cycle[i])
             ok = (
                 not fell
-                and bool(np.all(duty >= 0.55))
-                and abs(float(m.speed_mps[i]) / target - 1.0) <= 0.10
-                and bool(np.all(planted >= 0.50))
-                and bool(np.all(slip <= 0.03))
+                and bool(np.all(duty >= LIMITS["duty_low"]))
+                and abs(float(m.speed_mps[i]) / target - 1.0) <= LIMITS["speed_rel"]
+                and bool(np.all(planted >= LIMITS["planted"]))
+                and bool(np.all(slip <= LIMITS["slip_m"]))
                 and bool(np.all(np.abs(td - 1.0) <= 0.05))
             )
             passing += ok

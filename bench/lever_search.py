@@ -63,18 +63,18 @@ from equigait.anatomy.names import joint_names
 from equigait.fitness import GaitFitnessConfig
 from equigait.fitness.froude import predict
 from equigait.fitness.gait_fitness import gait_fitness
+from equigait.fitness.walk_checks import LIMITS as L
 from equigait.gait.io import save_gait
 from equigait.optimise.calibration_data import load_base_gait, load_sd_multipliers
 from equigait.optimise.config import ADULT_AGE_DAYS
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.transfer import start_point
 from equigait.physics.metrics_types import Metrics
-from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from gait_levers import apply, check_levers, walk_figures  # noqa: E402
+from gait_levers import apply, check_levers, play_levers, walk_figures  # noqa: E402
 from run_walk import calibration_files  # noqa: E402
 
 FORE_DISTAL = "fore_elbow+fore_carpus+fore_fetlock+fore_coffin"
@@ -113,20 +113,23 @@ def misses(m: Metrics, target_mps: float, margin: float = 0.0) -> np.ndarray:
     a walk must pass with that much to spare."""
     fell = np.asarray(m.fallen, bool) | np.asarray(m.diverged, bool)
     up = np.asarray(m.upright_fraction, float)
-    speed = np.maximum(0.0, 0.90 + 0.02 * margin - np.asarray(m.speed_mps) / target_mps) / 0.10
-    duty = np.maximum(0.0, 0.55 + 0.005 * margin - np.asarray(m.duty_factors)).sum(axis=1) / 0.05
-    planted = np.maximum(0.0, 0.50 + 0.01 * margin - np.asarray(m.planted_duty_factors)).sum(axis=1) / 0.05
-    slip = np.maximum(0.0, np.asarray(m.slip_per_stance_m) - 0.03 + 0.002 * margin).sum(axis=1) / 0.01
+    lo_speed = 1.0 - L["speed_rel"] + 0.02 * margin
+    speed = np.maximum(0.0, lo_speed - np.asarray(m.speed_mps) / target_mps) / 0.10
+    duty = np.maximum(0.0, L["duty_low"] + 0.005 * margin - np.asarray(m.duty_factors)).sum(axis=1) / 0.05
+    planted_lo = L["planted"] + 0.01 * margin
+    planted = np.maximum(0.0, planted_lo - np.asarray(m.planted_duty_factors)).sum(axis=1) / 0.05
+    slip = np.maximum(0.0, np.asarray(m.slip_per_stance_m) - L["slip_m"] + 0.002 * margin).sum(axis=1) / 0.01
     td = np.maximum(0.0, np.abs(np.asarray(m.touchdowns_per_cycle) - 1.0) - 0.05).sum(axis=1) / 0.05
     # the walk checks' straightness, landing and energy bounds (walk_checks.LIMITS): drift <= 0.3 m
     # per 20 cycles (the metric is per 10), |crab| <= 2 deg, fore peak load <= 10 N/kg, per-joint
     # cost of transport <= 0.6, and the extra check's hind peak load <= 6.6 N/kg
-    drift = np.maximum(0.0, 2.0 * np.abs(np.asarray(m.lateral_drift_m)) - 0.3 + 0.02 * margin) / 0.1
-    crab = np.maximum(0.0, np.abs(np.asarray(m.crab_angle_deg)) - 2.0 + 0.2 * margin) / 1.0
+    drift_20 = 2.0 * np.abs(np.asarray(m.lateral_drift_m))
+    drift = np.maximum(0.0, drift_20 - L["drift_m_per_20"] + 0.02 * margin) / 0.1
+    crab = np.maximum(0.0, np.abs(np.asarray(m.crab_angle_deg)) - L["crab_deg"] + 0.2 * margin) / 1.0
     load = np.asarray(m.peak_hoof_load_n_per_kg)
-    fore = np.maximum(0.0, load[:, 0] - 10.0 + 0.2 * margin) / 1.0
-    hind = np.maximum(0.0, load[:, 1] - 6.6 + 0.2 * margin) / 1.0
-    cot = np.maximum(0.0, np.asarray(m.cost_of_transport) - 0.6 + 0.02 * margin) / 0.1
+    fore = np.maximum(0.0, load[:, 0] - L["fore_load_n_per_kg"] + 0.2 * margin) / 1.0
+    hind = np.maximum(0.0, load[:, 1] - L["hind_load_n_per_kg"] + 0.2 * margin) / 1.0
+    cot = np.maximum(0.0, np.asarray(m.cost_of_transport) - L["cot"] + 0.02 * margin) / 0.1
     total = speed + duty + planted + slip + td + drift + crab + fore + hind + cot
     walking = np.nan_to_num(total, nan=10.0, posinf=10.0)
     return np.where(fell, 10.0 + 10.0 * (1.0 - up), walking)
@@ -134,14 +137,16 @@ def misses(m: Metrics, target_mps: float, margin: float = 0.0) -> np.ndarray:
 
 def same_walk_misses(nominal: Metrics, other: Metrics) -> np.ndarray:
     """Each candidate's miss of one harder condition's replay (`--grip`, `--ellipse`): 0 where it
-    walks there the walk it walks nominally (walk_checks' "same walk": no fall, the same footfall
-    order, speed within 5 %); a fall 10 + 10 (1 - upright fraction); another footfall order 1; each
-    0.05 of speed beyond the 5 % adds 1."""
+    walks there the walk it walks nominally: no fall, the same footfall order, speed within 5 % (the
+    timestep checks' tolerance, `LIMITS["dt_speed_rel"]`; stricter than the grip check's 10 %); a fall
+    10 + 10 (1 - upright fraction); another footfall order 1; each 0.05 of speed beyond the 5 % adds
+    1."""
     fell = np.asarray(other.fallen, bool) | np.asarray(other.diverged, bool)
     up = np.asarray(other.upright_fraction, float)
     with np.errstate(all="ignore"):
         ratio = np.asarray(other.speed_mps) / np.asarray(nominal.speed_mps)
-    speed = np.nan_to_num(np.maximum(0.0, np.abs(ratio - 1.0) - 0.05) / 0.05, nan=10.0, posinf=10.0)
+    tol = L["dt_speed_rel"]
+    speed = np.nan_to_num(np.maximum(0.0, np.abs(ratio - 1.0) - tol) / 0.05, nan=10.0, posinf=10.0)
     order = np.array(
         [a != b for a, b in zip(other.footfall_order, nominal.footfall_order, strict=True)], float
     )
@@ -170,28 +175,15 @@ class Horses:
             spec = build_spec(age)
             w = default_walk(spec, **calibration_files(calibration))
             target = float(predict(spec.hip_height_m, self.fit.froude).speed_mps)
-            self.horses.append((age, spec, w, target, default_gains(spec)))
+            self.horses.append((age, spec, w, target))
 
     def play(self, levers: list[str]) -> list[tuple[float, float, Metrics, np.ndarray]]:
         out = []
-        for age, spec, w, target, defaults in self.horses:
-            played = [apply(lv, w.gait, w.kp, w.kv, defaults) for lv in levers]
-            m = simulate(
-                spec,
-                [g for g, _, _ in played],
-                np.stack([k for _, k, _ in played]),
-                np.stack([b for _, _, b in played]),
-                self.config,
-            ).metrics
+        for age, spec, w, target in self.horses:
+            m = play_levers(spec, w, levers, self.config)
             miss = misses(m, target, self.margin)
             for change in self.conditions:
-                other = simulate(
-                    spec,
-                    [g for g, _, _ in played],
-                    np.stack([k for _, k, _ in played]),
-                    np.stack([b for _, _, b in played]),
-                    replace(self.config, **change),  # type: ignore[arg-type]
-                ).metrics
+                other = play_levers(spec, w, levers, replace(self.config, **change))  # type: ignore[arg-type]
                 miss = miss + same_walk_misses(m, other)
             out.append((age, target, m, miss))
         return out
