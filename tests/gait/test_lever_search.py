@@ -5,37 +5,20 @@ the metrics; the fields the checks read are then set to chosen values)."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import gait_levers as levers  # bench/, on the tests' path (pyproject.toml)
+import lever_search as search
 from equigait.anatomy import build_spec
 from equigait.anatomy.names import joint_names
 from equigait.optimise.calibration_data import load_base_gait
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
-
-BENCH = Path(__file__).resolve().parents[2] / "bench"
-
-
-def _load(name: str):  # type: ignore[no-untyped-def]
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-levers = _load("gait_levers")
-search = _load("lever_search")
 
 
 def test_the_search_origin_is_the_walk_itself() -> None:

@@ -3,20 +3,10 @@ default walks; here only the mapping and the refit are checked, no simulation)."
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
+import gait_levers as levers  # bench/, on the tests' path (pyproject.toml)
 from equigait.optimise.calibration_data import load_base_gait
-
-BENCH = Path(__file__).resolve().parents[2] / "bench" / "gait_levers.py"
-_spec = importlib.util.spec_from_file_location("gait_levers", BENCH)
-assert _spec is not None and _spec.loader is not None
-levers = importlib.util.module_from_spec(_spec)
-sys.modules["gait_levers"] = levers
-_spec.loader.exec_module(levers)
 
 
 def test_warp_maps_the_new_stance_onto_the_old_one() -> None:

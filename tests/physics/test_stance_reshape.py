@@ -4,32 +4,14 @@ bench/stance_timing.py)."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import mujoco
 import numpy as np
 
+import stance_reshape as reshape  # bench/, on the tests' path (pyproject.toml)
+import stance_timing as timing
 from equigait.anatomy import build_spec, names
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.model import STAND_KEY, build_model
-
-BENCH = Path(__file__).resolve().parents[2] / "bench"
-sys.path.insert(0, str(BENCH))
-
-
-def _load(name: str):  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-reshape = _load("stance_reshape")
-timing = _load("stance_timing")
 
 
 def test_window_is_one_inside_ramps_outside_and_wraps() -> None:

@@ -4,23 +4,12 @@ target flexed; and the touchdown / lift-off phases of a synthetic contact signal
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import mujoco
 import numpy as np
 
+import stance_timing as timing  # bench/, on the tests' path (pyproject.toml)
 from equigait.anatomy import build_spec, names
 from equigait.physics.model import STAND_KEY, build_model
-
-BENCH = Path(__file__).resolve().parents[2] / "bench"
-sys.path.insert(0, str(BENCH))
-_spec = importlib.util.spec_from_file_location("stance_timing", BENCH / "stance_timing.py")
-assert _spec is not None and _spec.loader is not None
-timing = importlib.util.module_from_spec(_spec)
-sys.modules["stance_timing"] = timing
-_spec.loader.exec_module(timing)
 
 
 def _standing(age: float = 700.0) -> tuple[mujoco.MjModel, np.ndarray]:
