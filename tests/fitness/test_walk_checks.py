@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
@@ -16,6 +17,8 @@ from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 from .conftest import CYCLES, HIP, ideal_metrics
+
+PINNED = Path(__file__).resolve().parents[1] / "data" / "calibration_aefa186"
 
 
 def test_checks_fail_for_a_walk_that_falls() -> None:
@@ -38,9 +41,12 @@ def test_checks_fail_for_a_walk_that_falls() -> None:
 
 def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_standing_horse() -> None:
     spec = build_spec(365.0)
-    w = default_walk(spec)
-    # the shipped default walk at 365 d, at the checks' default 2 ms, walks the same walk at friction
-    # 1.2 on the same floor (it fell there while MuJoCo's pyramid also softened the floor:
+    w = default_walk(
+        spec, base_gait_file=PINNED / "base_gait.toml", base_range_file=PINNED / "sd_base_range.toml"
+    )
+    # the default walk at 365 d of the calibration shipped until 2026-12-24 (pinned in tests/data; the
+    # faster walk shipped since falls there at 2 ms), at the checks' default 2 ms, walks the same walk
+    # at friction 1.2 on the same floor (it fell there while MuJoCo's pyramid also softened the floor:
     # tests/physics/test_floor_softness.py)
     sliding = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
     assert [c.name for c in sliding.extra] == [

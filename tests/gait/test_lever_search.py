@@ -134,6 +134,31 @@ def test_write_calibration_writes_the_point_it_is_given(tmp_path: Path) -> None:
     assert (k2 / km, b2 / bm) == pytest.approx((1.2214, 0.7408), rel=1e-12)
 
 
+SHIPPED_X = (
+    "0.5772,0.3757,-1.1404,-0.5579,-2.1956,0.1754,-2.3273,-0.5004,-0.5663,0.3409,-2.2560,0.1296,-1.5091"
+)
+
+
+def test_the_shipped_calibration_is_the_lever_search_point(tmp_path: Path) -> None:
+    """data/base_gait.toml and the s-d double are what data/base_gait.toml's header says: the
+    lever search's point played on the calibration shipped until 2026-12-24 (tests/data)."""
+    import tomllib
+
+    from equigait.gait.io import load_gait
+    from equigait.optimise.calibration_data import load_sd_multipliers
+
+    pinned = Path(__file__).resolve().parents[1] / "data" / "calibration_aefa186"
+    x = np.array([float(v) for v in SHIPPED_X.split(",")])
+    search.write_calibration(search.lever_string(x), tmp_path, pinned, "test")
+    assert load_gait(tmp_path / "base_gait.toml") == load_base_gait()
+    assert load_sd_multipliers(tmp_path / "sd_base_range.toml") == load_sd_multipliers()
+    made = tomllib.loads((tmp_path / "sd_base_range.toml").read_text(encoding="utf-8"))
+    shipped = tomllib.loads((search.SHIPPED_RANGE).read_text(encoding="utf-8"))
+    assert made["base_range"] == shipped["base_range"]
+    assert made["calibration"]["base_gait_fitness"] == shipped["calibration"]["base_gait_fitness"]
+    assert SHIPPED_X in (search.SHIPPED_RANGE.parent / "base_gait.toml").read_text(encoding="utf-8")
+
+
 def test_a_harder_condition_misses_nothing_when_it_walks_the_same_walk(walked) -> None:  # type: ignore[no-untyped-def]
     nominal = _set(walked)
     order = nominal.footfall_order

@@ -4,13 +4,16 @@ The horse is mirror-symmetric and the gait plays one curve per limb pair, so swa
 phases of the left and right side (the right side starting first) mirrors every per-hoof figure.
 A walk measured from cycle 1 carries the start's asymmetry (on the adult's default walk the left
 fore's duty factor is 0.018 below the right fore's over cycles 1-11); after five start-up cycles the
-two agree (bench/start_up.py, bench/results/start_up_2026-12-24.md).
+two agree (bench/start_up.py, bench/results/start_up_2026-12-24.md). Those figures are the default
+walk of the calibration shipped until 2026-12-24, pinned in tests/data/calibration_aefa186 (today's
+faster walk keeps 0.006 of it at 2 ms: bench/results/lever_search_2026-12-24.md).
 """
 
 from __future__ import annotations
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +25,7 @@ from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
 AGE = 10000.0
+PINNED = Path(__file__).resolve().parents[1] / "data" / "calibration_aefa186"
 MIRROR = {"LH": 0.5, "LF": 0.75, "RH": 0.0, "RF": 0.25}
 
 
@@ -32,7 +36,9 @@ def per_hoof(d: dict[str, float]) -> np.ndarray:
 @pytest.fixture(scope="module")
 def runs():  # type: ignore[no-untyped-def]
     spec = build_spec(AGE)
-    w = default_walk(spec)
+    w = default_walk(
+        spec, base_gait_file=PINNED / "base_gait.toml", base_range_file=PINNED / "sd_base_range.toml"
+    )
     mirrored = replace(w.gait, limb_phases=MIRROR)
     out = {}
     for name, gait, warmup in (("early", w.gait, 1.0), ("mirror", mirrored, 1.0), ("settled", w.gait, 5.0)):
@@ -59,11 +65,14 @@ def test_the_start_asymmetry_is_gone_after_five_cycles(runs) -> None:  # type: i
     assert runs["settled"]["speed_mps"] > runs["early"]["speed_mps"]  # the start's acceleration is out
 
 
-def test_simulate_measures_after_the_warmup_it_is_given(runs, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_simulate_measures_after_the_warmup_it_is_given(capsys) -> None:  # type: ignore[no-untyped-def]
     argv = ["simulate", "--age", str(AGE), "--timestep", "0.002", "--json"]
     assert main([*argv, "--cycles", "15", "--warmup", "5"]) == 0
     got = json.loads(capsys.readouterr().out)
-    settled = runs["settled"]
+    spec = build_spec(AGE)
+    w = default_walk(spec)  # simulate plays the shipped calibration's default walk
+    cfg = SimConfig(cycles=15.0, warmup_cycles=5.0, timestep=0.002)
+    settled = simulate(spec, [w.gait], w.kp[None], w.kv[None], cfg).metrics.candidate(0)
     assert got["duty_factors"] == pytest.approx(settled["duty_factors"], rel=1e-12)
     assert got["speed_mps"] == pytest.approx(settled["speed_mps"], rel=1e-12)
     # the ramp is start-up, and a window must remain: one line naming the flag, exit 2
