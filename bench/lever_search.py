@@ -31,14 +31,20 @@ the walk checks' drift, crab, fore load and energy bounds, and the extra check's
     cost of transport         max(0, per-joint COT - 0.6) / 0.1
 
 `--grip` and `--ellipse` also replay each candidate at friction 1.2 (the walk checks' grip check)
-and on the elliptic cone, and add `same_walk_misses` for each: 0 when it walks the same walk there.
+and on the elliptic cone, and add a miss for each: 0 when it walks the same walk there. Since the
+ninth stop the replay switches to that floor once walking, after `--switch-cycle` (6) cycles on the
+nominal floor (`floor_switch.switch_floors`), so it scores the walk's own need of the floor, not the
+start from standing (`bench/results/floor_switch_2026-12-24.md`: the start is a knife edge, and the
+eighth stop's sixth leg, replayed from standing, scored it). Its miss: a fall 15, else each 0.05 of
+speed beyond 5 % apart 1 (`switch_misses`). `--switch-cycle 0` replays from standing as that leg
+did (`same_walk_misses`: footfall order too).
 A candidate's score is the sum of its ages' misses. The best candidate is replayed at `--verify`
 ages with the levers bench's own table (`gait_levers.py --levers <printed string>` gives the same
 rows), so a result can be checked by hand.
 
     python bench/lever_search.py [--ages 10000,365] [--generations 30] [--popsize 12] [--seed 1]
         [--cycles 20] [--verify 10000,700,540,365,180,120] [--x0 X,...] [--sigma 0.5]
-        [--margin 0] [--grip] [--ellipse] [--calibration DIR] [--write-calibration DIR]
+        [--margin 0] [--grip] [--ellipse] [--switch-cycle 6] [--calibration DIR] [--write-calibration DIR]
 
 --write-calibration DIR writes the best point as a calibration folder (base_gait.toml and
 sd_base_range.toml: the base gait with the gait levers, the s-d double times the gain levers, the
@@ -70,10 +76,12 @@ from equigait.optimise.config import ADULT_AGE_DAYS
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.transfer import start_point
 from equigait.physics.metrics_types import Metrics
+from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
-from equigait.physics.sim_config import SimConfig
+from equigait.physics.sim_config import DEFAULT_CONE, DEFAULT_FRICTION, SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from floor_switch import Switched, switch_floors  # noqa: E402
 from gait_levers import apply, check_levers, play_levers, walk_figures  # noqa: E402
 from run_walk import calibration_files  # noqa: E402
 
@@ -153,6 +161,19 @@ def same_walk_misses(nominal: Metrics, other: Metrics) -> np.ndarray:
     return np.where(fell, 10.0 + 10.0 * (1.0 - up), speed + order)
 
 
+def switch_misses(walks: list[Switched]) -> np.ndarray:
+    """Each candidate's miss of one floor switched to once walking (`--grip`, `--ellipse` with a
+    switch cycle): 0 where it walks on at its speed (within 5 %, `floor_switch.SAME_SPEED`); a fall
+    (or a nominal run that fell) 15; each 0.05 of speed beyond the 5 % adds 1."""
+    out = []
+    for w in walks:
+        if w.fell or w.nominal_fell or not w.nominal_speed_mps > 0.0:
+            out.append(15.0)
+        else:
+            out.append(max(0.0, abs(w.speed_mps / w.nominal_speed_mps - 1.0) - L["dt_speed_rel"]) / 0.05)
+    return np.array(out)
+
+
 class Horses:
     """The default walk of each age (of `calibration`, the shipped one when None), ready to play lever
     strings on; `conditions`: SimConfig changes each candidate is also replayed under, its miss
@@ -165,9 +186,11 @@ class Horses:
         margin: float = 0.0,
         calibration: Path | None = None,
         conditions: tuple[dict[str, object], ...] = (),
+        switch_cycle: float = 0.0,
     ) -> None:
         self.margin = margin
         self.conditions = conditions
+        self.switch_cycle = switch_cycle
         self.fit = GaitFitnessConfig()
         self.config = SimConfig(cycles=cycles, timestep=0.001)
         self.horses = []
@@ -182,9 +205,23 @@ class Horses:
         for age, spec, w, target in self.horses:
             m = play_levers(spec, w, levers, self.config)
             miss = misses(m, target, self.margin)
-            for change in self.conditions:
-                other = play_levers(spec, w, levers, replace(self.config, **change))  # type: ignore[arg-type]
-                miss = miss + same_walk_misses(m, other)
+            if self.conditions and self.switch_cycle > 0:
+                played = [apply(lv, w.gait, w.kp, w.kv, default_gains(spec)) for lv in levers]
+                floors = [
+                    (float(c.get("friction", DEFAULT_FRICTION)), str(c.get("cone", DEFAULT_CONE)))  # type: ignore[arg-type]
+                    for c in self.conditions
+                ]
+                switched = switch_floors(
+                    spec, [g for g, _, _ in played], np.stack([k for _, k, _ in played]),
+                    np.stack([b for _, _, b in played]), floors, timestep=self.config.timestep,
+                    cycles=self.config.cycles, switch_cycle=self.switch_cycle,
+                )  # fmt: skip
+                for f in range(len(floors)):
+                    miss = miss + switch_misses([walk[f] for walk in switched])
+            else:
+                for change in self.conditions:
+                    other = play_levers(spec, w, levers, replace(self.config, **change))  # type: ignore[arg-type]
+                    miss = miss + same_walk_misses(m, other)
             out.append((age, target, m, miss))
         return out
 
@@ -254,6 +291,10 @@ def main() -> None:
     )
     ap.add_argument("--grip", action="store_true", help="also replay each candidate at friction 1.2")
     ap.add_argument("--ellipse", action="store_true", help="also replay each candidate on the elliptic cone")
+    ap.add_argument(
+        "--switch-cycle", type=float, default=6.0,
+        help="--grip/--ellipse: switch to that floor after this many cycles (0: replay from standing)",
+    )  # fmt: skip
     a = ap.parse_args()
     conditions: list[dict[str, object]] = []
     if a.grip:
@@ -261,7 +302,10 @@ def main() -> None:
     if a.ellipse:
         conditions.append({"cone": "elliptic"})
     ages = [float(x) for x in a.ages.split(",")]
-    search = Horses(ages, a.cycles, a.margin, a.calibration, tuple(conditions))
+    if not 0.0 <= a.switch_cycle < a.cycles:
+        print(f"lever_search.py: --switch-cycle: expected 0 <= cycles < {a.cycles:g}", file=sys.stderr)
+        raise SystemExit(2)
+    search = Horses(ages, a.cycles, a.margin, a.calibration, tuple(conditions), a.switch_cycle)
     x0 = np.zeros(N_LEVERS) if a.x0 is None else np.array([float(v) for v in a.x0.split(",")])
     if x0.shape != (N_LEVERS,):
         print(f"lever_search.py: --x0: expected {N_LEVERS} comma-separated numbers", file=sys.stderr)

@@ -170,3 +170,16 @@ def test_a_harder_condition_misses_nothing_when_it_walks_the_same_walk(walked) -
     assert search.same_walk_misses(nominal, other)[0] == pytest.approx(1.0)
     fell = _set(walked, fallen=np.array([True]), upright_fraction=np.array([0.5]))
     assert search.same_walk_misses(nominal, fell)[0] == pytest.approx(15.0)
+
+
+def test_a_floor_switched_to_misses_nothing_when_the_walk_walks_on() -> None:
+    from floor_switch import Switched
+
+    walks = [
+        Switched(False, 1.0, 1.0),  # the same walk
+        Switched(False, 0.97, 1.0),  # 3 % slower: inside the 5 %
+        Switched(False, 0.9, 1.0),  # 10 % slower: 0.05 beyond, in units of 0.05
+        Switched(True, 0.2, 1.0),  # fell after the switch
+        Switched(False, 1.0, 1.0, nominal_fell=True),  # no walk to keep
+    ]
+    np.testing.assert_allclose(search.switch_misses(walks), [0.0, 0.0, 1.0, 15.0, 15.0])
