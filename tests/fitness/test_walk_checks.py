@@ -53,6 +53,8 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
         "same walk at friction 1.2",
         "peak hind load <= 6.6 N/kg",
         "slip per stance <= 3 cm at 0.5 ms",
+        "same walk from a 0.25-cycle start",
+        "same walk from a 1-cycle start",
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert sliding.extra[0].passed
@@ -76,6 +78,26 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
     assert still.extra[0].passed
     # standing square, each hind hoof carries ~0.22 of body weight: ~2.2 N/kg, well inside
     assert 1.0 < float(still.nominal.peak_hoof_load_n_per_kg[0, 1]) < 3.5 and still.extra[1].passed
+    # and it stands whichever way it is started
+    assert still.extra[3].passed and still.extra[4].passed
+
+
+def test_start_checks_read_the_walk_started_otherwise() -> None:
+    """The shipped adult default walk at the checks' 2 ms: started over 0.25 cycle it walks the same
+    walk (1.38 m/s against 1.40), started over 1 cycle it falls (bench/results/floor_switch_2026-12-24.md:
+    the start is a knife edge), and each check's figure is the run started that way."""
+    spec = build_spec(10000.0)
+    w = default_walk(spec)
+    report = check_walk(spec, w.gait, w.kp, w.kv, cycles=6.0)
+    assert {c.name: c for c in report.checks}["never falls"].passed
+    checks = {c.name: c for c in report.extra}
+    quick, slow = checks["same walk from a 0.25-cycle start"], checks["same walk from a 1-cycle start"]
+    assert quick.passed and not slow.passed
+    for ramp, check in ((0.25, quick), (1.0, slow)):
+        cfg = SimConfig(cycles=6.0, ramp_cycles=ramp, warmup_cycles=max(1.0, ramp + 0.5))
+        m = simulate(spec, [w.gait], w.kp[None], w.kv[None], cfg).metrics
+        assert check.value == f"{m.footfall_order[0] or '-'} speed {m.speed_mps[0]:.3f}"
+    assert "-" in slow.value.split()[0]  # it fell: no footfall order
 
 
 def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:
@@ -87,8 +109,7 @@ def test_timestep_checks_halve_and_quarter_the_runs_own_timestep() -> None:
     names = [c.name for c in report.checks]
     assert "same walk at 0.5 ms" in names and "same walk at 0.25 ms" in names
     assert "same walk at 1 ms" not in names and report.total == 19
-    slip = report.extra[-1]
-    assert slip.name == "slip per stance <= 3 cm at 0.25 ms"
+    slip = {c.name: c for c in report.extra}["slip per stance <= 3 cm at 0.25 ms"]
     # the check reads the walk simulated at 0.25 ms, not the nominal 1 ms run
     fine = simulate(spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=3.0, timestep=0.00025)).metrics
     assert slip.value.split()[:4] == [f"{x:.2f}" for x in fine.slip_per_stance_m[0] * 100.0]

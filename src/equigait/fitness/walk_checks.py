@@ -28,6 +28,12 @@ Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals 
   the nominal check reads at the run's timestep, where it has converged. At 2 ms a loaded hoof's
   contact point oscillates back and forth, and the fore hooves' drag at lift-off is not resolved
   (bench/slip_profile.py), so the 2 ms slip is not the walk's slip.
+- the same walk from a quicker and from a slower start: the targets ramped in from standing over
+  0.25 and over 1 cycle instead of the runs' 0.5 (measured from cycle max(1, ramp + 0.5)): does
+  not fall, same footfall order, speed within 10 % of the nominal run. Every search scores its
+  walks from one start; once walking they keep their walk on other floors (bench/floor_switch.py),
+  but started otherwise about a quarter fall and a third of the rest settle into another walk
+  (bench/results/floor_switch_2026-12-24.md): a walk a horse can start into only one way.
 """
 
 from __future__ import annotations
@@ -69,6 +75,9 @@ LIMITS: Mapping[str, float] = MappingProxyType(
         "grip_friction": 1.2,
         "grip_speed_rel": 0.10,
         "hind_load_n_per_kg": 6.6,
+        "quick_start_ramp_cycles": 0.25,
+        "slow_start_ramp_cycles": 1.0,
+        "start_speed_rel": 0.10,
     }
 )
 
@@ -201,7 +210,7 @@ def check_walk(
         )
     grip = run(friction=L["grip_friction"])
     hind = float(m.peak_hoof_load_n_per_kg[0, 1])
-    extra = (
+    extra: tuple[Check, ...] = (
         Check(
             f"same walk at friction {L['grip_friction']:g}",
             _same_walk(grip, m, max(L["grip_speed_rel"] * v0, 0.02)),
@@ -218,6 +227,16 @@ def check_walk(
             _fmt(finest.slip_per_stance_m[0] * 100.0, "cm"),
         ),
     )
+    for key in ("quick_start_ramp_cycles", "slow_start_ramp_cycles"):
+        ramp = L[key]
+        st = run(ramp_cycles=ramp, warmup_cycles=max(base.warmup_cycles, ramp + 0.5))
+        extra += (
+            Check(
+                f"same walk from a {ramp:g}-cycle start",
+                _same_walk(st, m, max(L["start_speed_rel"] * v0, 0.02)),
+                f"{st.footfall_order[0] or '-'} speed {st.speed_mps[0]:.3f}",
+            ),
+        )
     return WalkReport(tuple(checks), m, extra)
 
 
