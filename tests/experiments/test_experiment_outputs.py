@@ -82,6 +82,7 @@ def test_report_is_self_contained_with_figures_and_claims(experiment: Path) -> N
         "the one passing the most conditions is kept, ties going to the best validation fitness",
         "the selection's validation runs",
         "Each walk check the nominal validation run passes",
+        "started from standing over 0.25 and over 1 cycles instead of 0.5",
     ):
         assert words in accounting(SMALL_CANDIDATES), words
 

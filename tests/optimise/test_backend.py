@@ -67,7 +67,7 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     cfg = _config(
         params=params, cycles=3.0, validation_cycles=3.0, selection_candidates=4, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
         selection_friction=0.0, selection_kick_mps=0.0, selection_push_n=0.0, selection_timesteps=(),
-        timestep=0.002,
+        selection_start_ramps=(), timestep=0.002,
     )  # fmt: skip
     assert cfg.selection_conditions() == []
     result = Pipeline(cfg, out, nthread=1).run()

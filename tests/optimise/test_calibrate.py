@@ -56,8 +56,8 @@ def test_calibrate_writes_a_base_range_and_gait_the_pipeline_can_load(tmp_path: 
             (out / "phases" / f"{r['round'] - 1}_gait_{r['round']}" / "selection.json").read_text()
         )
         assert (
-            sel["validation_cycles"] == 3.0 and len(sel["conditions"]) == 7
-        )  # 0.6, 2 kicks, 2 pushes, 1 and 0.5 ms
+            sel["validation_cycles"] == 3.0 and len(sel["conditions"]) == 9
+        )  # 0.6, 2 kicks, 2 pushes, 2 starts, 1 and 0.5 ms
         pick = sel["candidates"][sel["chosen_rank"]]
         assert r["walks"] == pick["walks_validation"]
         assert r["conditions_passed"] == sum(bool(x) for x in pick["conditions_passed"])

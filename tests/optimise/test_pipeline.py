@@ -86,21 +86,23 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
     walks = [c["walks_validation"] for c in sel["candidates"]]
     robust = [c["robust"] for c in sel["candidates"]]
     # of the candidates that walk the validation run, the one passing the most conditions (harder
-    # floors, kicks, pushes, the same walk at 0.5 ms: the selection's timesteps finer than the run's
-    # 1 ms), then with the best validation fitness
+    # floors, kicks, pushes, the starts over 0.25 and 1 cycle, the same walk at 0.5 ms: the
+    # selection's timesteps finer than the run's 1 ms), then with the best validation fitness
     assert sel["conditions"] == [
         {"friction": 0.6},
         {"kick_mps": 0.1},
         {"kick_mps": -0.1},
         {"push_n": 300.0},
         {"push_n": -300.0},
+        {"ramp_cycles": 0.25},
+        {"ramp_cycles": 1.0, "warmup_cycles": 1.5},
         {"timestep": 0.0005, "same_walk": True},
     ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)
     passed = [c["conditions_passed"] for c in sel["candidates"]]
-    assert all(len(p) == 6 and None not in p[:5] for p in passed)
+    assert all(len(p) == 8 and None not in p[:7] for p in passed)
     # the finer timesteps are run for the (at most 3) leaders after the harder conditions only
-    assert sum(p[5] is not None for p in passed) == min(3, sum(walks))
+    assert sum(p[7] is not None for p in passed) == min(3, sum(walks))
     # and the walk checks of each nominal validation run count as conditions too (a candidate
     # that falls passes none of them)
     assert len(sel["walk_checks"]) == 10 and "slip per stance <= 3 cm" in sel["walk_checks"]

@@ -189,3 +189,42 @@ def test_selection_size_is_configuration_that_old_run_folders_read_as_8(tmp_path
     assert old_spec.optimise_config().selection_walk_checks is False
     with pytest.raises(InputError, match="ExperimentConfig.selection_candidates"):
         ExperimentConfig(selection_candidates=0)
+
+
+def test_other_starts_are_selection_conditions_that_old_run_folders_do_not_see(tmp_path: Path) -> None:
+    """`selection_start_ramps` (0.25 and 1 cycle): the final selection also starts each candidate
+    from standing over each ramp (measured from ramp + 0.5); recorded in config.json, herd_config.json
+    and manifest.json, and a file without it (every run, herd and experiment before the setting) reads
+    back as none, so a resumed run selects as it began."""
+    from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
+    from equigait.herd import HerdConfig
+    from equigait.herd.config import check_out_dir
+
+    new = OptimiseConfig(age_days=365.0, params=_params())
+    assert new.selection_start_ramps == (0.25, 1.0)
+    starts = [c for c in new.selection_conditions() if "ramp_cycles" in c]
+    assert starts == [{"ramp_cycles": 0.25, "warmup_cycles": 1.0}, {"ramp_cycles": 1.0, "warmup_cycles": 1.5}]
+    assert new.to_json()["selection_start_ramps"] == (0.25, 1.0)
+    assert OptimiseConfig.from_json(json.loads(json.dumps(new.to_json()))) == new
+    legacy = {k: v for k, v in new.to_json().items() if k != "selection_start_ramps"}
+    old = OptimiseConfig.from_json(legacy)
+    assert old.selection_start_ramps == () and not any("ramp_cycles" in c for c in old.selection_conditions())
+    assert "selection_start_ramps" not in old.to_json()
+    for bad in (-0.1, 19.5, 1):  # negative, no measured cycle left, not a float
+        with pytest.raises(InputError, match="selection_start_ramps"):
+            replace(new, selection_start_ramps=(bad,))  # type: ignore[arg-type]
+
+    herd = HerdConfig(count=2, ages=(300.0, 400.0))
+    assert {herd.optimise_config(h).selection_start_ramps for h in herd.horses()} == {(0.25, 1.0)}
+    assert herd.to_json()["selection_start_ramps"] == [0.25, 1.0]
+    old_herd = replace(herd, selection_start_ramps=())
+    assert "selection_start_ramps" not in old_herd.to_json()
+    check_out_dir(tmp_path / "h0", old_herd)
+    with pytest.raises(InputError, match="another configuration.*selection_start_ramps"):
+        check_out_dir(tmp_path / "h0", herd)
+
+    spec = run_specs(ExperimentConfig(runs=1, models=("I",), approaches=("sequential",)))[0]
+    assert spec.optimise_config().selection_start_ramps == (0.25, 1.0)
+    assert RunSpec.from_json(json.loads(json.dumps(spec.to_json()))) == spec
+    doc = {k: v for k, v in spec.to_json().items() if k != "selection_start_ramps"}
+    assert RunSpec.from_json(doc).optimise_config().selection_start_ramps == ()

@@ -32,6 +32,7 @@ from equigait.optimise.config import (
     OMITTED_AT_DEFAULT,
     SELECTION_CANDIDATES,
     SELECTION_KICK_CYCLE,
+    SELECTION_START_RAMPS,
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
@@ -98,6 +99,7 @@ class ExperimentConfig:
     timestep: float = TIMESTEP_S  # every run's physics timestep (OptimiseConfig.timestep)
     selection_candidates: int = SELECTION_CANDIDATES  # every run's final selection (OptimiseConfig)
     selection_walk_checks: bool = True  # likewise
+    selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
     # `--calibration DIR`: (s-d base range file, base gait file), absolute paths; None: the one every
     # run picks up itself (the user data folder's if written, else the shipped one), as before
     calibration: tuple[str, str] | None = None
@@ -217,6 +219,7 @@ class RunSpec:
     timestep: float = TIMESTEP_S
     selection_candidates: int = SELECTION_CANDIDATES
     selection_walk_checks: bool = True
+    selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
     calibration: tuple[str, str] | None = None  # ExperimentConfig.calibration
     cone: str = DEFAULT_CONE
 
@@ -245,6 +248,7 @@ class RunSpec:
             timestep=self.timestep,
             selection_candidates=self.selection_candidates,
             selection_walk_checks=self.selection_walk_checks,
+            selection_start_ramps=self.selection_start_ramps,
             base_range_file=self.calibration[0] if self.calibration else None,
             base_gait_file=self.calibration[1] if self.calibration else None,
             cone=self.cone,
@@ -285,6 +289,7 @@ class RunSpec:
             timestep=float(d.get("timestep", LEGACY_TIMESTEP_S)),  # manifests from before the setting
             selection_candidates=int(d.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
             selection_walk_checks=bool(d.get("selection_walk_checks", False)),  # before the setting
+            selection_start_ramps=tuple(float(x) for x in d.get("selection_start_ramps", ())),  # likewise
             calibration=(str(d["calibration"][0]), str(d["calibration"][1]))
             if d.get("calibration")
             else None,
@@ -311,6 +316,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             timestep=float(config.timestep),
             selection_candidates=int(config.selection_candidates),
             selection_walk_checks=bool(config.selection_walk_checks),
+            selection_start_ramps=tuple(float(x) for x in config.selection_start_ramps),
             calibration=config.calibration,
             cone=config.cone,
         )

@@ -32,9 +32,11 @@ from equigait.optimise.config import (
     LEGACY_SELECTION_CANDIDATES,
     SELECTION_CANDIDATES,
     SELECTION_KICK_CYCLE,
+    SELECTION_START_RAMPS,
     OptimiseConfig,
 )
 from equigait.optimise.selection import FINE_CHECKED
+from equigait.physics.sim_config import SimConfig
 
 SUMMARY = "summary.json"
 REPORT = "report.html"
@@ -189,11 +191,15 @@ def _img(path: Path) -> str:
     )
 
 
-def accounting(candidates: int = SELECTION_CANDIDATES, walk_checks: bool = True) -> str:
+def accounting(
+    candidates: int = SELECTION_CANDIDATES,
+    walk_checks: bool = True,
+    start_ramps: tuple[float, ...] = SELECTION_START_RAMPS,
+) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
-    candidates and whether the walk checks count, the experiment's own, so the text says what the
-    runs did and changes when the selection does."""
+    candidates, whether the walk checks count and the other starts, the experiment's own, so the
+    text says what the runs did and changes when the selection does."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])
@@ -204,7 +210,14 @@ def accounting(candidates: int = SELECTION_CANDIDATES, walk_checks: bool = True)
         f"{candidates} best distinct phenotypes of the last search's archive (from every "
         "generation) are re-simulated over the validation cycles, nominally and under harder conditions "
         f"(floor friction {f['selection_friction']:g}, lateral kicks of ±{f['selection_kick_mps']:g} m/s "
-        f"and pushes of ±{f['selection_push_n']:g} N at cycle {SELECTION_KICK_CYCLE:g}); a candidate passes "
+        f"and pushes of ±{f['selection_push_n']:g} N at cycle {SELECTION_KICK_CYCLE:g}"
+        + (
+            f"; started from standing over {' and over '.join(f'{r:g}' for r in start_ramps)} cycles instead "
+            f"of {SimConfig().ramp_cycles:g}"
+            if start_ramps
+            else ""
+        )
+        + "); a candidate passes "
         f"a condition when it walks it without falling or diverging. The {FINE_CHECKED} leaders are then re-run at "
         f"those of the timesteps {steps} that are finer than the run's own ({finer} at the "
         f"{f['timestep'] * 1000:g} ms default) and pass each one where they walk the same walk (same footfall order, "
@@ -241,7 +254,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
-        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
+        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False)), tuple(float(r) for r in cfg.get('selection_start_ramps', ()))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]

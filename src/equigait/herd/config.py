@@ -29,6 +29,7 @@ from equigait.optimise.config import (
     LEGACY_SELECTION_CANDIDATES,
     LEGACY_TIMESTEP_S,
     SELECTION_CANDIDATES,
+    SELECTION_START_RAMPS,
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
@@ -53,6 +54,7 @@ class HerdConfig:
     validation_cycles: float = VALIDATION_CYCLES
     selection_candidates: int = SELECTION_CANDIDATES  # every horse's final selection (OptimiseConfig)
     selection_walk_checks: bool = True  # likewise
+    selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
@@ -80,6 +82,7 @@ class HerdConfig:
             validation_cycles=self.validation_cycles,
             selection_candidates=self.selection_candidates,
             selection_walk_checks=self.selection_walk_checks,
+            selection_start_ramps=self.selection_start_ramps,
             conformation=horse.conformation,
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
@@ -124,6 +127,12 @@ class HerdConfig:
             ),
             # herds made before the option did not count the walk checks
             **({"selection_walk_checks": True} if self.selection_walk_checks else {}),
+            # herds made before the option started every walk one way only
+            **(
+                {"selection_start_ramps": list(self.selection_start_ramps)}
+                if self.selection_start_ramps
+                else {}
+            ),
             # only when set, as for the calibration
             **({"score_frictions": list(self.score_frictions)} if self.score_frictions else {}),
             # herds made before the option simulated the pyramidal cone

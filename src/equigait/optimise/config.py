@@ -43,6 +43,7 @@ OMITTED_AT_DEFAULT = {
     "selection_walk_checks": False,
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
+    "selection_start_ramps": (),
     "score_frictions": (),
     "timestep": LEGACY_TIMESTEP_S,
     "cone": LEGACY_CONE,
@@ -51,6 +52,7 @@ OMITTED_AT_DEFAULT = {
 # `gait_fitness`): the hind-load term came on 2026-12-23, off by default at first (on since the base
 # gait was calibrated with it); a run made before it had no such term, and one with it off writes none
 GAIT_FITNESS_OMITTED_AT_DEFAULT: Mapping[str, Any] = {"w_hind_load": 0.0, "hind_load_n_per_kg": 4.7}
+SELECTION_START_RAMPS = (0.25, 1.0)  # the final selection's other starts (OptimiseConfig, why there)
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 # default cycles of the final selection's runs and of the recorded walk: the walk checks' 20-cycle
 # replay, since an open-loop walk that stands 10 cycles can roll over at 14 (a 120-day run, 1 ms)
@@ -91,6 +93,12 @@ class OptimiseConfig:
     selection_kick_mps: float = 0.1
     selection_push_n: float = 300.0
     selection_timesteps: tuple[float, ...] = (0.001, 0.0005)
+    # ... and walk the validation cycles started from standing with its targets ramped in over each of
+    # these many cycles instead of the searches' SimConfig.ramp_cycles (0.5): every search scores a
+    # walk from one start, and a start 0.1-0.5 cycle quicker or slower fells about a quarter of the
+    # walks it selected (bench/results/floor_switch_2026-12-24.md). The walk checks' extra start
+    # checks use the same ramps. Runs made before the setting had none (read back as ()).
+    selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
     # How many of the best distinct phenotypes the final selection re-checks (SELECTION_CANDIDATES,
     # why 24 there). Part of the run's identity: a run resumed after the default changed still
     # selects from the candidates it began with.
@@ -153,6 +161,13 @@ class OptimiseConfig:
             )
         for dt in self.selection_timesteps:
             limits.check_timestep(dt, field="selection_timesteps")
+        for ramp in self.selection_start_ramps:
+            if not (isinstance(ramp, float) and ramp >= 0.0 and ramp + 0.5 < self.validation_cycles):
+                raise InputError(
+                    f"expected ramps of 0 to {self.validation_cycles - 0.5:g} cycles (the start measured from "
+                    f"ramp + 0.5 within the validation cycles), got {ramp!r}",
+                    source="selection_start_ramps",
+                )
 
     def finer_timesteps(self) -> tuple[float, ...]:
         """The final selection's timesteps finer than the run's own: the same walk is asked of each."""
@@ -176,6 +191,8 @@ class OptimiseConfig:
                 {"push_n": v, "push_cycle": SELECTION_KICK_CYCLE}
                 for v in (float(self.selection_push_n), -float(self.selection_push_n))
             ]
+        for ramp in self.selection_start_ramps:  # another start from standing (walk_checks' start checks)
+            conds.append({"ramp_cycles": float(ramp), "warmup_cycles": max(1.0, float(ramp) + 0.5)})
         return conds
 
     @property
@@ -209,7 +226,7 @@ class OptimiseConfig:
                 gait_kw.setdefault(key, value)
             kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
             kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
-            for key in ("selection_timesteps", "score_frictions"):
+            for key in ("selection_timesteps", "selection_start_ramps", "score_frictions"):
                 if key in d:
                     kw[key] = tuple(float(x) for x in d[key])
             for key, value in OMITTED_AT_DEFAULT.items():  # left out: the value it had then

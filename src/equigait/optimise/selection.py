@@ -1,7 +1,8 @@
 """The final selection, the same for every optimiser: of the last search's archive, the
 `SELECTION_CANDIDATES` best distinct phenotypes (by fitness, from every generation) are simulated
 over the validation cycles, nominally, under each harder condition (lower floor friction, lateral
-kicks and pushes: `OptimiseConfig.selection_conditions`) and at finer timesteps. A candidate passes
+kicks and pushes, other starts from standing: `OptimiseConfig.selection_conditions`) and at finer
+timesteps. A candidate passes
 a harder condition when it walks it without falling or diverging, and a finer timestep when it
 walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
 its nominal run: `walk_checks.LIMITS`). With `walk_checks` (the default), each of the walk
