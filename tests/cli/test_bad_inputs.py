@@ -223,6 +223,22 @@ ROWS: list[tuple[list[str], str]] = [
     (["herd", "--out", "{tmp}/h14", "--count", "1", "--score-frictions", "0.6,9"], "--score-frictions"),
     (["herd", "--out", "{tmp}/h15", "--count", "1", "--score-frictions", "0.6,x"], "--score-frictions"),
     (["calibrate", "--out", "{tmp}/c17", "--score-frictions", "-1"], "--score-frictions"),
+    (
+        ["herd", "--out", "{tmp}/h16", "--count", "1", "--selection-start-ramps", "0.25,x"],
+        "--selection-start-ramps",
+    ),
+    (
+        ["herd", "--out", "{tmp}/h17", "--count", "1", "--selection-start-ramps", "-1"],
+        "--selection-start-ramps",
+    ),
+    (
+        ["optimise", "--age", "365", "--out", "{tmp}/o40", "--selection-start-ramps", "30"],
+        "--selection-start-ramps",
+    ),
+    (
+        ["experiment", "paper", "--out", "{tmp}/e11", "--selection-start-ramps", "1,2,3,4,5"],
+        "--selection-start-ramps",
+    ),
     (["herd", "--out", "{file}/h6", "--count", "1"], "a_file.txt"),
     (["demo", "--out", "{tmp}/d1", "--age", "-1"], "--age"),
     (["demo", "--out", "{tmp}/d2", "--age", "1e308"], "--age"),

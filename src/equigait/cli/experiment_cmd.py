@@ -16,6 +16,7 @@ from equigait.cli.options import (
     RunCone,
     RunTimestep,
     SelectionCandidates,
+    SelectionStartRamps,
     SelectionWalkChecks,
     Sweep,
     ValidationCycles,
@@ -25,6 +26,7 @@ from equigait.cli.options import (
     executor_option,
     generations_option,
     parse_backend,
+    parse_start_ramps,
     parse_steps,
     population_option,
     seed_option,
@@ -65,6 +67,7 @@ def _design(
     selection_walk_checks: bool = True,
     calibration: Path | None = None,
     cone: str = "pyramidal",
+    selection_start_ramps: str = "0.25,1",
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -116,6 +119,7 @@ def _design(
         timestep=float(timestep),
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
+        selection_start_ramps=parse_start_ramps(selection_start_ramps),
         calibration=(str(files[0]), str(files[1])) if calibration is not None and files else None,
         cone=cone,
     )
@@ -179,6 +183,7 @@ def paper_cmd(
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
+    selection_start_ramps: SelectionStartRamps = "0.25,1",
     timestep: RunTimestep = 0.001,
     calibration: CalibrationDir = None,
     cone: RunCone = "pyramidal",
@@ -200,6 +205,7 @@ def paper_cmd(
             fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
             selection_candidates=selection_candidates,
             selection_walk_checks=selection_walk_checks, calibration=calibration, cone=cone,
+            selection_start_ramps=selection_start_ramps,
         )  # fmt: skip
     console = Console(stderr=True)
 

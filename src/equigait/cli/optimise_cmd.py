@@ -36,6 +36,7 @@ from equigait.cli.options import (
     ScoreFrictions,
     Seed,
     SelectionCandidates,
+    SelectionStartRamps,
     SelectionWalkChecks,
     SimCycles,
     Sweep,
@@ -44,6 +45,7 @@ from equigait.cli.options import (
     parse_age,
     parse_backend,
     parse_frictions,
+    parse_start_ramps,
     parse_steps,
 )
 from equigait.errors import InputError
@@ -126,6 +128,7 @@ def optimise_command(
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
+    selection_start_ramps: SelectionStartRamps = "0.25,1",
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -168,6 +171,7 @@ def optimise_command(
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
+        selection_start_ramps=parse_start_ramps(selection_start_ramps),
         sweep_k_steps=k_steps,
         sweep_b_steps=b_steps,
         conformation=tuple(sorted(parse_conformation(conformation).items())),

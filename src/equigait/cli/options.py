@@ -72,6 +72,15 @@ SelectionCandidates = Annotated[
         "conditions; the walk it records is the best of them that walks.",
     ),
 ]
+SelectionStartRamps = Annotated[
+    str,
+    typer.Option(
+        "--selection-start-ramps",
+        help="The final selection also starts each candidate from standing with its targets ramped in over "
+        "each of these many cycles (comma list; the searches' start is 0.5), or 'none'; runs made before "
+        "2026-12-24 had none (resume them with --selection-start-ramps none).",
+    ),
+]
 SelectionWalkChecks = Annotated[
     bool,
     typer.Option(
@@ -221,6 +230,19 @@ def parse_cone(text: str) -> str:
     if text not in CONES:
         raise InputError(f"expected one of {', '.join(CONES)}, got {text!r}", source="--cone")
     return text
+
+
+def parse_start_ramps(text: str) -> tuple[float, ...]:
+    """'0.25,1' -> (0.25, 1.0); 'none' (or empty) -> () (the searches' start only)."""
+    if not text.strip() or text.strip().lower() == "none":
+        return ()
+    try:
+        return tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise InputError(
+            f"expected comma-separated cycles such as 0.25,1 or none, got {text!r}",
+            source="--selection-start-ramps",
+        ) from None
 
 
 def parse_frictions(text: str | None) -> tuple[float, ...]:

@@ -36,6 +36,7 @@ from equigait.optimise.config import (
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
+    check_start_ramps,
     without_defaults,
 )
 from equigait.physics.mjx_backend import BACKENDS
@@ -129,6 +130,9 @@ class ExperimentConfig:
                 f"horse at cycle {SELECTION_KICK_CYCLE:g}) and at most {limits.MAX_CYCLES:g}, got {v!r}",
                 source="ExperimentConfig.validation_cycles",
             )
+        check_start_ramps(
+            self.selection_start_ramps, float(v), field="ExperimentConfig.selection_start_ramps"
+        )
         if self.backend not in BACKENDS:
             raise InputError(
                 f"expected one of {', '.join(BACKENDS)}, got {self.backend!r}",

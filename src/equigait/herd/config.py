@@ -34,6 +34,7 @@ from equigait.optimise.config import (
     VALIDATION_CYCLES,
     OptimiseConfig,
     check_score_frictions,
+    check_start_ramps,
 )
 from equigait.physics.mjx_backend import BACKENDS
 from equigait.physics.sim_config import CONES, DEFAULT_CONE, LEGACY_CONE
@@ -204,6 +205,9 @@ def check_herd(cfg: HerdConfig) -> None:
         cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
     )
     check_score_frictions(cfg.score_frictions, field="HerdConfig.score_frictions")
+    check_start_ramps(
+        cfg.selection_start_ramps, cfg.validation_cycles, field="HerdConfig.selection_start_ramps"
+    )
     if cfg.cone not in CONES:
         raise InputError(f"expected one of {', '.join(CONES)}, got {cfg.cone!r}", source="HerdConfig.cone")
 

@@ -161,13 +161,7 @@ class OptimiseConfig:
             )
         for dt in self.selection_timesteps:
             limits.check_timestep(dt, field="selection_timesteps")
-        for ramp in self.selection_start_ramps:
-            if not (isinstance(ramp, float) and ramp >= 0.0 and ramp + 0.5 < self.validation_cycles):
-                raise InputError(
-                    f"expected ramps of 0 to {self.validation_cycles - 0.5:g} cycles (the start measured from "
-                    f"ramp + 0.5 within the validation cycles), got {ramp!r}",
-                    source="selection_start_ramps",
-                )
+        check_start_ramps(self.selection_start_ramps, self.validation_cycles, field="--selection-start-ramps")
 
     def finer_timesteps(self) -> tuple[float, ...]:
         """The final selection's timesteps finer than the run's own: the same walk is asked of each."""
@@ -236,6 +230,21 @@ class OptimiseConfig:
             raise InputError(
                 f"is not a run configuration ({type(exc).__name__}: {exc})", source=source
             ) from None
+
+
+def check_start_ramps(ramps: tuple[float, ...], validation_cycles: float, *, field: str) -> None:
+    """The final selection's other starts (OptimiseConfig.selection_start_ramps, and a herd's or an
+    experiment's for every run): floats from 0 with the measured start (ramp + 0.5) inside the
+    validation cycles, at most 4 of them."""
+    for ramp in ramps:
+        if not (isinstance(ramp, float) and ramp >= 0.0 and ramp + 0.5 < validation_cycles):
+            raise InputError(
+                f"expected ramps of 0 to {validation_cycles - 0.5:g} cycles (the start measured from "
+                f"ramp + 0.5 within the validation cycles), got {ramp!r}",
+                source=field,
+            )
+    if len(ramps) > 4:
+        raise InputError(f"expected at most 4 ramps, got {len(ramps)}", source=field)
 
 
 def check_score_frictions(frictions: tuple[float, ...], *, field: str) -> None:
