@@ -211,8 +211,10 @@ def test_other_starts_are_selection_conditions_that_old_run_folders_do_not_see(t
     assert old.selection_start_ramps == () and not any("ramp_cycles" in c for c in old.selection_conditions())
     assert "selection_start_ramps" not in old.to_json()
     for bad in (-0.1, 19.5, 1):  # negative, no measured cycle left, not a float
-        with pytest.raises(InputError, match="selection_start_ramps"):
+        with pytest.raises(InputError, match="--selection-start-ramps"):
             replace(new, selection_start_ramps=(bad,))  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="at most 4"):
+        replace(new, selection_start_ramps=(0.1, 0.2, 0.3, 0.4, 0.6))
 
     herd = HerdConfig(count=2, ages=(300.0, 400.0))
     assert {herd.optimise_config(h).selection_start_ramps for h in herd.horses()} == {(0.25, 1.0)}
