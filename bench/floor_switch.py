@@ -6,10 +6,9 @@ ramping the targets from square standing into the gait) and the walk. This bench
 1. switch: each walk runs `--switch-cycle` (6) cycles on the nominal floor (friction 0.8 on the
    pyramidal cone, `SimConfig`'s defaults), then the rest of its `--cycles` (20) on each floor of
    `--floors` (`MU@CONE`; MuJoCo's pyramid held at the nominal floor's softness by
-   `floor_impratio`, as every friction replay is). It walks the same walk there when it does not
-   fall (the trunk below `fall_height_fraction` of its standing height or tilted past
-   `fall_tilt_deg`, SimConfig's limits) and its speed over the switched cycles is within 5 % of the
-   unswitched run's over the same cycles (the timestep checks' tolerance). A walk that needs its
+   `floor_impratio`, as every friction replay is; `physics.floor_switch`). It walks the same walk
+   there when it does not fall (SimConfig's fall limits) and its speed over the switched cycles is
+   within 5 % of the unswitched run's over the same cycles (the timestep checks' tolerance). A walk that needs its
    hooves to slide falls or changes its walk on a grippier floor; one that needs more grip than
    the floor gives, on a slipperier one.
 2. starts: each walk from standing on the nominal floor with its targets ramped in over each of
@@ -19,7 +18,8 @@ ramping the targets from square standing into the gait) and the walk. This bench
 
 The state carried across the switch is MuJoCo's full physics state (time, qpos, qvel, act); the
 solver's warm start is not, so a switch to the nominal floor itself continues the walk to within
-a fraction of a per cent, not bit for bit (the known answer of tests/physics/test_floor_switch.py).
+a fraction of a per cent, not bit for bit (tests/physics/test_floor_switch.py,
+tests/gait/test_floor_switch.py).
 
     python bench/floor_switch.py [--ages 10000,540,365] [--runs DIR...] [--calibration DIR]
         [--floors 0.6@pyramidal,1.2@pyramidal,0.8@elliptic,1.2@elliptic] [--switch-cycle 6]
@@ -33,22 +33,19 @@ start_same_walk=<walk-ramp pairs, ramps other than 0.5, that walk the walk of th
 from __future__ import annotations
 
 import argparse
-import copy
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
-from mujoco import rollout as mj_rollout
 
 from equigait.anatomy import HorseSpec
 from equigait.errors import InputError
 from equigait.gait import Gait
-from equigait.physics.model import set_ground_friction
-from equigait.physics.rollout import BatchSimulator, simulate
-from equigait.physics.sim_config import CONES, DEFAULT_FRICTION, MAX_FRICTION, SimConfig, floor_impratio
+from equigait.physics.floor_switch import simulate_switched
+from equigait.physics.rollout import simulate
+from equigait.physics.sim_config import CONES, DEFAULT_FRICTION, MAX_FRICTION, SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_walk import replay_walks  # noqa: E402
@@ -93,24 +90,6 @@ def parse_floors(text: str) -> list[tuple[float, str]]:
     return floors
 
 
-def _trunk(state: np.ndarray, nq: int) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y, z) of the trunk and its tilt (deg: the larger of roll and pitch) per sample of a
-    full-physics state array (time first, then qpos: the trunk's free joint leads)."""
-    q = state[:, 1 : 1 + nq]
-    w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    roll = np.degrees(np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)))
-    pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)))
-    return q[:, :3], np.maximum(np.abs(roll), np.abs(pitch))
-
-
-def _on_floor(model: mujoco.MjModel, mu: float, cone: str) -> mujoco.MjModel:
-    m = copy.copy(model)
-    m.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{cone.upper()}")
-    set_ground_friction(m, mu)  # on the pyramid it rescales impratio from the nominal floor's 1
-    assert abs(m.opt.impratio - floor_impratio(mu, cone)) <= 1e-12 * floor_impratio(mu, cone)
-    return m
-
-
 def switch_floors(
     spec: HorseSpec,
     gaits: Sequence[Gait],
@@ -124,51 +103,19 @@ def switch_floors(
 ) -> list[list[Switched]]:
     """Each walk (gaits[i] on kp[i], kv[i], (B, nj)) on the nominal floor for `switch_cycle` of its
     own cycles, then on each floor to the end of its `cycles` (module docstring); [walk][floor]."""
+    if not 0.0 < switch_cycle < cycles:
+        raise InputError(f"expected a switch inside the run's {cycles:g} cycles", source="--switch-cycle")
     config = SimConfig(cycles=cycles, timestep=timestep)
-    nb, nf = len(gaits), len(floors)
-    with BatchSimulator(spec, config) as sim:
-        _, nstep = sim.schedule(gaits)
-        control = sim.control_table(gaits, nstep)
-        models = sim.models_for(kp, kv)
-        period = np.array([g.period_s for g in gaits])
-        k = np.rint(switch_cycle * period / timestep).astype(int)
-        end = np.minimum(np.rint(cycles * period / timestep).astype(int), nstep)
-        if np.any(k <= 0) or np.any(k >= end):
-            raise InputError(f"expected a switch inside the run's {cycles:g} cycles", source="--switch-cycle")
-        datas = [mujoco.MjData(models[0]) for _ in range(sim.nthread or 1)]
-        state = np.empty((nb, nstep, sim.initial_state.size))
-        mj_rollout.rollout(models, datas, sim.initial_state[None], control, state=state)
-        n2 = int(np.max(end - k))
-        # the state step k starts from, and the controls from step k on (the last row repeated past
-        # the table's end: those steps are past the walk's own window and are not measured)
-        start = np.stack([state[i, k[i] - 1] for i in range(nb)])
-        rows = np.minimum(k[:, None] + np.arange(n2)[None, :], nstep - 1)
-        rest = control[np.arange(nb)[:, None], rows]
-        after = np.empty((nf * nb, n2, sim.initial_state.size))
-        mj_rollout.rollout(
-            [_on_floor(m, mu, cone) for mu, cone in floors for m in models], datas,
-            np.tile(start, (nf, 1)), np.ascontiguousarray(np.tile(rest, (nf, 1, 1))), state=after,
-        )  # fmt: skip
-        nq, low, tilt_max = (
-            models[0].nq,
-            config.fall_height_fraction * sim.standing_height_m,
-            config.fall_tilt_deg,
-        )
-
-    def fell_and_speed(samples: np.ndarray, n: int) -> tuple[bool, float]:
-        p, tilt = _trunk(samples, nq)
-        fell = bool(np.any(p[:, 2] < low) or np.any(tilt > tilt_max) or not np.all(np.isfinite(p)))
-        return fell, float(p[-1, 0] - p[0, 0]) / (n * timestep)
-
+    nominal, switched = simulate_switched(spec, gaits, kp, kv, config, floors, switch_cycle=switch_cycle)
+    nominal_fell = np.asarray(nominal.fallen, bool) | np.asarray(nominal.diverged, bool)
     out = []
-    for i in range(nb):
-        n = int(end[i] - k[i])
-        nominal_fell, _ = fell_and_speed(state[i, : end[i]], n)
-        _, nominal_speed = fell_and_speed(state[i, k[i] - 1 : end[i]], n)
+    for i in range(len(gaits)):
         walk = []
-        for f in range(nf):
-            fell, speed = fell_and_speed(np.concatenate([start[i : i + 1], after[f * nb + i, :n]]), n)
-            walk.append(Switched(fell, speed, nominal_speed, nominal_fell))
+        for m in switched:
+            fell = bool(m.fallen[i] or m.diverged[i])
+            walk.append(
+                Switched(fell, float(m.speed_mps[i]), float(nominal.speed_mps[i]), bool(nominal_fell[i]))
+            )
         out.append(walk)
     return out
 

@@ -6,7 +6,8 @@ A RUN_DIR is an `equigait optimise` run (config.json, best_gait.toml, best_sd.to
 (herd.json; every horse's run under horses/). Each best gait is replayed for 20 cycles nominally, at
 floor friction 0.6, after +-0.1 m/s kicks and +-300 N pushes, and at 1 ms and 0.5 ms (half and a quarter
 of the run's own timestep; definitions and limits: equigait.fitness.walk_checks). Beyond that list,
-each is also replayed on a grippier floor (friction 1.2), its hind landing checked, its slip per
+each is also replayed on a grippier floor (friction 1.2) from standing and switched to it once
+walking (after cycle 6), its hind landing checked, its slip per
 stance read at a quarter of the run's timestep, where it has converged, and it is started from
 standing over 0.25 and over 1 cycle instead of 0.5 (`extra_checks_passed`, counted apart). Not a check: the
 same walk measured after `--settled` (5) start-up cycles instead of one, over as many cycles (the

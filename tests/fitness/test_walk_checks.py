@@ -13,6 +13,7 @@ from equigait.fitness.walk_checks import check_walk, nominal_passes
 from equigait.gait import Gait
 from equigait.gait.seed import seed_gait
 from equigait.optimise.default_walk import default_walk, scaled_gait
+from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
@@ -55,9 +56,19 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
         "slip per stance <= 3 cm at 0.5 ms",
         "same walk from a 0.25-cycle start",
         "same walk from a 1-cycle start",
+        "same walk at friction 1.2 once walking",
     ]
     assert {c.name: c for c in sliding.checks}["never falls"].passed
     assert sliding.extra[0].passed
+    # and once walking (the floor switched at cycle 3 of the 6) it walks on at 1.2 at its speed, the
+    # figure being the switched run's (physics/floor_switch.py)
+    nominal, (walking,) = simulate_switched(
+        spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=6.0), [(1.2, "pyramidal")], switch_cycle=3.0
+    )
+    assert sliding.extra[5].passed
+    assert sliding.extra[5].value == (
+        f"{walking.footfall_order[0]} speed {walking.speed_mps[0]:.3f} vs {nominal.speed_mps[0]:.3f} from cycle 3"
+    )
     # the duty band's figures to 3 places, so a hoof just under 0.55 does not print as 0.55
     shown = {c.name: c for c in sliding.checks}["duty factor 0.55-0.70"].value
     assert shown == " ".join(f"{x:.3f}" for x in sliding.nominal.duty_factors[0])
@@ -68,8 +79,10 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
     assert {c.name: c for c in hard.checks}["never falls"].passed
     hind = float(hard.nominal.peak_hoof_load_n_per_kg[0, 1])
     assert hind > 6.6 and not hard.extra[1].passed
-    # and on the grippier floor it is another walk (footfall LH, RF, LF, RH; 0.54 m/s against 1.00)
-    assert not hard.extra[0].passed
+    # and on the grippier floor it is another walk (footfall LH, RF, LF, RH; 0.54 m/s against 1.00);
+    # once walking too: its own walk after cycle 3 steps LH, RH, RF, LF, on the grippier floor LH, LF,
+    # RH, RF
+    assert not hard.extra[0].passed and not hard.extra[5].passed
     assert hard.extra[1].value == f"{hind:.2f} N/kg"
     # a horse standing square (every target its standing angle) stands at any friction
     standing = Gait(period_s=w.gait.period_s, curves={}, limb_phases=w.gait.limb_phases)
@@ -78,8 +91,8 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
     assert still.extra[0].passed
     # standing square, each hind hoof carries ~0.22 of body weight: ~2.2 N/kg, well inside
     assert 1.0 < float(still.nominal.peak_hoof_load_n_per_kg[0, 1]) < 3.5 and still.extra[1].passed
-    # and it stands whichever way it is started
-    assert still.extra[3].passed and still.extra[4].passed
+    # and it stands whichever way it is started, and on the grippier floor it meets standing
+    assert still.extra[3].passed and still.extra[4].passed and still.extra[5].passed
 
 
 def test_start_checks_read_the_walk_started_otherwise() -> None:

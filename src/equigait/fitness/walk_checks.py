@@ -34,6 +34,11 @@ Beyond the issue's list (`WalkReport.extra`, counted apart so the list's totals 
   walks from one start; once walking they keep their walk on other floors (bench/floor_switch.py),
   but started otherwise about a quarter fall and a third of the rest settle into another walk
   (bench/results/floor_switch_2026-12-24.md): a walk a horse can start into only one way.
+- the same walk at friction 1.2 once walking: the floor switched to it at cycle 6 (mid-run for
+  shorter check runs; physics/floor_switch.py), the walk after the switch against the nominal run
+  over the same cycles (no fall, same footfall order, speed within 10 %). The grip check above
+  starts from standing on the grippier floor, so it tests the start with the grip; this one tests
+  the walk's own need of the floor.
 """
 
 from __future__ import annotations
@@ -48,6 +53,7 @@ import numpy as np
 from equigait.anatomy import HorseSpec
 from equigait.fitness.froude import DEFAULT_FROUDE, predict
 from equigait.gait import Gait
+from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
@@ -78,6 +84,7 @@ LIMITS: Mapping[str, float] = MappingProxyType(
         "quick_start_ramp_cycles": 0.25,
         "slow_start_ramp_cycles": 1.0,
         "start_speed_rel": 0.10,
+        "grip_switch_cycle": 6.0,
     }
 )
 
@@ -227,6 +234,16 @@ def check_walk(
             _fmt(finest.slip_per_stance_m[0] * 100.0, "cm"),
         ),
     )
+    sw = min(L["grip_switch_cycle"], 0.5 * cycles)
+    after, (walking,) = simulate_switched(
+        spec, [gait], kp_b, kv_b, base, [(L["grip_friction"], base.cone)], switch_cycle=sw
+    )
+    va = abs(float(after.speed_mps[0]))
+    last = Check(
+        f"same walk at friction {L['grip_friction']:g} once walking",
+        _same_walk(walking, after, max(L["grip_speed_rel"] * va, 0.02)),
+        f"{walking.footfall_order[0] or '-'} speed {walking.speed_mps[0]:.3f} vs {va:.3f} from cycle {sw:g}",
+    )
     for key in ("quick_start_ramp_cycles", "slow_start_ramp_cycles"):
         ramp = L[key]
         st = run(ramp_cycles=ramp, warmup_cycles=max(base.warmup_cycles, ramp + 0.5))
@@ -237,7 +254,7 @@ def check_walk(
                 f"{st.footfall_order[0] or '-'} speed {st.speed_mps[0]:.3f}",
             ),
         )
-    return WalkReport(tuple(checks), m, extra)
+    return WalkReport(tuple(checks), m, (*extra, last))
 
 
 def _same_walk(other: Metrics, nominal: Metrics, speed_tol_mps: float) -> bool:
