@@ -35,22 +35,23 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from equigait.anatomy import HorseSpec
 from equigait.errors import InputError
+from equigait.fitness.walk_checks import LIMITS
 from equigait.gait import Gait
 from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.rollout import simulate
-from equigait.physics.sim_config import CONES, DEFAULT_FRICTION, MAX_FRICTION, SimConfig
+from equigait.physics.sim_config import CONES, DEFAULT_FRICTION, MAX_FRICTION, SimConfig, start_overrides
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_walk import replay_walks  # noqa: E402
 
-SAME_SPEED = 0.05  # the timestep checks' tolerance (walk_checks: speed within 5 %)
+SAME_SPEED = LIMITS["dt_speed_rel"]  # the timestep checks' tolerance: speed within 5 %
 DEFAULT_FLOORS = "0.6@pyramidal,1.2@pyramidal,0.8@elliptic,1.2@elliptic"
 DEFAULT_RAMPS = "0.25,0.4,0.5,0.6,0.75,1.0"
 RUNS_RAMP = SimConfig().ramp_cycles  # every run's and check's start
@@ -127,9 +128,7 @@ def starts(
     """(fell, speed m/s) of the walk from standing with its targets ramped in over each ramp (cycles)."""
     out = []
     for ramp in ramps:
-        cfg = SimConfig(
-            cycles=cycles, timestep=timestep, ramp_cycles=ramp, warmup_cycles=max(1.0, ramp + 0.5)
-        )
+        cfg = replace(SimConfig(cycles=cycles, timestep=timestep), **start_overrides(ramp))
         m = simulate(spec, [gait], kp[None], kv[None], cfg).metrics
         out.append((bool(m.fallen[0] or m.diverged[0]), float(m.speed_mps[0])))
     return out
@@ -178,8 +177,13 @@ def main() -> None:
         same += sum(r.same_walk for r in res)
         pairs += len(res)
         print(f"| {label} | {res[0].nominal_speed_mps:.3f} | {' | '.join(cells)} |", flush=True)
-        st = starts(spec, gait, kp, kv, ramps, timestep=dt, cycles=a.cycles)
-        own_fell, own = starts(spec, gait, kp, kv, [RUNS_RAMP], timestep=dt, cycles=a.cycles)[0]
+        # the runs' own start is simulated once, whether or not --ramps names it
+        needed = ramps if RUNS_RAMP in ramps else [*ramps, RUNS_RAMP]
+        by_ramp = dict(
+            zip(needed, starts(spec, gait, kp, kv, needed, timestep=dt, cycles=a.cycles), strict=True)
+        )
+        st = [by_ramp[r] for r in ramps]
+        own_fell, own = by_ramp[RUNS_RAMP]
         walked += sum(not f for f, _ in st)
         tried += len(st)
         other = [(f, v) for r, (f, v) in zip(ramps, st, strict=True) if r != RUNS_RAMP]

@@ -201,17 +201,18 @@ def apply(
     raise ValueError(f"{lever!r}: expected {LEVER_SPELLING}")  # main() checks every lever first
 
 
-def play_levers(spec: HorseSpec, walk: DefaultWalk, levers: list[str], config: SimConfig) -> Metrics:
-    """Each lever applied to `walk` (its gait and gains, the horse's own defaults for `sd:`), all
-    played in one batch under `config`."""
+def applied_levers(
+    spec: HorseSpec, walk: DefaultWalk, levers: list[str]
+) -> tuple[list[Gait], np.ndarray, np.ndarray]:
+    """Each lever applied to `walk` (its gait and gains, the horse's own defaults for `sd:`): the
+    batch's gaits and (B, nj) springs and dampers."""
     played = [apply(lv, walk.gait, walk.kp, walk.kv, default_gains(spec)) for lv in levers]
-    return simulate(
-        spec,
-        [g for g, _, _ in played],
-        np.stack([k for _, k, _ in played]),
-        np.stack([b for _, _, b in played]),
-        config,
-    ).metrics
+    return [g for g, _, _ in played], np.stack([k for _, k, _ in played]), np.stack([b for _, _, b in played])
+
+
+def play_levers(spec: HorseSpec, walk: DefaultWalk, levers: list[str], config: SimConfig) -> Metrics:
+    """Each lever applied to `walk` (`applied_levers`), all played in one batch under `config`."""
+    return simulate(spec, *applied_levers(spec, walk, levers), config).metrics
 
 
 def check_levers(levers: list[str], prog: str) -> None:

@@ -76,13 +76,12 @@ from equigait.optimise.config import ADULT_AGE_DAYS
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.transfer import start_point
 from equigait.physics.metrics_types import Metrics
-from equigait.physics.model import default_gains
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import DEFAULT_CONE, DEFAULT_FRICTION, SimConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from floor_switch import Switched, switch_floors  # noqa: E402
-from gait_levers import apply, check_levers, play_levers, walk_figures  # noqa: E402
+from gait_levers import applied_levers, apply, check_levers, play_levers, walk_figures  # noqa: E402
 from run_walk import calibration_files  # noqa: E402
 
 FORE_DISTAL = "fore_elbow+fore_carpus+fore_fetlock+fore_coffin"
@@ -206,14 +205,12 @@ class Horses:
             m = play_levers(spec, w, levers, self.config)
             miss = misses(m, target, self.margin)
             if self.conditions and self.switch_cycle > 0:
-                played = [apply(lv, w.gait, w.kp, w.kv, default_gains(spec)) for lv in levers]
                 floors = [
                     (float(c.get("friction", DEFAULT_FRICTION)), str(c.get("cone", DEFAULT_CONE)))  # type: ignore[arg-type]
                     for c in self.conditions
                 ]
                 switched = switch_floors(
-                    spec, [g for g, _, _ in played], np.stack([k for _, k, _ in played]),
-                    np.stack([b for _, _, b in played]), floors, timestep=self.config.timestep,
+                    spec, *applied_levers(spec, w, levers), floors, timestep=self.config.timestep,
                     cycles=self.config.cycles, switch_cycle=self.switch_cycle,
                 )  # fmt: skip
                 for f in range(len(floors)):

@@ -57,7 +57,7 @@ from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
-from equigait.physics.sim_config import SimConfig
+from equigait.physics.sim_config import SimConfig, start_overrides
 from equigait.physics.stability import omega_dt
 
 LATERAL_SEQUENCE = "LH,LF,RH,RF"
@@ -246,7 +246,7 @@ def check_walk(
     )
     for key in ("quick_start_ramp_cycles", "slow_start_ramp_cycles"):
         ramp = L[key]
-        st = run(ramp_cycles=ramp, warmup_cycles=max(base.warmup_cycles, ramp + 0.5))
+        st = run(**start_overrides(ramp, base.warmup_cycles))
         extra += (
             Check(
                 f"same walk from a {ramp:g}-cycle start",

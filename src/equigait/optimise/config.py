@@ -19,10 +19,18 @@ import numpy as np
 from equigait import limits
 from equigait.errors import InputError
 from equigait.fitness import GaitFitnessConfig, SDFitnessConfig
+from equigait.fitness.walk_checks import LIMITS as WALK_LIMITS
 from equigait.ge import GEParams
 from equigait.optimise.horse import HorseRef
 from equigait.physics.mjx_backend import BACKENDS
-from equigait.physics.sim_config import CONES, DEFAULT_CONE, DEFAULT_FRICTION, LEGACY_CONE, MAX_FRICTION
+from equigait.physics.sim_config import (
+    CONES,
+    DEFAULT_CONE,
+    DEFAULT_FRICTION,
+    LEGACY_CONE,
+    MAX_FRICTION,
+    start_overrides,
+)
 
 APPROACHES = ("sequential", "parallel", "hybrid")
 OPTIMISERS = ("ge", "cmaes")
@@ -52,7 +60,8 @@ OMITTED_AT_DEFAULT = {
 # `gait_fitness`): the hind-load term came on 2026-12-23, off by default at first (on since the base
 # gait was calibrated with it); a run made before it had no such term, and one with it off writes none
 GAIT_FITNESS_OMITTED_AT_DEFAULT: Mapping[str, Any] = {"w_hind_load": 0.0, "hind_load_n_per_kg": 4.7}
-SELECTION_START_RAMPS = (0.25, 1.0)  # the final selection's other starts (OptimiseConfig, why there)
+# the final selection's other starts (OptimiseConfig, why there): the walk checks' start checks' ramps
+SELECTION_START_RAMPS = (WALK_LIMITS["quick_start_ramp_cycles"], WALK_LIMITS["slow_start_ramp_cycles"])
 SELECTION_KICK_CYCLE = 2.0  # the cycle at whose start the final selection's kicks and pushes act
 # default cycles of the final selection's runs and of the recorded walk: the walk checks' 20-cycle
 # replay, since an open-loop walk that stands 10 cycles can roll over at 14 (a 120-day run, 1 ms)
@@ -185,8 +194,8 @@ class OptimiseConfig:
                 {"push_n": v, "push_cycle": SELECTION_KICK_CYCLE}
                 for v in (float(self.selection_push_n), -float(self.selection_push_n))
             ]
-        for ramp in self.selection_start_ramps:  # another start from standing (walk_checks' start checks)
-            conds.append({"ramp_cycles": float(ramp), "warmup_cycles": max(1.0, float(ramp) + 0.5)})
+        # another start from standing, measured as the walk checks' start checks measure it
+        conds += [start_overrides(ramp) for ramp in self.selection_start_ramps]
         return conds
 
     @property

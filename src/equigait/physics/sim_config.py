@@ -149,3 +149,14 @@ class SimConfig:
     @property
     def threads(self) -> int:
         return self.nthread or default_nthread()
+
+
+def start_overrides(ramp_cycles: float, warmup_cycles: float = SimConfig.warmup_cycles) -> dict[str, float]:
+    """SimConfig changes for a start from standing with the targets ramped in over `ramp_cycles`:
+    measured from half a cycle after the ramp ends (or from `warmup_cycles`, if later), so the start's
+    own blend is never measured. The walk checks' start checks, the final selection's other starts
+    and bench/floor_switch.py all start a walk this way."""
+    return {
+        "ramp_cycles": float(ramp_cycles),
+        "warmup_cycles": max(float(warmup_cycles), float(ramp_cycles) + 0.5),
+    }
