@@ -90,6 +90,14 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         f["valid_run"] / "config.json",
         OptimiseConfig(age_days=365.0, params=load_params(data_path("table1.toml"))).to_json(),
     )
+    # ... and as `optimise` started it on 2026-12-24, before selection_start_same_walk
+    f["day_before_run"] = d / "day_before_run"
+    f["day_before_run"].mkdir()
+    doc = OptimiseConfig(age_days=365.0, params=load_params(data_path("table1.toml"))).to_json()
+    write_json(
+        f["day_before_run"] / "config.json",
+        {k: v for k, v in doc.items() if k != "selection_start_same_walk"},
+    )
     return f
 
 
@@ -154,6 +162,8 @@ ROWS: list[tuple[list[str], str]] = [
         "--workers",
     ),
     (["optimise", "--age", "365", "--out", "{cfg_corrupt}"], "config.json"),
+    # refused before any simulation (resumed with --no-selection-start-same-walk)
+    (["optimise", "--age", "365", "--out", "{day_before_run}"], "(selection_start_same_walk differ)"),
     (["optimise", "--age", "365", "--out", "{cfg_latin1}"], "config.json"),
     (["optimise", "--age", "365", "--out", "{cfg_list}"], "config.json"),
     (["optimise", "--age", "365", "--out", "{sweep_corrupt}"], "sweep.json: not UTF-8"),
@@ -238,6 +248,14 @@ ROWS: list[tuple[list[str], str]] = [
     (
         ["experiment", "paper", "--out", "{tmp}/e11", "--selection-start-ramps", "1,2,3,4,5"],
         "--selection-start-ramps",
+    ),
+    (
+        ["optimise", "--age", "365", "--out", "{tmp}/o41", "--score-start-ramps", "0.5,x"],
+        "--score-start-ramps",
+    ),
+    (  # measured from cycle 4, the end of the search's 4 cycles
+        ["herd", "--out", "{tmp}/h18", "--count", "1", "--score-start-ramps", "3.5"],
+        "--score-start-ramps",
     ),
     (["herd", "--out", "{file}/h6", "--count", "1"], "a_file.txt"),
     (["demo", "--out", "{tmp}/d1", "--age", "-1"], "--age"),

@@ -93,6 +93,19 @@ def test_score_frictions_reach_every_horse_and_the_herd_config() -> None:
     assert "score_frictions" not in plain.to_json()
 
 
+def test_score_start_ramps_reach_every_horse_and_the_herd_config() -> None:
+    """--score-start-ramps: every horse's search starts; recorded only when set, as the floors."""
+    from equigait.herd import HerdConfig
+
+    plain = HerdConfig(count=2, ages=(200.0, 900.0))
+    started = HerdConfig(count=2, ages=(200.0, 900.0), score_start_ramps=(0.5, 1.0))
+    for horse in started.horses():
+        assert started.optimise_config(horse).score_start_ramps == (0.5, 1.0)
+        assert plain.optimise_config(horse).score_start_ramps == ()
+    assert started.to_json()["score_start_ramps"] == [0.5, 1.0]
+    assert "score_start_ramps" not in plain.to_json()
+
+
 def test_a_horse_started_on_other_default_weights_is_refused(tmp_path: Path) -> None:
     """herd_config.json of a herd without --fitness does not record the weights (the documented
     defaults); each horse's run folder does. Resumed after the defaults changed, the herd would

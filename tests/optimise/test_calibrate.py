@@ -85,13 +85,19 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     weights = tmp_path / "kin2.toml"  # the rounds' fitness comes from --fitness, as optimise's does
     weights.write_text("[gait]\nw_distance = 2.0\n")
     argv = ["calibrate", "--out", str(tmp_path / "cal"), "--rounds", "1", *TINY, "--write-data"]
-    # ... and the floors it scores on from --score-frictions, as optimise's do
-    assert main([*argv, "--fitness", str(weights), "--score-frictions", "0.6,0.8"]) == 0
+    # ... and the floors and starts it scores from --score-frictions and --score-start-ramps, as optimise's
+    assert (
+        main(
+            [*argv, "--fitness", str(weights), "--score-frictions", "0.6,0.8", "--score-start-ramps", "0.5,1"]
+        )
+        == 0
+    )
     cal_config = json.loads((tmp_path / "cal" / "config.json").read_text())
     assert cal_config["gait_fitness"]["w_distance"] == 2.0 and cal_config["gait_fitness"]["w_stride"] == 1.0
-    assert cal_config["score_frictions"] == [0.6, 0.8]
+    assert cal_config["score_frictions"] == [0.6, 0.8] and cal_config["score_start_ramps"] == [0.5, 1.0]
     written = (user / "base_gait.toml").read_text()
     assert f"--fitness {weights}" in written and "--score-frictions 0.6,0.8" in written
+    assert "--score-start-ramps 0.5,1" in written
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (
         (user / "sd_base_range.toml").resolve(),

@@ -94,8 +94,8 @@ def test_sequential_run_writes_every_output(tmp_path: Path, capsys: pytest.Captu
         {"kick_mps": -0.1},
         {"push_n": 300.0},
         {"push_n": -300.0},
-        {"ramp_cycles": 0.25},
-        {"ramp_cycles": 1.0, "warmup_cycles": 1.5},
+        {"ramp_cycles": 0.25, "same_walk": True},
+        {"ramp_cycles": 1.0, "warmup_cycles": 1.5, "same_walk": True},
         {"timestep": 0.0005, "same_walk": True},
     ]
     assert all(w for w, r in zip(walks, robust, strict=True) if r)

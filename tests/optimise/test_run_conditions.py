@@ -1,5 +1,6 @@
 """Run conditions of OptimiseConfig and HerdConfig: scoring on several floors (a walk should need
-neither sliding hooves nor more grip than a field gives) and the physics timestep."""
+neither sliding hooves nor more grip than a field gives) and from several starts (a walk selected
+from one start can fall from another), and the physics timestep."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from equigait.cli.options import parse_frictions
+from equigait.cli.options import parse_frictions, parse_start_ramps
 from equigait.errors import InputError
 from equigait.ge import Engine, load_params, parse_grammar
 from equigait.optimise.calibration_data import (
@@ -23,6 +24,7 @@ from equigait.optimise.calibration_data import (
 from equigait.optimise.config import OptimiseConfig
 from equigait.optimise.default_walk import default_walk
 from equigait.optimise.grammar_writer import gait_grammar
+from equigait.optimise.lockstep import Lockstep
 from equigait.optimise.pipeline import Pipeline
 from equigait.optimise.space import gait_space, joint_gains_to_channels
 
@@ -66,6 +68,49 @@ def test_a_candidate_scores_its_worst_floor() -> None:
     assert np.any(grip > nominal)  # the grippier floor is a different, here harder, test
     plain = replace(fitness, score_frictions=())
     np.testing.assert_array_equal(np.array(plain(phenotypes)), nominal)
+
+
+def test_score_start_ramps_are_configuration_that_old_run_folders_do_not_see() -> None:
+    off = OptimiseConfig(age_days=365.0, params=_params())
+    on = replace(off, score_start_ramps=(0.5, 1.0, 1.5))
+    assert "score_start_ramps" not in off.to_json()  # older config.json files still match
+    assert on.to_json()["score_start_ramps"] == (0.5, 1.0, 1.5)
+    assert OptimiseConfig.from_json(json.loads(json.dumps(on.to_json()))) == on
+    # the final selection checks each start once: 1 is already its slow start, 0.5 the searches' own
+    ramps = [c["ramp_cycles"] for c in on.selection_conditions() if "ramp_cycles" in c]
+    assert ramps == [0.25, 1.0, 1.5]
+    assert [c["ramp_cycles"] for c in off.selection_conditions() if "ramp_cycles" in c] == [0.25, 1.0]
+    with pytest.raises(InputError, match="--score-start-ramps"):
+        replace(off, score_start_ramps=(3.5,))  # measured from cycle 4: past the search's 4 cycles
+    assert parse_start_ramps("0.5,1", "--score-start-ramps") == (0.5, 1.0)
+    with pytest.raises(InputError, match="--score-start-ramps"):
+        parse_start_ramps("0.5;1", "--score-start-ramps")
+
+
+def test_a_candidate_scores_its_worst_start() -> None:
+    """Each start is measured over as many cycles as the searches' own (a 1-cycle ramp: measured from
+    1.5 cycles, run to 4.5); the candidate scores the worse of its runs, in the lockstep as alone;
+    with floors too, every floor from every start."""
+    cfg = OptimiseConfig(age_days=365.0, params=_params(), cycles=4.0, score_start_ramps=(0.5, 1.0))
+    pipe = Pipeline(cfg, Path(tempfile.mkdtemp()) / "run")
+    walk = default_walk(pipe.spec)
+    k, b = joint_gains_to_channels(walk.kp, walk.kv)
+    fitness = pipe.evaluator("gait", pipe.base_gait, k, b)
+    own, slow = fitness.scored_sims()
+    assert own == fitness.sim  # the searches' start (0.5 cycle) is the nominal run itself
+    assert (slow.ramp_cycles, slow.warmup_cycles, slow.cycles) == (1.0, 1.5, 4.5)
+    phenotypes = Engine(parse_grammar(gait_grammar(gait_space(pipe.base_gait))), cfg.params, seed=3).ask()[:4]
+    scores = np.array(fitness(phenotypes))
+    cands = [fitness.candidate(p) for p in phenotypes]
+    nominal = fitness.score(fitness.simulate(cands).metrics)
+    late = fitness.score(fitness.simulate(cands, sim_config=slow).metrics)
+    np.testing.assert_array_equal(scores, np.maximum(nominal, late))
+    assert np.any(late != nominal)  # the slower start is another run, not the same one
+    np.testing.assert_array_equal(np.array(replace(fitness, score_start_ramps=())(phenotypes)), nominal)
+    np.testing.assert_array_equal(np.array(Lockstep(1).evaluate(fitness, phenotypes)), scores)
+    both = replace(fitness, score_frictions=(0.8, 1.2))
+    runs = [(s.friction, s.ramp_cycles, s.cycles) for s in both.scored_sims()]
+    assert runs == [(0.8, 0.5, 4.0), (0.8, 1.0, 4.5), (1.2, 0.5, 4.0), (1.2, 1.0, 4.5)]
 
 
 def test_run_timestep_is_configuration_that_old_run_folders_do_not_see() -> None:
@@ -230,3 +275,52 @@ def test_other_starts_are_selection_conditions_that_old_run_folders_do_not_see(t
     assert RunSpec.from_json(json.loads(json.dumps(spec.to_json()))) == spec
     doc = {k: v for k, v in spec.to_json().items() if k != "selection_start_ramps"}
     assert RunSpec.from_json(doc).optimise_config().selection_start_ramps == ()
+
+
+def test_a_start_passes_the_selection_as_the_same_walk_where_old_folders_asked_a_stand(
+    tmp_path: Path,
+) -> None:
+    """`selection_start_same_walk` (2026-12-25): another start passes the final selection when the
+    candidate walks the same walk from it, as the walk checks' start checks ask. Recorded where there
+    are other starts; a file with ramps and without it (made 2026-12-24, when a start that stood
+    passed) reads back as False, so a resumed run selects as it began; without ramps it is not
+    written (it changes nothing), so older folders still match."""
+    from equigait.experiments.design import ExperimentConfig, RunSpec, run_specs
+    from equigait.herd import HerdConfig
+    from equigait.herd.config import check_out_dir
+    from equigait.optimise.rundir import RunDir
+
+    new = OptimiseConfig(age_days=365.0, params=_params())
+    assert new.selection_start_same_walk and new.to_json()["selection_start_same_walk"] is True
+    assert OptimiseConfig.from_json(json.loads(json.dumps(new.to_json()))) == new
+    day_before = {k: v for k, v in new.to_json().items() if k != "selection_start_same_walk"}
+    stood = OptimiseConfig.from_json(json.loads(json.dumps(day_before)))
+    assert stood == replace(new, selection_start_same_walk=False)
+    one_start = replace(new, selection_start_ramps=())
+    assert "selection_start_same_walk" not in one_start.to_json()
+    assert OptimiseConfig.from_json(json.loads(json.dumps(one_start.to_json()))) == one_start
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "config.json").write_text(json.dumps(day_before))
+    RunDir(folder).prepare(stood, calibration=CAL)  # resumes with --no-selection-start-same-walk
+    with pytest.raises(InputError, match="another configuration.*selection_start_same_walk"):
+        RunDir(folder).prepare(new, calibration=CAL)
+
+    herd = HerdConfig(count=2, ages=(300.0, 400.0))
+    assert {herd.optimise_config(h).selection_start_same_walk for h in herd.horses()} == {True}
+    assert herd.to_json()["selection_start_same_walk"] is True
+    old_herd = replace(herd, selection_start_same_walk=False)
+    assert "selection_start_same_walk" not in old_herd.to_json()
+    assert "selection_start_same_walk" not in replace(herd, selection_start_ramps=()).to_json()
+    check_out_dir(tmp_path / "h0", old_herd)
+    with pytest.raises(InputError, match="another configuration.*selection_start_same_walk"):
+        check_out_dir(tmp_path / "h0", herd)
+
+    experiment = ExperimentConfig(runs=1, models=("I",), approaches=("sequential",))
+    assert experiment.to_json()["selection_start_same_walk"] is True
+    assert "selection_start_same_walk" not in replace(experiment, selection_start_ramps=()).to_json()
+    spec = run_specs(experiment)[0]
+    assert spec.optimise_config().selection_start_same_walk
+    assert RunSpec.from_json(json.loads(json.dumps(spec.to_json()))) == spec
+    doc = {k: v for k, v in spec.to_json().items() if k != "selection_start_same_walk"}
+    assert not RunSpec.from_json(doc).optimise_config().selection_start_same_walk

@@ -1,4 +1,6 @@
-"""The final selection's timestep condition: 'the same walk' means what the walk checks mean."""
+"""The final selection's timestep and start conditions: 'the same walk' means what the walk checks
+mean (the timestep checks: footfall, speed within 5 %, duty within 0.03; the start checks:
+footfall, speed within 10 %)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ import pytest
 
 from equigait.anatomy import build_spec
 from equigait.optimise.default_walk import default_walk
-from equigait.optimise.selection import _same_walk
+from equigait.optimise.selection import _same_start_walk, _same_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
@@ -41,3 +43,18 @@ def test_a_different_walk_at_the_finer_timestep_is_not(metrics, change):
 def test_within_the_limits_is_the_same_walk(metrics):
     close = replace(metrics, speed_mps=metrics.speed_mps * 1.04, duty_factors=metrics.duty_factors + 0.02)
     assert _same_walk(metrics, close).tolist() == [True]
+
+
+@pytest.mark.parametrize(
+    ("change", "same"),
+    [
+        (lambda m: {}, True),
+        (lambda m: {"speed_mps": m.speed_mps * 0.91}, True),  # 9 % slower (limit 10 %)
+        (lambda m: {"duty_factors": m.duty_factors + 0.04}, True),  # the start checks ask no duty
+        (lambda m: {"speed_mps": m.speed_mps * 0.89}, False),  # 11 %: another, slower walk
+        (lambda m: {"footfall_order": ("LH,RF,RH,LF",)}, False),
+        (lambda m: {"fallen": np.array([True])}, False),
+    ],
+)
+def test_another_start_is_the_same_walk_by_the_start_checks_limits(metrics, change, same):
+    assert _same_start_walk(metrics, replace(metrics, **change(metrics))).tolist() == [same]

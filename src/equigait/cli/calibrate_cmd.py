@@ -21,12 +21,14 @@ from equigait.cli.options import (
     RunCone,
     RunTimestep,
     ScoreFrictions,
+    ScoreStartRamps,
     Seed,
     SelectionCandidates,
     SelectionWalkChecks,
     ValidationCycles,
     Workers,
     parse_frictions,
+    parse_start_ramps,
 )
 from equigait.errors import InputError
 from equigait.limits import check_count
@@ -84,6 +86,7 @@ def calibrate_command(
     ] = None,
     fitness: FitnessFile = None,
     score_frictions: ScoreFrictions = None,
+    score_start_ramps: ScoreStartRamps = "none",
 ) -> None:
     """Calibrate the adult base model: the s-d base range and the base-model gait (paper Fig. 2)."""
     from rich.console import Console
@@ -108,6 +111,7 @@ def calibrate_command(
     swept = load_gait(sweep_gait) if sweep_gait is not None else None
     weights = load_fitness(fitness)
     frictions = parse_frictions(score_frictions)
+    starts = parse_start_ramps(score_start_ramps, "--score-start-ramps")
     with flag_errors({"workers": "--workers", "address": "--address"}):
         ex, nthread = open_executor(executor, workers=workers, address=address)
     try:
@@ -131,6 +135,7 @@ def calibrate_command(
                 gait_fitness=weights.gait,
                 sd_fitness=weights.sd,
                 score_frictions=frictions,
+                score_start_ramps=starts,
             )
     finally:
         if ex is not None:
@@ -152,6 +157,8 @@ def calibrate_command(
         command += f" --fitness {fitness}"
     if frictions:
         command += " --score-frictions " + ",".join(f"{mu:g}" for mu in frictions)
+    if starts:
+        command += " --score-start-ramps " + ",".join(f"{r:g}" for r in starts)
     paths = list(write_calibration(c, out, command=command))
     if write_data:
         try:

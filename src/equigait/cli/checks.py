@@ -134,6 +134,7 @@ HERD_FLAGS = {
     "HerdConfig.selection_candidates": "--selection-candidates",
     "HerdConfig.selection_start_ramps": "--selection-start-ramps",
     "HerdConfig.score_frictions": "--score-frictions",
+    "HerdConfig.score_start_ramps": "--score-start-ramps",
     "run_herd.executor": "--executor",
     "run_herd.workers": "--workers",
     "run_herd.address": "--address",

@@ -17,6 +17,7 @@ from equigait.cli.options import (
     RunTimestep,
     SelectionCandidates,
     SelectionStartRamps,
+    SelectionStartSameWalk,
     SelectionWalkChecks,
     Sweep,
     ValidationCycles,
@@ -68,6 +69,7 @@ def _design(
     calibration: Path | None = None,
     cone: str = "pyramidal",
     selection_start_ramps: str = "0.25,1",
+    selection_start_same_walk: bool = True,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -120,6 +122,7 @@ def _design(
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
         selection_start_ramps=parse_start_ramps(selection_start_ramps),
+        selection_start_same_walk=selection_start_same_walk,
         calibration=(str(files[0]), str(files[1])) if calibration is not None and files else None,
         cone=cone,
     )
@@ -184,6 +187,7 @@ def paper_cmd(
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
     selection_start_ramps: SelectionStartRamps = "0.25,1",
+    selection_start_same_walk: SelectionStartSameWalk = True,
     timestep: RunTimestep = 0.001,
     calibration: CalibrationDir = None,
     cone: RunCone = "pyramidal",
@@ -205,7 +209,7 @@ def paper_cmd(
             fitness=fitness, backend=backend, validation_cycles=validation_cycles, timestep=timestep,
             selection_candidates=selection_candidates,
             selection_walk_checks=selection_walk_checks, calibration=calibration, cone=cone,
-            selection_start_ramps=selection_start_ramps,
+            selection_start_ramps=selection_start_ramps, selection_start_same_walk=selection_start_same_walk,
         )  # fmt: skip
     console = Console(stderr=True)
 

@@ -20,8 +20,10 @@ from equigait.cli.options import (
     RunCone,
     RunTimestep,
     ScoreFrictions,
+    ScoreStartRamps,
     SelectionCandidates,
     SelectionStartRamps,
+    SelectionStartSameWalk,
     SelectionWalkChecks,
     Sweep,
     ValidationCycles,
@@ -75,7 +77,9 @@ def herd_config(
     selection_candidates: int = 24,
     selection_walk_checks: bool = True,
     selection_start_ramps: str = "0.25,1",
+    selection_start_same_walk: bool = True,
     score_frictions: str | None = None,
+    score_start_ramps: str = "none",
     cone: str = "pyramidal",
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
@@ -100,6 +104,7 @@ def herd_config(
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
         selection_start_ramps=parse_start_ramps(selection_start_ramps),
+        selection_start_same_walk=selection_start_same_walk,
         sweep=parse_steps(sweep),
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
@@ -108,6 +113,7 @@ def herd_config(
         backend=parse_backend(backend),
         timestep=float(timestep),
         score_frictions=parse_frictions(score_frictions),
+        score_start_ramps=parse_start_ramps(score_start_ramps, "--score-start-ramps"),
         cone=cone,
     )
 
@@ -155,6 +161,7 @@ def herd_command(
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
     selection_start_ramps: SelectionStartRamps = "0.25,1",
+    selection_start_same_walk: SelectionStartSameWalk = True,
     sweep: Sweep = "8x4",
     executor: Executor = "inprocess",
     workers: Workers = None,
@@ -171,6 +178,7 @@ def herd_command(
     backend: Backend = "mujoco",
     timestep: RunTimestep = 0.001,
     score_frictions: ScoreFrictions = None,
+    score_start_ramps: ScoreStartRamps = "none",
     cone: RunCone = "pyramidal",
     breed: OldBreed = None,
     budget: OldBudget = None,
@@ -192,6 +200,7 @@ def herd_command(
             selection_candidates=selection_candidates,
             selection_walk_checks=selection_walk_checks,
             selection_start_ramps=selection_start_ramps,
+            selection_start_same_walk=selection_start_same_walk,
             sweep=sweep,
             formats=formats,
             calibration=calibration,
@@ -199,6 +208,7 @@ def herd_command(
             backend=backend,
             timestep=timestep,
             score_frictions=score_frictions,
+            score_start_ramps=score_start_ramps,
             cone=cone,
         )
     from equigait.cli.checks import check_run_files, check_workers

@@ -90,6 +90,15 @@ SelectionWalkChecks = Annotated[
         "did not (resume them with --no-selection-walk-checks --selection-candidates 8).",
     ),
 ]
+SelectionStartSameWalk = Annotated[
+    bool,
+    typer.Option(
+        "--selection-start-same-walk/--no-selection-start-same-walk",
+        help="A candidate passes one of the final selection's other starts when it walks the same walk "
+        "as its nominal run (footfall order, speed within 10 %: the walk checks' start checks); runs "
+        "made before 2026-12-25 asked only that it not fall (resume them with --no-selection-start-same-walk).",
+    ),
+]
 Generations = Annotated[int | None, generations_option()]
 Population = Annotated[int | None, population_option()]
 Params = Annotated[
@@ -200,6 +209,16 @@ ScoreFrictions = Annotated[
         "sliding hooves nor more grip than a field gives. Default: the nominal floor only.",
     ),
 ]
+ScoreStartRamps = Annotated[
+    str,
+    typer.Option(
+        "--score-start-ramps",
+        help="Score every candidate from these starts from standing too, its targets ramped in over so many "
+        "cycles, e.g. 0.5,1 (the worst run counts; the searches' own start is 0.5, list it to score it) and "
+        "check each in the final selection: a walk selected from one start can fall from another. "
+        "Default: none, the searches' start only.",
+    ),
+]
 
 
 RunTimestep = Annotated[
@@ -232,7 +251,7 @@ def parse_cone(text: str) -> str:
     return text
 
 
-def parse_start_ramps(text: str) -> tuple[float, ...]:
+def parse_start_ramps(text: str, source: str = "--selection-start-ramps") -> tuple[float, ...]:
     """'0.25,1' -> (0.25, 1.0); 'none' (or empty) -> () (the searches' start only)."""
     if not text.strip() or text.strip().lower() == "none":
         return ()
@@ -241,7 +260,7 @@ def parse_start_ramps(text: str) -> tuple[float, ...]:
     except ValueError:
         raise InputError(
             f"expected comma-separated cycles such as 0.25,1 or none, got {text!r}",
-            source="--selection-start-ramps",
+            source=source,
         ) from None
 
 

@@ -101,6 +101,7 @@ class ExperimentConfig:
     selection_candidates: int = SELECTION_CANDIDATES  # every run's final selection (OptimiseConfig)
     selection_walk_checks: bool = True  # likewise
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
+    selection_start_same_walk: bool = True  # likewise
     # `--calibration DIR`: (s-d base range file, base gait file), absolute paths; None: the one every
     # run picks up itself (the user data folder's if written, else the shipped one), as before
     calibration: tuple[str, str] | None = None
@@ -182,6 +183,8 @@ class ExperimentConfig:
         d.pop("fitness")
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
+        if not self.selection_start_ramps:  # no other start: the rule for one changes nothing
+            d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
 
@@ -224,6 +227,7 @@ class RunSpec:
     selection_candidates: int = SELECTION_CANDIDATES
     selection_walk_checks: bool = True
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
+    selection_start_same_walk: bool = True
     calibration: tuple[str, str] | None = None  # ExperimentConfig.calibration
     cone: str = DEFAULT_CONE
 
@@ -253,6 +257,7 @@ class RunSpec:
             selection_candidates=self.selection_candidates,
             selection_walk_checks=self.selection_walk_checks,
             selection_start_ramps=self.selection_start_ramps,
+            selection_start_same_walk=self.selection_start_same_walk,
             base_range_file=self.calibration[0] if self.calibration else None,
             base_gait_file=self.calibration[1] if self.calibration else None,
             cone=self.cone,
@@ -271,6 +276,8 @@ class RunSpec:
         d["optimiser"] = self.series.optimiser
         # backend and validation cycles only when not at their default, the timestep when not 2 ms:
         # experiments made before the options resume with the same manifest
+        if not self.selection_start_ramps:
+            d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
     @staticmethod
@@ -294,6 +301,10 @@ class RunSpec:
             selection_candidates=int(d.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
             selection_walk_checks=bool(d.get("selection_walk_checks", False)),  # before the setting
             selection_start_ramps=tuple(float(x) for x in d.get("selection_start_ramps", ())),  # likewise
+            # before the setting: a start that stood passed (without ramps it changes nothing)
+            selection_start_same_walk=bool(
+                d.get("selection_start_same_walk", not d.get("selection_start_ramps"))
+            ),
             calibration=(str(d["calibration"][0]), str(d["calibration"][1]))
             if d.get("calibration")
             else None,
@@ -321,6 +332,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             selection_candidates=int(config.selection_candidates),
             selection_walk_checks=bool(config.selection_walk_checks),
             selection_start_ramps=tuple(float(x) for x in config.selection_start_ramps),
+            selection_start_same_walk=bool(config.selection_start_same_walk),
             calibration=config.calibration,
             cone=config.cone,
         )

@@ -195,6 +195,7 @@ def accounting(
     candidates: int = SELECTION_CANDIDATES,
     walk_checks: bool = True,
     start_ramps: tuple[float, ...] = SELECTION_START_RAMPS,
+    start_same_walk: bool = True,
 ) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
@@ -218,7 +219,14 @@ def accounting(
             else ""
         )
         + "); a candidate passes "
-        f"a condition when it walks it without falling or diverging. The {FINE_CHECKED} leaders are then re-run at "
+        "a condition when it walks it without falling or diverging"
+        + (
+            f", and a start when it walks the same walk from it (same footfall order, speed within "
+            f"{LIMITS['start_speed_rel']:.0%})"
+            if start_ramps and start_same_walk
+            else ""
+        )
+        + f". The {FINE_CHECKED} leaders are then re-run at "
         f"those of the timesteps {steps} that are finer than the run's own ({finer} at the "
         f"{f['timestep'] * 1000:g} ms default) and pass each one where they walk the same walk (same footfall order, "
         f"speed within {LIMITS['dt_speed_rel']:.0%}, duty factors within {LIMITS['dt_duty']:g}). "
@@ -254,7 +262,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
-        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False)), tuple(float(r) for r in cfg.get('selection_start_ramps', ()))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
+        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False)), tuple(float(r) for r in cfg.get('selection_start_ramps', ())), bool(cfg.get('selection_start_same_walk', False))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]

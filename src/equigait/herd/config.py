@@ -56,6 +56,7 @@ class HerdConfig:
     selection_candidates: int = SELECTION_CANDIDATES  # every horse's final selection (OptimiseConfig)
     selection_walk_checks: bool = True  # likewise
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
+    selection_start_same_walk: bool = True  # likewise
     sweep: tuple[int, int] = (8, 4)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
@@ -65,6 +66,7 @@ class HerdConfig:
     backend: str = "mujoco"  # every horse's physics engine (OptimiseConfig.backend)
     timestep: float = TIMESTEP_S  # every horse's physics timestep (OptimiseConfig.timestep)
     score_frictions: tuple[float, ...] = ()  # floors every horse's search scores on (OptimiseConfig)
+    score_start_ramps: tuple[float, ...] = ()  # starts every horse's search scores (OptimiseConfig)
     cone: str = DEFAULT_CONE  # every horse's friction cone (OptimiseConfig.cone)
 
     def __post_init__(self) -> None:
@@ -84,6 +86,7 @@ class HerdConfig:
             selection_candidates=self.selection_candidates,
             selection_walk_checks=self.selection_walk_checks,
             selection_start_ramps=self.selection_start_ramps,
+            selection_start_same_walk=self.selection_start_same_walk,
             conformation=horse.conformation,
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
@@ -95,6 +98,7 @@ class HerdConfig:
             backend=self.backend,
             timestep=self.timestep,
             score_frictions=self.score_frictions,
+            score_start_ramps=self.score_start_ramps,
             cone=self.cone,
         )
 
@@ -134,8 +138,15 @@ class HerdConfig:
                 if self.selection_start_ramps
                 else {}
             ),
+            # herds made before the option passed a start that stood (only with ramps does it matter)
+            **(
+                {"selection_start_same_walk": True}
+                if self.selection_start_ramps and self.selection_start_same_walk
+                else {}
+            ),
             # only when set, as for the calibration
             **({"score_frictions": list(self.score_frictions)} if self.score_frictions else {}),
+            **({"score_start_ramps": list(self.score_start_ramps)} if self.score_start_ramps else {}),
             # herds made before the option simulated the pyramidal cone
             **({"cone": self.cone} if self.cone != LEGACY_CONE else {}),
         }
@@ -207,6 +218,9 @@ def check_herd(cfg: HerdConfig) -> None:
     check_score_frictions(cfg.score_frictions, field="HerdConfig.score_frictions")
     check_start_ramps(
         cfg.selection_start_ramps, cfg.validation_cycles, field="HerdConfig.selection_start_ramps"
+    )
+    check_start_ramps(
+        cfg.score_start_ramps, cfg.cycles, field="HerdConfig.score_start_ramps", within="search"
     )
     if cfg.cone not in CONES:
         raise InputError(f"expected one of {', '.join(CONES)}, got {cfg.cone!r}", source="HerdConfig.cone")

@@ -112,6 +112,7 @@ def calibrate(
     gait_fitness: GaitFitnessConfig | None = None,
     sd_fitness: SDFitnessConfig | None = None,
     score_frictions: tuple[float, ...] = (),
+    score_start_ramps: tuple[float, ...] = (),
 ) -> Calibration:
     """`seed_walk`: the gait the sweep plays and, unless `start_gait` is given, the first GE round
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
@@ -120,7 +121,8 @@ def calibrate(
     `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
     selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
     every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
-    counting (OptimiseConfig.score_frictions; the sweep plays the nominal floor)."""
+    counting (OptimiseConfig.score_frictions; the sweep plays the nominal floor);
+    `score_start_ramps`: likewise the starts from standing (OptimiseConfig.score_start_ramps)."""
     if rounds < 0:
         raise InputError(f"must be >= 0, got {rounds}", source="calibrate.rounds")
     cfg = OptimiseConfig(
@@ -139,6 +141,7 @@ def calibrate(
         gait_fitness=gait_fitness or GaitFitnessConfig(),
         sd_fitness=sd_fitness or SDFitnessConfig(),
         score_frictions=tuple(float(mu) for mu in score_frictions),
+        score_start_ramps=tuple(float(r) for r in score_start_ramps),
     )
     with exclusive_dir(Path(out_dir), "equigait calibrate"):
         walk = seed_gait() if seed_walk is None else seed_walk

@@ -29,6 +29,7 @@ from equigait.physics.sim_config import (
     DEFAULT_FRICTION,
     LEGACY_CONE,
     MAX_FRICTION,
+    SimConfig,
     start_overrides,
 )
 
@@ -52,7 +53,9 @@ OMITTED_AT_DEFAULT = {
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
     "selection_start_ramps": (),
+    "selection_start_same_walk": False,
     "score_frictions": (),
+    "score_start_ramps": (),
     "timestep": LEGACY_TIMESTEP_S,
     "cone": LEGACY_CONE,
 }
@@ -108,6 +111,11 @@ class OptimiseConfig:
     # walks it selected (bench/results/floor_switch_2026-12-24.md). The walk checks' extra start
     # checks use the same ramps. Runs made before the setting had none (read back as ()).
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
+    # ... and pass such a start when it walks the same walk as its nominal validation run (footfall
+    # order, speed within the walk checks' 10 %: what their start checks ask), not only when it stands:
+    # a third of the starts that stand settle into another, slower walk. Runs made before the
+    # setting asked only that it stand (read back as False); written only where it matters (ramps).
+    selection_start_same_walk: bool = True
     # How many of the best distinct phenotypes the final selection re-checks (SELECTION_CANDIDATES,
     # why 24 there). Part of the run's identity: a run resumed after the default changed still
     # selects from the candidates it began with.
@@ -128,6 +136,11 @@ class OptimiseConfig:
     # final selection checks each as a harder condition: a walk should need neither sliding hooves
     # (it falls on a grippier floor) nor more grip than a field gives. Empty: the nominal floor only.
     score_frictions: tuple[float, ...] = ()
+    # Given: the searches score every candidate from each of these starts from standing too (targets
+    # ramped in over so many cycles, in place of SimConfig.ramp_cycles' 0.5; list 0.5 to score it),
+    # the worst run counting (evaluate.PhenotypeFitness.score_start_ramps), and the final selection
+    # checks each as a harder condition. Empty: the searches' one start (every run before the setting).
+    score_start_ramps: tuple[float, ...] = ()
     # The physics timestep of every simulation of the run (searches, sweep, final selection, the
     # recorded walk). 1 ms, measured (bench/results/timestep_2026-12-19.md): at 2 ms the gait fitness
     # ranks perturbed gaits unlike a 0.5 ms reference (Spearman 0.66-0.82 for models II, I and the
@@ -157,12 +170,18 @@ class OptimiseConfig:
         if not isinstance(self.seed, int) or self.seed < 0:
             raise InputError(f"--seed: expected a whole number >= 0, got {self.seed!r}")
         check_score_frictions(self.score_frictions, field="--score-frictions")
+        check_start_ramps(self.score_start_ramps, self.cycles, field="--score-start-ramps", within="search")
         limits.check_timestep(self.timestep, field="--timestep")
         if self.cone not in CONES:
             raise InputError(f"--cone: expected one of {', '.join(CONES)}, got {self.cone!r}")
         limits.check_count(
             self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
         )
+        if not isinstance(self.selection_start_same_walk, bool):
+            raise InputError(
+                f"expected true or false, got {self.selection_start_same_walk!r}",
+                source="--selection-start-same-walk",
+            )
         if not isinstance(self.selection_walk_checks, bool):
             raise InputError(
                 f"expected true or false, got {self.selection_walk_checks!r}",
@@ -195,7 +214,9 @@ class OptimiseConfig:
                 for v in (float(self.selection_push_n), -float(self.selection_push_n))
             ]
         # another start from standing, measured as the walk checks' start checks measure it
-        conds += [start_overrides(ramp) for ramp in self.selection_start_ramps]
+        ramps = list(self.selection_start_ramps)
+        ramps += [r for r in self.score_start_ramps if r != SimConfig.ramp_cycles and r not in ramps]
+        conds += [start_overrides(ramp) for ramp in ramps]
         return conds
 
     @property
@@ -207,6 +228,8 @@ class OptimiseConfig:
         d["params"] = asdict(self.params)
         d["conformation"] = dict(self.conformation)
         d["gait_fitness"] = without_defaults(d["gait_fitness"], GAIT_FITNESS_OMITTED_AT_DEFAULT)
+        if not self.selection_start_ramps:  # no other start: the rule for one changes nothing
+            d.pop("selection_start_same_walk")
         return without_defaults(d)
 
     @classmethod
@@ -229,9 +252,16 @@ class OptimiseConfig:
                 gait_kw.setdefault(key, value)
             kw["gait_fitness"] = GaitFitnessConfig(**gait_kw)
             kw["sd_fitness"] = SDFitnessConfig(**dict(d["sd_fitness"]))
-            for key in ("selection_timesteps", "selection_start_ramps", "score_frictions"):
+            for key in (
+                "selection_timesteps",
+                "selection_start_ramps",
+                "score_frictions",
+                "score_start_ramps",
+            ):
                 if key in d:
                     kw[key] = tuple(float(x) for x in d[key])
+            if not kw.get("selection_start_ramps"):  # left out as it changes nothing: the default
+                kw.setdefault("selection_start_same_walk", True)
             for key, value in OMITTED_AT_DEFAULT.items():  # left out: the value it had then
                 kw.setdefault(key, value)
             return cls(**kw)
@@ -241,15 +271,17 @@ class OptimiseConfig:
             ) from None
 
 
-def check_start_ramps(ramps: tuple[float, ...], validation_cycles: float, *, field: str) -> None:
-    """The final selection's other starts (OptimiseConfig.selection_start_ramps, and a herd's or an
-    experiment's for every run): floats from 0 with the measured start (ramp + 0.5) inside the
-    validation cycles, at most 4 of them."""
+def check_start_ramps(
+    ramps: tuple[float, ...], cycles: float, *, field: str, within: str = "validation"
+) -> None:
+    """Other starts from standing (OptimiseConfig.selection_start_ramps and score_start_ramps, and a
+    herd's or an experiment's for every run): floats from 0 with the measured start (ramp + 0.5)
+    inside the `within` run's `cycles`, at most 4 of them."""
     for ramp in ramps:
-        if not (isinstance(ramp, float) and ramp >= 0.0 and ramp + 0.5 < validation_cycles):
+        if not (isinstance(ramp, float) and ramp >= 0.0 and ramp + 0.5 < cycles):
             raise InputError(
-                f"expected ramps of 0 to {validation_cycles - 0.5:g} cycles (the start measured from "
-                f"ramp + 0.5 within the validation cycles), got {ramp!r}",
+                f"expected ramps of 0 to {cycles - 0.5:g} cycles (the start measured from "
+                f"ramp + 0.5 within the {within} cycles), got {ramp!r}",
                 source=field,
             )
     if len(ramps) > 4:

@@ -23,7 +23,7 @@ from equigait.optimise.space import channel_gains_to_joints
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.mjx_backend import MjxSimulator, make_simulator
 from equigait.physics.rollout import BatchResult, BatchSimulator
-from equigait.physics.sim_config import SimConfig
+from equigait.physics.sim_config import SimConfig, started_from
 
 MODES = ("sd", "gait", "combined")
 
@@ -65,6 +65,13 @@ class PhenotypeFitness:
     # with another grip (physics/sim_config.py). A real walk walks on a wet field and on rubber
     # matting alike. Empty: the nominal floor only.
     score_frictions: tuple[float, ...] = ()
+    # Given: every candidate is also started from standing with its targets ramped in over each of
+    # these many cycles (in place of `sim.ramp_cycles`; list it to score it too), each start measured
+    # over as many cycles as the nominal one (sim_config.started_from), and scored by its worst run:
+    # the open-loop horse has several limit cycles and its start picks one, so a walk selected from
+    # one start can fall from another (bench/results/floor_switch_2026-12-24.md). With
+    # `score_frictions`, every floor from every start. Empty: the nominal start only.
+    score_start_ramps: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -73,6 +80,16 @@ class PhenotypeFitness:
     @property
     def measured_cycles(self) -> int:
         return int(round(self.sim.cycles - self.sim.warmup_cycles))
+
+    def scored_sims(self) -> list[SimConfig]:
+        """The simulations every candidate is scored on, its worst counting: each floor of
+        `score_frictions` (or the nominal) from each start of `score_start_ramps` (or the nominal)."""
+        if not self.score_frictions and not self.score_start_ramps:
+            return [self.sim]
+        floors = [replace(self.sim, friction=mu) for mu in self.score_frictions] or [self.sim]
+        if not self.score_start_ramps:
+            return floors
+        return [started_from(floor, ramp) for floor in floors for ramp in self.score_start_ramps]
 
     def candidate(self, phenotype: str) -> Candidate:
         ph = parse_phenotype(phenotype)
@@ -115,10 +132,8 @@ class PhenotypeFitness:
         if not phenotypes:
             return []
         cands = [self.candidate(p) for p in phenotypes]
-        if not self.score_frictions:
+        sims = self.scored_sims()
+        if sims == [self.sim]:
             return [float(v) for v in self.score(self.simulate(cands).metrics)]
-        runs = [
-            self.score(self.simulate(cands, sim_config=replace(self.sim, friction=mu)).metrics)
-            for mu in self.score_frictions
-        ]
+        runs = [self.score(self.simulate(cands, sim_config=sim).metrics) for sim in sims]
         return [float(v) for v in np.max(np.stack(runs), axis=0)]

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -107,7 +107,7 @@ def _key(fitness: Fitness) -> tuple[Any, ...] | None:
     """Requests with the same key are simulated as one batch; None: scored alone."""
     if type(fitness) is not PhenotypeFitness:
         return None
-    return (fitness.horse, fitness.sim, fitness.score_frictions)
+    return (fitness.horse, fitness.sim, fitness.score_frictions, fitness.score_start_ramps)
 
 
 def _groups(requests: list[_Request]) -> list[list[_Request]]:
@@ -124,7 +124,7 @@ def _groups(requests: list[_Request]) -> list[list[_Request]]:
 
 def _score_group(group: list[_Request], stats: LockstepStats) -> None:
     """Set each request's result to what its fitness returns for its phenotypes
-    (PhenotypeFitness.__call__), from one simulation of all the group's candidates per floor. A
+    (PhenotypeFitness.__call__), from one simulation of all the group's candidates per scored run. A
     request whose phenotypes do not decode gets its own error; the others go on."""
     first = group[0].fitness
     if _key(first) is None or not group[0].phenotypes:
@@ -142,10 +142,8 @@ def _score_group(group: list[_Request], stats: LockstepStats) -> None:
     candidates = [c for _, _, cs in decoded for c in cs]
     bounds = np.cumsum([0] + [len(cs) for _, _, cs in decoded])
     lead = decoded[0][1]
-    floors: Sequence[float | None] = lead.score_frictions or (None,)
     per_floor = []
-    for mu in floors:
-        sim = None if mu is None else replace(lead.sim, friction=mu)
+    for sim in lead.scored_sims():  # each floor from each start (one, the nominal, by default)
         metrics = lead.simulate(candidates, sim_config=sim).metrics
         stats.batch_sizes.append(len(candidates))
         per_floor.append(

@@ -113,6 +113,7 @@ class Pipeline:
             gait_config=self.config.gait_fitness,
             sd_config=self.config.sd_fitness,
             score_frictions=self.config.score_frictions,
+            score_start_ramps=self.config.score_start_ramps,
         )
 
     # ------------------------------------------------------------------ Fig. 2
@@ -169,11 +170,8 @@ class Pipeline:
         def report(row: GenerationStats) -> None:
             if self.progress is not None:
                 rate = row.evaluations / row.wall_s if row.wall_s > 0 else 0.0
-                self.progress(
-                    Progress(
-                        name, index, len(self.plan), row.generation, generations, row.best, row.mean, rate
-                    )
-                )
+                at = (row.generation, generations, row.best, row.mean, rate)
+                self.progress(Progress(name, index, len(self.plan), *at))
 
         res = SEARCHES[self.config.optimiser].run(problem, executor=self.executor, on_generation=report)
         outcome = PhaseOutcome(
@@ -240,6 +238,7 @@ class Pipeline:
             finer=finer,
             candidates=self.config.selection_candidates,
             walk_checks=self.config.selection_walk_checks,
+            start_same_walk=self.config.selection_start_same_walk,
         )
         self.dir.write_selection(index, o.name, doc)
         return chosen

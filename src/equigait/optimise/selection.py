@@ -3,7 +3,9 @@
 over the validation cycles, nominally, under each harder condition (lower floor friction, lateral
 kicks and pushes, other starts from standing: `OptimiseConfig.selection_conditions`) and at finer
 timesteps. A candidate passes
-a harder condition when it walks it without falling or diverging, and a finer timestep when it
+a harder condition when it walks it without falling or diverging, another start (with
+`start_same_walk`, the default) when it walks the same walk from it (same footfall order, speed
+within 10 % of its nominal run, as the walk checks' start checks ask), and a finer timestep when it
 walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
 its nominal run: `walk_checks.LIMITS`). With `walk_checks` (the default), each of the walk
 checks its nominal validation run passes (`walk_checks.nominal_passes`: footfall, duty band, Froude
@@ -46,11 +48,15 @@ def select_robust(
     finer: Sequence[PhenotypeFitness] = (),
     candidates: int = SELECTION_CANDIDATES,
     walk_checks: bool = True,
+    start_same_walk: bool = True,
 ) -> tuple[PhaseOutcome, dict[str, Any]]:
     """(the chosen outcome, the selection document for selection.json); `candidates`: how many of
     the archive's best distinct phenotypes are re-checked (OptimiseConfig.selection_candidates);
     `walk_checks`: also count the walk checks each nominal validation run passes
-    (OptimiseConfig.selection_walk_checks)."""
+    (OptimiseConfig.selection_walk_checks); `start_same_walk`: a harder condition that starts the
+    walk otherwise (another `ramp_cycles`) asks the same walk, not only a stand
+    (OptimiseConfig.selection_start_same_walk)."""
+    starts = [start_same_walk and ev.sim.ramp_cycles != validation.sim.ramp_cycles for ev in harder]
     t0 = time.perf_counter()
     ranked = archive.best(candidates)
     n_cond = len(harder) + len(finer)
@@ -73,7 +79,8 @@ def select_robust(
             check_names = list(ok)
             nominal_ok = np.stack([ok[k] for k in check_names], axis=1) & walks[:, None]
         for c, ev in enumerate(harder):
-            passed[:, c] = _walks(ev.simulate(cands).metrics) & walks
+            m = ev.simulate(cands).metrics
+            passed[:, c] = (_same_start_walk(metrics, m) if starts[c] else _walks(m)) & walks
             checked[:, c] = True
         # The finer timesteps cost 2-4x a nominal run each: only the FINE_CHECKED leaders so far
         # (most harder conditions passed, then best validation fitness) are run there. Every
@@ -89,7 +96,10 @@ def select_robust(
         order = _order(passed.sum(axis=1) + nominal_count, vfit, walks)
         rank = int(order[0]) if order.size else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
-    conditions = [dict(_conditions(ev, validation)) for ev in harder]
+    conditions = [
+        {**_conditions(ev, validation), **({"same_walk": True} if start else {})}
+        for ev, start in zip(harder, starts, strict=True)
+    ]
     conditions += [{**_conditions(ev, validation), "same_walk": True} for ev in finer]
     doc = {
         "outcome": asdict(chosen),
@@ -147,6 +157,19 @@ def _same_walk(nominal: Any, fine: Any, rows: np.ndarray | None = None) -> np.nd
     with np.errstate(invalid="ignore"):
         speed = np.abs(v1 - v0) <= LIMITS["dt_speed_rel"] * np.abs(v0)
     return _walks(fine) & same_order & duty & speed
+
+
+def _same_start_walk(nominal: Any, started: Any) -> np.ndarray:
+    """Per candidate: its run started otherwise walks the same walk as its nominal run, as the walk
+    checks' start checks ask (`walk_checks.check_walk`): no fall, the same footfall order, speed
+    within LIMITS["start_speed_rel"] (at least 2 cm/s)."""
+    v0, v1 = np.asarray(nominal.speed_mps), np.asarray(started.speed_mps)
+    same_order = np.array(
+        [a == b for a, b in zip(nominal.footfall_order, started.footfall_order, strict=True)]
+    )
+    with np.errstate(invalid="ignore"):
+        speed = np.abs(v1 - v0) <= np.maximum(LIMITS["start_speed_rel"] * np.abs(v0), 0.02)
+    return _walks(started) & same_order & speed
 
 
 def _conditions(ev: PhenotypeFitness, nominal: PhenotypeFitness) -> dict[str, Any]:

@@ -46,7 +46,7 @@ Policy (why each default):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from equigait import limits
 from equigait.jobs import available_cpus
@@ -160,3 +160,14 @@ def start_overrides(ramp_cycles: float, warmup_cycles: float = SimConfig.warmup_
         "ramp_cycles": float(ramp_cycles),
         "warmup_cycles": max(float(warmup_cycles), float(ramp_cycles) + 0.5),
     }
+
+
+def started_from(config: SimConfig, ramp_cycles: float) -> SimConfig:
+    """`config` started with its targets ramped in over `ramp_cycles` (start_overrides), run longer
+    by as much as its measurement starts later, so it measures as many cycles as `config` does: a
+    search scores every start over the same window (evaluate.PhenotypeFitness.score_start_ramps)."""
+    o = start_overrides(ramp_cycles, config.warmup_cycles)
+    later = o["warmup_cycles"] - config.warmup_cycles
+    return replace(
+        config, cycles=config.cycles + later, warmup_cycles=o["warmup_cycles"], ramp_cycles=o["ramp_cycles"]
+    )
