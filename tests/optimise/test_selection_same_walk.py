@@ -11,7 +11,7 @@ import pytest
 
 from equigait.anatomy import build_spec
 from equigait.optimise.default_walk import default_walk
-from equigait.optimise.selection import _same_start_walk, _same_walk
+from equigait.optimise.selection import _order, _same_start_walk, _same_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 
@@ -58,3 +58,14 @@ def test_within_the_limits_is_the_same_walk(metrics):
 )
 def test_another_start_is_the_same_walk_by_the_start_checks_limits(metrics, change, same):
     assert _same_start_walk(metrics, replace(metrics, **change(metrics))).tolist() == [same]
+
+
+def test_the_starts_rank_after_the_other_conditions() -> None:
+    """_order(first, then, fitness, walks): more of the first conditions wins over any number of the
+    others; the others decide between equals, then the fitness; a candidate that falls is left out."""
+    first = np.array([5, 4, 5, 6])
+    then = np.array([0, 2, 1, 2])
+    fitness = np.array([2.0, 1.0, 3.0, 0.5])
+    walks = np.array([True, True, True, False])
+    assert _order(first, then, fitness, walks).tolist() == [2, 0, 1]
+    assert _order(first, np.zeros(4, dtype=int), fitness, walks).tolist() == [0, 2, 1]

@@ -95,8 +95,9 @@ SelectionStartSameWalk = Annotated[
     typer.Option(
         "--selection-start-same-walk/--no-selection-start-same-walk",
         help="A candidate passes one of the final selection's other starts when it walks the same walk "
-        "as its nominal run (footfall order, speed within 10 %: the walk checks' start checks); runs "
-        "made before 2026-12-25 asked only that it not fall (resume them with --no-selection-start-same-walk).",
+        "as its nominal run (footfall order, speed within 10 %: the walk checks' start checks), and the "
+        "starts rank after the other conditions; runs made before 2026-12-25 asked only that it not fall "
+        "and counted it with the rest (resume them with --no-selection-start-same-walk).",
     ),
 ]
 Generations = Annotated[int | None, generations_option()]

@@ -222,7 +222,7 @@ def accounting(
         "a condition when it walks it without falling or diverging"
         + (
             f", and a start when it walks the same walk from it (same footfall order, speed within "
-            f"{LIMITS['start_speed_rel']:.0%})"
+            f"{LIMITS['start_speed_rel']:.0%}; the starts rank after every other condition)"
             if start_ramps and start_same_walk
             else ""
         )

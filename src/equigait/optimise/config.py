@@ -113,8 +113,10 @@ class OptimiseConfig:
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
     # ... and pass such a start when it walks the same walk as its nominal validation run (footfall
     # order, speed within the walk checks' 10 %: what their start checks ask), not only when it stands:
-    # a third of the starts that stand settle into another, slower walk. Runs made before the
-    # setting asked only that it stand (read back as False); written only where it matters (ramps).
+    # a third of the starts that stand settle into another, slower walk. The starts then rank after
+    # the other conditions and the walk checks (selection.py: the walk checks count their start
+    # checks apart too). Runs made before the setting asked only that it stand and counted it with
+    # the rest (read back as False); written only where it matters (ramps).
     selection_start_same_walk: bool = True
     # How many of the best distinct phenotypes the final selection re-checks (SELECTION_CANDIDATES,
     # why 24 there). Part of the run's identity: a run resumed after the default changed still

@@ -7,7 +7,11 @@ a harder condition when it walks it without falling or diverging, another start 
 `start_same_walk`, the default) when it walks the same walk from it (same footfall order, speed
 within 10 % of its nominal run, as the walk checks' start checks ask), and a finer timestep when it
 walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
-its nominal run: `walk_checks.LIMITS`). With `walk_checks` (the default), each of the walk
+its nominal run: `walk_checks.LIMITS`). With `start_same_walk` the starts rank after the rest, as
+the walk checks count their start checks apart from the issue's list: of two candidates, the one
+passing more of the rest wins, and the starts decide only between equals (a start passed at the
+cost of a walk check is no gain: of the 365-day must-show run's 24 best, 1 walks the same walk
+from both starts, bench/results/start_scoring_2026-12-25.md). With `walk_checks` (the default), each of the walk
 checks its nominal validation run passes (`walk_checks.nominal_passes`: footfall, duty band, Froude
 speed, touchdowns, planted stance, slip, drift, crab, fore load, cost of transport) counts as one
 more condition passed, so the count is the walk checks' own. Of the candidates that walk the
@@ -86,15 +90,20 @@ def select_robust(
         # (most harder conditions passed, then best validation fitness) are run there. Every
         # unchecked candidate ranks behind them (it passes no more harder conditions, and ties lose
         # on fitness), so the choice is the one checking every candidate would make.
-        nominal_count = nominal_ok.sum(axis=1)
-        lead = _order(passed.sum(axis=1) + nominal_count, vfit, walks)[:FINE_CHECKED]
+        extra = np.array(starts + [False] * len(finer), dtype=bool)  # ranked after the rest
+
+        def order() -> np.ndarray:
+            first = passed[:, ~extra].sum(axis=1) + nominal_ok.sum(axis=1)
+            return _order(first, passed[:, extra].sum(axis=1), vfit, walks)
+
+        lead = order()[:FINE_CHECKED]
         if finer and lead.size:
             sub = [cands[i] for i in lead]
             for c, ev in enumerate(finer, start=len(harder)):
                 passed[lead, c] = _same_walk(metrics, ev.simulate(sub).metrics, rows=lead)
                 checked[lead, c] = True
-        order = _order(passed.sum(axis=1) + nominal_count, vfit, walks)
-        rank = int(order[0]) if order.size else 0
+        ranking = order()
+        rank = int(ranking[0]) if ranking.size else 0
         chosen = replace(outcome, best_phenotype=ranked[rank][0], best_fitness=float(ranked[rank][1]))
     conditions = [
         {**_conditions(ev, validation), **({"same_walk": True} if start else {})}
@@ -132,10 +141,11 @@ def select_robust(
     return chosen, doc
 
 
-def _order(count: np.ndarray, vfit: np.ndarray, walks: np.ndarray) -> np.ndarray:
-    """Indices of the walkers, most conditions passed first, then best validation fitness, then rank."""
+def _order(first: np.ndarray, then: np.ndarray, vfit: np.ndarray, walks: np.ndarray) -> np.ndarray:
+    """Indices of the walkers: most of the `first` conditions passed first, then most of the `then`
+    ones, then best validation fitness, then rank."""
     idx = np.flatnonzero(walks)
-    return idx[np.lexsort((idx, vfit[idx], -count[idx]))]
+    return idx[np.lexsort((idx, vfit[idx], -then[idx], -first[idx]))]
 
 
 def _walks(m: Any) -> np.ndarray:
