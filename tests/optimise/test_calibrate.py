@@ -88,7 +88,16 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     # ... and the floors and starts it scores from --score-frictions and --score-start-ramps, as optimise's
     assert (
         main(
-            [*argv, "--fitness", str(weights), "--score-frictions", "0.6,0.8", "--score-start-ramps", "0.5,1"]
+            [
+                *argv,
+                "--fitness",
+                str(weights),
+                "--score-frictions",
+                "0.6,0.8",
+                "--score-start-ramps",
+                "0.5,1",
+                "--no-selection-start-same-walk",
+            ]  # fmt: skip
         )
         == 0
     )
@@ -98,6 +107,8 @@ def test_write_data_goes_to_the_user_folder_and_optimise_uses_it(
     written = (user / "base_gait.toml").read_text()
     assert f"--fitness {weights}" in written and "--score-frictions 0.6,0.8" in written
     assert "--score-start-ramps 0.5,1" in written
+    # its rounds' final selections pass a start that stands, as before 2026-12-25, when asked
+    assert "selection_start_same_walk" not in cal_config and "--no-selection-start-same-walk" in written
     assert {n: data_path(n).read_bytes() for n in shipped} == shipped
     assert calibration_files() == (
         (user / "sd_base_range.toml").resolve(),

@@ -24,6 +24,7 @@ from equigait.cli.options import (
     ScoreStartRamps,
     Seed,
     SelectionCandidates,
+    SelectionStartSameWalk,
     SelectionWalkChecks,
     ValidationCycles,
     Workers,
@@ -54,6 +55,7 @@ def calibrate_command(
     validation_cycles: ValidationCycles = 20.0,
     selection_candidates: SelectionCandidates = 24,
     selection_walk_checks: SelectionWalkChecks = True,
+    selection_start_same_walk: SelectionStartSameWalk = True,
     write_data: Annotated[
         bool,
         typer.Option(
@@ -132,6 +134,7 @@ def calibrate_command(
                 validation_cycles=float(validation_cycles),
                 selection_candidates=selection_candidates,
                 selection_walk_checks=selection_walk_checks,
+                selection_start_same_walk=selection_start_same_walk,
                 gait_fitness=weights.gait,
                 sd_fitness=weights.sd,
                 score_frictions=frictions,
@@ -149,6 +152,8 @@ def calibrate_command(
         command += f" --selection-candidates {selection_candidates}"
     if not selection_walk_checks:
         command += " --no-selection-walk-checks"
+    if not selection_start_same_walk:
+        command += " --no-selection-start-same-walk"
     if start_gait is not None:
         command += f" --start-gait {start_gait}"
     if sweep_gait is not None:

@@ -109,6 +109,7 @@ def calibrate(
     validation_cycles: float = VALIDATION_CYCLES,
     selection_candidates: int = SELECTION_CANDIDATES,
     selection_walk_checks: bool = True,
+    selection_start_same_walk: bool = True,
     gait_fitness: GaitFitnessConfig | None = None,
     sd_fitness: SDFitnessConfig | None = None,
     score_frictions: tuple[float, ...] = (),
@@ -118,9 +119,9 @@ def calibrate(
     starts from (default: the reconstructed walk seed, `gait.seed.seed_gait()`); `start_gait`: the
     first round's centre instead, e.g. an earlier calibration's base gait to go on from;
     `timestep`, `cone`: of every simulation of the calibration (OptimiseConfig's);
-    `validation_cycles`, `selection_candidates`, `selection_walk_checks`: of each round's final
-    selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d sweep's fitness (default:
-    every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
+    `validation_cycles`, `selection_candidates`, `selection_walk_checks`, `selection_start_same_walk`:
+    of each round's final selection; `gait_fitness`, `sd_fitness`: the GE rounds' and the s-d
+    sweep's fitness (default: every run's); `score_frictions`: floors every GE round scores each candidate on, the worst
     counting (OptimiseConfig.score_frictions; the sweep plays the nominal floor);
     `score_start_ramps`: likewise the starts from standing (OptimiseConfig.score_start_ramps)."""
     if rounds < 0:
@@ -138,6 +139,7 @@ def calibrate(
         validation_cycles=validation_cycles,
         selection_candidates=selection_candidates,
         selection_walk_checks=selection_walk_checks,
+        selection_start_same_walk=selection_start_same_walk,
         gait_fitness=gait_fitness or GaitFitnessConfig(),
         sd_fitness=sd_fitness or SDFitnessConfig(),
         score_frictions=tuple(float(mu) for mu in score_frictions),
