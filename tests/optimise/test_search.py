@@ -33,7 +33,8 @@ def _check_accounting(result: dict, out: Path) -> None:
     assert sel is not None and len(sel["candidates"]) > 0
     # each candidate is simulated nominally and under each harder condition; the leaders also at
     # each finer timestep (compared with their nominal runs above)
-    fine = [i for i, c in enumerate(sel["conditions"]) if c.get("same_walk")]
+    # (the finer timesteps; the other starts ask the same walk too, of every candidate)
+    fine = [i for i, c in enumerate(sel["conditions"]) if "timestep" in c]
     leaders = sum(c["conditions_passed"][fine[0]] is not None for c in sel["candidates"]) if fine else 0
     n_harder = len(sel["conditions"]) - len(fine)
     expected = len(sel["candidates"]) * (1 + n_harder) + leaders * len(fine)
