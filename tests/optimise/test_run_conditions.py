@@ -299,6 +299,10 @@ def test_a_start_passes_the_selection_as_the_same_walk_where_old_folders_asked_a
     one_start = replace(new, selection_start_ramps=())
     assert "selection_start_same_walk" not in one_start.to_json()
     assert OptimiseConfig.from_json(json.loads(json.dumps(one_start.to_json()))) == one_start
+    # the searches' scored starts are the selection's other starts too, so the rule is kept for them
+    scored = replace(one_start, score_start_ramps=(0.5, 1.0), selection_start_same_walk=False)
+    assert [c["ramp_cycles"] for c in scored.selection_conditions() if "ramp_cycles" in c] == [1.0]
+    assert OptimiseConfig.from_json(json.loads(json.dumps(scored.to_json()))) == scored
     folder = tmp_path / "run"
     folder.mkdir()
     (folder / "config.json").write_text(json.dumps(day_before))

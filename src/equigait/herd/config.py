@@ -35,6 +35,7 @@ from equigait.optimise.config import (
     OptimiseConfig,
     check_score_frictions,
     check_start_ramps,
+    other_starts,
 )
 from equigait.physics.mjx_backend import BACKENDS
 from equigait.physics.sim_config import CONES, DEFAULT_CONE, LEGACY_CONE
@@ -141,7 +142,8 @@ class HerdConfig:
             # herds made before the option passed a start that stood (only with ramps does it matter)
             **(
                 {"selection_start_same_walk": True}
-                if self.selection_start_ramps and self.selection_start_same_walk
+                if self.selection_start_same_walk
+                and other_starts(self.selection_start_ramps, self.score_start_ramps)
                 else {}
             ),
             # only when set, as for the calibration

@@ -10,7 +10,7 @@ command (`rundir.RunDir.prepare` compares the JSON) and older readers can read n
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
@@ -216,9 +216,9 @@ class OptimiseConfig:
                 for v in (float(self.selection_push_n), -float(self.selection_push_n))
             ]
         # another start from standing, measured as the walk checks' start checks measure it
-        ramps = list(self.selection_start_ramps)
-        ramps += [r for r in self.score_start_ramps if r != SimConfig.ramp_cycles and r not in ramps]
-        conds += [start_overrides(ramp) for ramp in ramps]
+        conds += [
+            start_overrides(ramp) for ramp in other_starts(self.selection_start_ramps, self.score_start_ramps)
+        ]
         return conds
 
     @property
@@ -230,8 +230,8 @@ class OptimiseConfig:
         d["params"] = asdict(self.params)
         d["conformation"] = dict(self.conformation)
         d["gait_fitness"] = without_defaults(d["gait_fitness"], GAIT_FITNESS_OMITTED_AT_DEFAULT)
-        if not self.selection_start_ramps:  # no other start: the rule for one changes nothing
-            d.pop("selection_start_same_walk")
+        if not other_starts(self.selection_start_ramps, self.score_start_ramps):
+            d.pop("selection_start_same_walk")  # no other start: the rule for one changes nothing
         return without_defaults(d)
 
     @classmethod
@@ -262,8 +262,8 @@ class OptimiseConfig:
             ):
                 if key in d:
                     kw[key] = tuple(float(x) for x in d[key])
-            if not kw.get("selection_start_ramps"):  # left out as it changes nothing: the default
-                kw.setdefault("selection_start_same_walk", True)
+            if not other_starts(kw.get("selection_start_ramps", ()), kw.get("score_start_ramps", ())):
+                kw.setdefault("selection_start_same_walk", True)  # left out as it changes nothing
             for key, value in OMITTED_AT_DEFAULT.items():  # left out: the value it had then
                 kw.setdefault(key, value)
             return cls(**kw)
@@ -271,6 +271,13 @@ class OptimiseConfig:
             raise InputError(
                 f"is not a run configuration ({type(exc).__name__}: {exc})", source=source
             ) from None
+
+
+def other_starts(selection_ramps: Sequence[float], score_ramps: Sequence[float]) -> list[float]:
+    """The final selection's other starts: its own ramps, then the searches' scored starts other
+    than the searches' own (SimConfig.ramp_cycles), each once."""
+    ramps = list(selection_ramps)
+    return ramps + [r for r in score_ramps if r != SimConfig.ramp_cycles and r not in ramps]
 
 
 def check_start_ramps(

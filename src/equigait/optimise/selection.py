@@ -2,25 +2,25 @@
 `SELECTION_CANDIDATES` best distinct phenotypes (by fitness, from every generation) are simulated
 over the validation cycles, nominally, under each harder condition (lower floor friction, lateral
 kicks and pushes, other starts from standing: `OptimiseConfig.selection_conditions`) and at finer
-timesteps. A candidate passes
-a harder condition when it walks it without falling or diverging, another start (with
-`start_same_walk`, the default) when it walks the same walk from it (same footfall order, speed
-within 10 % of its nominal run, as the walk checks' start checks ask), and a finer timestep when it
-walks the same walk there (same footfall order, speed within 5 %, every duty factor within 0.03 of
-its nominal run: `walk_checks.LIMITS`). With `start_same_walk` the starts rank after the rest, as
-the walk checks count their start checks apart from the issue's list: of two candidates, the one
-passing more of the rest wins, and the starts decide only between equals (a start passed at the
-cost of a walk check is no gain: of the 365-day must-show run's 24 best, 1 walks the same walk
-from both starts, bench/results/start_scoring_2026-12-25.md). With `walk_checks` (the default), each of the walk
-checks its nominal validation run passes (`walk_checks.nominal_passes`: footfall, duty band, Froude
-speed, touchdowns, planted stance, slip, drift, crab, fore load, cost of transport) counts as one
-more condition passed, so the count is the walk checks' own. Of the candidates that walk the
-nominal run, those passing the most conditions are kept, and of them the one with the best gait
-fitness over the nominal validation run is the run's answer; the search's best if none walks. Only the `FINE_CHECKED`
-leaders after the harder conditions are run at the finer timesteps (each costs 2-4x a nominal
-run). Open-loop gaits optimised on a few cycles can drift and fall later, only walk on the exact floor they were tuned on, or walk only
-at the timestep they were tuned at; a near-best one that stays up everywhere is what a user wants
-to play. Every validation simulation is counted (`evaluations` of the selection document).
+timesteps. A candidate passes a harder condition when it walks it without falling or diverging,
+another start (with `start_same_walk`, the default) when it walks the same walk from it (same
+footfall order, speed within 10 % of its nominal run, as the walk checks' start checks ask), and a
+finer timestep when it walks the same walk there (same footfall order, speed within 5 %, every duty
+factor within 0.03 of its nominal run: `walk_checks.LIMITS`). With `start_same_walk` the starts rank
+after the rest, as the walk checks count their start checks apart from the issue's list: of two
+candidates, the one passing more of the rest wins, and the starts decide only between equals (a
+start passed at the cost of a walk check is no gain: of the 365-day must-show run's 24 best, 1 walks
+the same walk from both starts, bench/results/start_scoring_2026-12-25.md). With `walk_checks` (the
+default), each of the walk checks its nominal validation run passes (`walk_checks.nominal_passes`:
+footfall, duty band, Froude speed, touchdowns, planted stance, slip, drift, crab, fore load, cost of
+transport) counts as one more condition passed, so the count is the walk checks' own. Of the
+candidates that walk the nominal run, those passing the most conditions are kept, and of them the
+one with the best gait fitness over the nominal validation run is the run's answer; the search's
+best if none walks. Only the `FINE_CHECKED` leaders after the harder conditions are run at the finer
+timesteps (each costs 2-4x a nominal run). Open-loop gaits optimised on a few cycles can drift and
+fall later, only walk on the exact floor they were tuned on, or walk only at the timestep they were
+tuned at; a near-best one that stays up everywhere is what a user wants to play. Every validation
+simulation is counted (`evaluations` of the selection document).
 """
 
 from __future__ import annotations
@@ -86,10 +86,10 @@ def select_robust(
             m = ev.simulate(cands).metrics
             passed[:, c] = (_same_start_walk(metrics, m) if starts[c] else _walks(m)) & walks
             checked[:, c] = True
-        # The finer timesteps cost 2-4x a nominal run each: only the FINE_CHECKED leaders so far
-        # (most harder conditions passed, then best validation fitness) are run there. Every
-        # unchecked candidate ranks behind them (it passes no more harder conditions, and ties lose
-        # on fitness), so the choice is the one checking every candidate would make.
+        # The finer timesteps cost 2-4x a nominal run each: only the FINE_CHECKED leaders so far (most
+        # harder conditions passed, the starts counted after the rest, then best validation fitness) are
+        # run there. Every unchecked candidate ranks behind them (it passes no more harder conditions,
+        # and ties lose on fitness), so the choice is the one checking every candidate would make.
         extra = np.array(starts + [False] * len(finer), dtype=bool)  # ranked after the rest
 
         def order() -> np.ndarray:
