@@ -48,3 +48,14 @@ def pytest_make_collect_report(collector: pytest.Collector) -> Iterator[None]:
     report = outcome.get_result()
     if _no_skip() and report.skipped:
         _fail_skip(report)
+
+
+@pytest.fixture(scope="session")
+def adult_walk() -> tuple[Any, Any]:
+    """(spec, default walk) of the adult base horse on the shipped calibration: the walk several
+    test modules replay (the floor switch's, the bench's and the package's)."""
+    from equigait.anatomy import build_spec
+    from equigait.optimise.default_walk import default_walk
+
+    spec = build_spec(10000.0)
+    return spec, default_walk(spec)

@@ -11,23 +11,15 @@ import numpy as np
 import pytest
 
 import floor_switch as fs  # bench/, on the tests' path (pyproject.toml)
-from equigait.anatomy import build_spec
 from equigait.errors import InputError
-from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import DEFAULT_CONE, DEFAULT_FRICTION, SimConfig
 
 CYCLES, SWITCH = 8.0, 3.0
 
 
-@pytest.fixture(scope="module")
-def walk():  # type: ignore[no-untyped-def]
-    spec = build_spec(10000.0)
-    return spec, default_walk(spec)
-
-
-def test_a_switch_to_the_same_floor_walks_on_and_a_floor_without_grip_does_not(walk) -> None:  # type: ignore[no-untyped-def]
-    spec, w = walk
+def test_a_switch_to_the_same_floor_walks_on_and_a_floor_without_grip_does_not(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    spec, w = adult_walk
     # two walks in one batch, the second at another period (each switched at its own cycle 3)
     slower = replace(w.gait, period_s=w.gait.period_s * 1.05)
     (same, ice), (same_slow, _) = fs.switch_floors(
@@ -49,8 +41,8 @@ def test_a_switch_to_the_same_floor_walks_on_and_a_floor_without_grip_does_not(w
     assert ice.fell or ice.speed_mps < 0.95 * ice.nominal_speed_mps
 
 
-def test_the_start_at_the_runs_ramp_is_the_runs_start(walk) -> None:  # type: ignore[no-untyped-def]
-    spec, w = walk
+def test_the_start_at_the_runs_ramp_is_the_runs_start(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    spec, w = adult_walk
     ((fell, speed),) = fs.starts(spec, w.gait, w.kp, w.kv, [0.5], timestep=0.001, cycles=CYCLES)
     m = simulate(spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=CYCLES, timestep=0.001)).metrics
     assert not fell

@@ -79,31 +79,21 @@ def test_missing_variation_and_unwritable_or_changed_out(
     assert "another configuration" in err and "count" in err
 
 
-def test_score_frictions_reach_every_horse_and_the_herd_config() -> None:
-    """--score-frictions is every horse's search floors; herd_config.json records it only when set
-    (herds made before the option resume unchanged)."""
+@pytest.mark.parametrize(
+    ("field", "value"), [("score_frictions", (0.6, 0.8)), ("score_start_ramps", (0.5, 1.0))]
+)
+def test_what_the_searches_score_reaches_every_horse_and_the_herd_config(field: str, value: tuple) -> None:
+    """--score-frictions and --score-start-ramps are every horse's search floors and starts;
+    herd_config.json records each only when set (herds made before the option resume unchanged)."""
     from equigait.herd import HerdConfig
 
     plain = HerdConfig(count=2, ages=(200.0, 900.0))
-    graded = HerdConfig(count=2, ages=(200.0, 900.0), score_frictions=(0.6, 0.8))
+    graded = HerdConfig(count=2, ages=(200.0, 900.0), **{field: value})
     for horse in graded.horses():
-        assert graded.optimise_config(horse).score_frictions == (0.6, 0.8)
-        assert plain.optimise_config(horse).score_frictions == ()
-    assert graded.to_json()["score_frictions"] == [0.6, 0.8]
-    assert "score_frictions" not in plain.to_json()
-
-
-def test_score_start_ramps_reach_every_horse_and_the_herd_config() -> None:
-    """--score-start-ramps: every horse's search starts; recorded only when set, as the floors."""
-    from equigait.herd import HerdConfig
-
-    plain = HerdConfig(count=2, ages=(200.0, 900.0))
-    started = HerdConfig(count=2, ages=(200.0, 900.0), score_start_ramps=(0.5, 1.0))
-    for horse in started.horses():
-        assert started.optimise_config(horse).score_start_ramps == (0.5, 1.0)
-        assert plain.optimise_config(horse).score_start_ramps == ()
-    assert started.to_json()["score_start_ramps"] == [0.5, 1.0]
-    assert "score_start_ramps" not in plain.to_json()
+        assert getattr(graded.optimise_config(horse), field) == value
+        assert getattr(plain.optimise_config(horse), field) == ()
+    assert graded.to_json()[field] == list(value)
+    assert field not in plain.to_json()
 
 
 def test_a_horse_started_on_other_default_weights_is_refused(tmp_path: Path) -> None:

@@ -19,14 +19,8 @@ from equigait.physics.sim_config import DEFAULT_CONE, DEFAULT_FRICTION, SimConfi
 CONFIG = SimConfig(cycles=8.0, timestep=0.001)
 
 
-@pytest.fixture(scope="module")
-def walk():  # type: ignore[no-untyped-def]
-    spec = build_spec(10000.0)
-    return spec, default_walk(spec)
-
-
-def test_the_same_floor_continues_the_walk_and_ice_fells_it(walk) -> None:  # type: ignore[no-untyped-def]
-    spec, w = walk
+def test_the_same_floor_continues_the_walk_and_ice_fells_it(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    spec, w = adult_walk
     slower = replace(w.gait, period_s=1.05 * w.gait.period_s)
     kp, kv = np.stack([w.kp, w.kp]), np.stack([w.kv, w.kv])
     nominal, (same, ice) = simulate_switched(
@@ -66,8 +60,8 @@ def test_a_walk_that_needs_its_hooves_to_slide_changes_on_a_grippier_floor() -> 
     assert float(grip.speed_mps[0]) < 0.7 * float(nominal.speed_mps[0])
 
 
-def test_another_floor_keeps_the_floor_softness_and_bad_runs_are_refused(walk) -> None:  # type: ignore[no-untyped-def]
-    spec, w = walk
+def test_another_floor_keeps_the_floor_softness_and_bad_runs_are_refused(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    spec, w = adult_walk
     m = on_floor(build_model(spec), 1.2, "pyramidal")
     assert m.opt.impratio == pytest.approx(floor_impratio(1.2, "pyramidal"))
     assert on_floor(build_model(spec), 1.2, "elliptic").opt.impratio == 1.0

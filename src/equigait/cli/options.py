@@ -252,26 +252,23 @@ def parse_cone(text: str) -> str:
     return text
 
 
+def _numbers(text: str, *, expected: str, source: str) -> tuple[float, ...]:
+    """'0.6,1.2' -> (0.6, 1.2); anything else is one line naming `source` and what was `expected`."""
+    try:
+        return tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise InputError(f"expected {expected}, got {text!r}", source=source) from None
+
+
 def parse_start_ramps(text: str, source: str = "--selection-start-ramps") -> tuple[float, ...]:
     """'0.25,1' -> (0.25, 1.0); 'none' (or empty) -> () (the searches' start only)."""
     if not text.strip() or text.strip().lower() == "none":
         return ()
-    try:
-        return tuple(float(x) for x in text.split(","))
-    except ValueError:
-        raise InputError(
-            f"expected comma-separated cycles such as 0.25,1 or none, got {text!r}",
-            source=source,
-        ) from None
+    return _numbers(text, expected="comma-separated cycles such as 0.25,1 or none", source=source)
 
 
 def parse_frictions(text: str | None) -> tuple[float, ...]:
     """'0.6,1.2' -> (0.6, 1.2); None -> () (the nominal floor only)."""
     if text is None or not text.strip():
         return ()
-    try:
-        return tuple(float(x) for x in text.split(","))
-    except ValueError:
-        raise InputError(
-            f"expected comma-separated numbers such as 0.6,1.2, got {text!r}", source="--score-frictions"
-        ) from None
+    return _numbers(text, expected="comma-separated numbers such as 0.6,1.2", source="--score-frictions")

@@ -37,6 +37,7 @@ from equigait.optimise.config import (
     VALIDATION_CYCLES,
     OptimiseConfig,
     check_start_ramps,
+    other_starts,
     without_defaults,
 )
 from equigait.physics.mjx_backend import BACKENDS
@@ -183,7 +184,7 @@ class ExperimentConfig:
         d.pop("fitness")
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
-        if not self.selection_start_ramps:  # no other start: the rule for one changes nothing
+        if not other_starts(self.selection_start_ramps, ()):  # the rule for a start changes nothing
             d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
@@ -276,7 +277,7 @@ class RunSpec:
         d["optimiser"] = self.series.optimiser
         # backend and validation cycles only when not at their default, the timestep when not 2 ms:
         # experiments made before the options resume with the same manifest
-        if not self.selection_start_ramps:
+        if not other_starts(self.selection_start_ramps, ()):  # likewise
             d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
@@ -303,7 +304,7 @@ class RunSpec:
             selection_start_ramps=tuple(float(x) for x in d.get("selection_start_ramps", ())),  # likewise
             # before the setting: a start that stood passed (without ramps it changes nothing)
             selection_start_same_walk=bool(
-                d.get("selection_start_same_walk", not d.get("selection_start_ramps"))
+                d.get("selection_start_same_walk", not other_starts(d.get("selection_start_ramps", ()), ()))
             ),
             calibration=(str(d["calibration"][0]), str(d["calibration"][1]))
             if d.get("calibration")
