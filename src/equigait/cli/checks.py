@@ -155,6 +155,8 @@ EXPERIMENT_FLAGS = {
     "ExperimentConfig.timestep": "--timestep",
     "ExperimentConfig.selection_candidates": "--selection-candidates",
     "ExperimentConfig.selection_start_ramps": "--selection-start-ramps",
+    "ExperimentConfig.score_frictions": "--score-frictions",
+    "ExperimentConfig.score_start_ramps": "--score-start-ramps",
     "run_experiment.runner": "--executor",
     "run_experiment.workers": "--workers",
     "run_experiment.address": "--address",

@@ -15,6 +15,8 @@ from equigait.cli.options import (
     OldSweepSteps,
     RunCone,
     RunTimestep,
+    ScoreFrictions,
+    ScoreStartRamps,
     SelectionCandidates,
     SelectionStartRamps,
     SelectionStartSameWalk,
@@ -27,6 +29,7 @@ from equigait.cli.options import (
     executor_option,
     generations_option,
     parse_backend,
+    parse_frictions,
     parse_start_ramps,
     parse_steps,
     population_option,
@@ -70,6 +73,8 @@ def _design(
     cone: str = "pyramidal",
     selection_start_ramps: str = "0.25,1",
     selection_start_same_walk: bool = True,
+    score_frictions: str | None = None,
+    score_start_ramps: str = "none",
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -123,6 +128,8 @@ def _design(
         selection_walk_checks=selection_walk_checks,
         selection_start_ramps=parse_start_ramps(selection_start_ramps),
         selection_start_same_walk=selection_start_same_walk,
+        score_frictions=parse_frictions(score_frictions),
+        score_start_ramps=parse_start_ramps(score_start_ramps, "--score-start-ramps"),
         calibration=(str(files[0]), str(files[1])) if calibration is not None and files else None,
         cone=cone,
     )
@@ -188,6 +195,8 @@ def paper_cmd(
     selection_walk_checks: SelectionWalkChecks = True,
     selection_start_ramps: SelectionStartRamps = "0.25,1",
     selection_start_same_walk: SelectionStartSameWalk = True,
+    score_frictions: ScoreFrictions = None,
+    score_start_ramps: ScoreStartRamps = "none",
     timestep: RunTimestep = 0.001,
     calibration: CalibrationDir = None,
     cone: RunCone = "pyramidal",
@@ -210,6 +219,7 @@ def paper_cmd(
             selection_candidates=selection_candidates,
             selection_walk_checks=selection_walk_checks, calibration=calibration, cone=cone,
             selection_start_ramps=selection_start_ramps, selection_start_same_walk=selection_start_same_walk,
+            score_frictions=score_frictions, score_start_ramps=score_start_ramps,
         )  # fmt: skip
     console = Console(stderr=True)
 
@@ -262,6 +272,8 @@ def estimate_cmd(
     timestep: RunTimestep = 0.001,
     calibration: CalibrationDir = None,
     cone: RunCone = "pyramidal",
+    score_frictions: ScoreFrictions = None,
+    score_start_ramps: ScoreStartRamps = "none",
 ) -> None:
     """Time one generation per model and search mode here and extrapolate the design's wall time."""
     import json
@@ -272,7 +284,8 @@ def estimate_cmd(
     with flag_errors(EXPERIMENT_FLAGS):
         cfg = _design(
             scale, models, approaches, runs, generations, population, cycles, 1, timestep=timestep,
-            calibration=calibration, cone=cone,
+            calibration=calibration, cone=cone, score_frictions=score_frictions,
+            score_start_ramps=score_start_ramps,
         )  # fmt: skip
     if cores is not None and cores < 1:
         raise InputError(f"expected a whole number >= 1, got {cores}", source="--cores")

@@ -36,6 +36,7 @@ from equigait.optimise.config import (
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
+    check_score_frictions,
     check_start_ramps,
     other_starts,
     without_defaults,
@@ -103,6 +104,10 @@ class ExperimentConfig:
     selection_walk_checks: bool = True  # likewise
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
     selection_start_same_walk: bool = True  # likewise
+    # the floors and starts every run's searches score each candidate on, the worst run counting
+    # (OptimiseConfig.score_frictions, score_start_ramps); none: the nominal floor and start only
+    score_frictions: tuple[float, ...] = ()
+    score_start_ramps: tuple[float, ...] = ()
     # `--calibration DIR`: (s-d base range file, base gait file), absolute paths; None: the one every
     # run picks up itself (the user data folder's if written, else the shipped one), as before
     calibration: tuple[str, str] | None = None
@@ -135,6 +140,14 @@ class ExperimentConfig:
         check_start_ramps(
             self.selection_start_ramps, float(v), field="ExperimentConfig.selection_start_ramps"
         )
+        check_score_frictions(self.score_frictions, field="ExperimentConfig.score_frictions")
+        if isinstance(self.cycles, int | float) and not isinstance(self.cycles, bool):
+            check_start_ramps(
+                self.score_start_ramps,
+                float(self.cycles),
+                field="ExperimentConfig.score_start_ramps",
+                within="search",
+            )
         if self.backend not in BACKENDS:
             raise InputError(
                 f"expected one of {', '.join(BACKENDS)}, got {self.backend!r}",
@@ -184,7 +197,8 @@ class ExperimentConfig:
         d.pop("fitness")
         if self.fitness is not None:
             d["fitness"] = self.fitness.to_json()
-        if not other_starts(self.selection_start_ramps, ()):  # the rule for a start changes nothing
+        # the rule for a start changes nothing without another start (selection's or scored)
+        if not other_starts(self.selection_start_ramps, self.score_start_ramps):
             d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
@@ -229,6 +243,8 @@ class RunSpec:
     selection_walk_checks: bool = True
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS
     selection_start_same_walk: bool = True
+    score_frictions: tuple[float, ...] = ()  # ExperimentConfig.score_frictions
+    score_start_ramps: tuple[float, ...] = ()  # ExperimentConfig.score_start_ramps
     calibration: tuple[str, str] | None = None  # ExperimentConfig.calibration
     cone: str = DEFAULT_CONE
 
@@ -259,6 +275,8 @@ class RunSpec:
             selection_walk_checks=self.selection_walk_checks,
             selection_start_ramps=self.selection_start_ramps,
             selection_start_same_walk=self.selection_start_same_walk,
+            score_frictions=self.score_frictions,
+            score_start_ramps=self.score_start_ramps,
             base_range_file=self.calibration[0] if self.calibration else None,
             base_gait_file=self.calibration[1] if self.calibration else None,
             cone=self.cone,
@@ -277,7 +295,7 @@ class RunSpec:
         d["optimiser"] = self.series.optimiser
         # backend and validation cycles only when not at their default, the timestep when not 2 ms:
         # experiments made before the options resume with the same manifest
-        if not other_starts(self.selection_start_ramps, ()):  # likewise
+        if not other_starts(self.selection_start_ramps, self.score_start_ramps):  # likewise
             d.pop("selection_start_same_walk")
         return without_defaults(d, MANIFEST_OMITTED_AT_DEFAULT)
 
@@ -304,8 +322,14 @@ class RunSpec:
             selection_start_ramps=tuple(float(x) for x in d.get("selection_start_ramps", ())),  # likewise
             # before the setting: a start that stood passed (without ramps it changes nothing)
             selection_start_same_walk=bool(
-                d.get("selection_start_same_walk", not other_starts(d.get("selection_start_ramps", ()), ()))
+                d.get(
+                    "selection_start_same_walk",
+                    not other_starts(d.get("selection_start_ramps", ()), d.get("score_start_ramps", ())),
+                )
             ),
+            # manifests from before the settings: the nominal floor and start only
+            score_frictions=tuple(float(x) for x in d.get("score_frictions", ())),
+            score_start_ramps=tuple(float(x) for x in d.get("score_start_ramps", ())),
             calibration=(str(d["calibration"][0]), str(d["calibration"][1]))
             if d.get("calibration")
             else None,
@@ -334,6 +358,8 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             selection_walk_checks=bool(config.selection_walk_checks),
             selection_start_ramps=tuple(float(x) for x in config.selection_start_ramps),
             selection_start_same_walk=bool(config.selection_start_same_walk),
+            score_frictions=tuple(float(x) for x in config.score_frictions),
+            score_start_ramps=tuple(float(x) for x in config.score_start_ramps),
             calibration=config.calibration,
             cone=config.cone,
         )

@@ -34,6 +34,7 @@ from equigait.optimise.config import (
     SELECTION_KICK_CYCLE,
     SELECTION_START_RAMPS,
     OptimiseConfig,
+    other_starts,
 )
 from equigait.optimise.selection import FINE_CHECKED
 from equigait.physics.sim_config import SimConfig
@@ -196,6 +197,8 @@ def accounting(
     walk_checks: bool = True,
     start_ramps: tuple[float, ...] = SELECTION_START_RAMPS,
     start_same_walk: bool = True,
+    score_frictions: tuple[float, ...] = (),
+    score_start_ramps: tuple[float, ...] = (),
 ) -> str:
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
@@ -204,6 +207,17 @@ def accounting(
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])
+    nominal = SimConfig()
+    scored = []
+    if score_frictions:
+        mus = ", ".join(f"{mu:g}" for mu in score_frictions)
+        scored.append(f"on floors of friction {mus} (the nominal floor: {nominal.friction:g})")
+    if score_start_ramps:
+        ramps = ", ".join(f"{r:g}" for r in score_start_ramps)
+        scored.append(
+            f"from standing with its targets ramped in over {ramps} cycles (the nominal start: {nominal.ramp_cycles:g})"
+        )
+    start_ramps = tuple(other_starts(start_ramps, score_start_ramps))
     return (
         "Method: GE and CMA-ES search on equal terms. Both evaluate the grammar's centre (the transferred "
         "base gait, the swept s-d values) in their first generation, both report the best they ever "
@@ -243,6 +257,28 @@ def accounting(
         "in evaluations_by_kind: the s-d range sweep, the searches, the selection's validation runs "
         "(every candidate's nominal and harder runs and the leaders' finer-timestep runs) and the "
         "report's runs."
+        + (
+            f" Every search scored each candidate {' and '.join(scored)}, every floor from every start, its "
+            "worst run counting; the final selection checks each of those conditions too."
+            if scored
+            else ""
+        )
+    )
+
+
+def _method(cfg: Mapping[str, Any]) -> str:
+    """`accounting` for a manifest's config (settings it leaves out read as before they existed)."""
+
+    def floats(key: str) -> tuple[float, ...]:
+        return tuple(float(x) for x in cfg.get(key, ()))
+
+    return accounting(
+        int(cfg.get("selection_candidates", LEGACY_SELECTION_CANDIDATES)),
+        bool(cfg.get("selection_walk_checks", False)),
+        floats("selection_start_ramps"),
+        bool(cfg.get("selection_start_same_walk", False)),
+        floats("score_frictions"),
+        floats("score_start_ramps"),
     )
 
 
@@ -262,7 +298,7 @@ def render_html(summary: Mapping[str, Any], records: Sequence[RunRecord], figure
         f"{_num(cfg['cycles'])} gait cycles per evaluation, base seed {cfg['base_seed']}. Every run's seed is in "
         "<code>manifest.json</code>; per-generation data in <code>all_generations.csv</code>; these numbers in "
         "<code>summary.json</code>.</p>",
-        f"<p>{_e(accounting(int(cfg.get('selection_candidates', LEGACY_SELECTION_CANDIDATES)), bool(cfg.get('selection_walk_checks', False)), tuple(float(r) for r in cfg.get('selection_start_ramps', ())), bool(cfg.get('selection_start_same_walk', False))))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
+        f"<p>{_e(_method(cfg))} Simulations of the finished runs, every kind: {_num(_simulations(records))}.</p>",
         "<h2>Models</h2><table><tr><th>model</th><th>age (d)</th><th>mass (kg)</th><th>mass / adult</th>"
         "<th>hip height (m)</th><th>hip height / adult</th></tr>",
     ]
