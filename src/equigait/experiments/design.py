@@ -141,13 +141,6 @@ class ExperimentConfig:
             self.selection_start_ramps, float(v), field="ExperimentConfig.selection_start_ramps"
         )
         check_score_frictions(self.score_frictions, field="ExperimentConfig.score_frictions")
-        if isinstance(self.cycles, int | float) and not isinstance(self.cycles, bool):
-            check_start_ramps(
-                self.score_start_ramps,
-                float(self.cycles),
-                field="ExperimentConfig.score_start_ramps",
-                within="search",
-            )
         if self.backend not in BACKENDS:
             raise InputError(
                 f"expected one of {', '.join(BACKENDS)}, got {self.backend!r}",
@@ -173,6 +166,12 @@ class ExperimentConfig:
         _at_least(self.population, 2, "ExperimentConfig.population")
         if not (isinstance(self.cycles, int | float) and self.cycles >= 2):
             raise InputError(f"expected a number >= 2, got {self.cycles!r}", source="ExperimentConfig.cycles")
+        check_start_ramps(
+            self.score_start_ramps,
+            float(self.cycles),
+            field="ExperimentConfig.score_start_ramps",
+            within="search",
+        )
         if len(self.sweep_steps) != 2:
             raise InputError(f"expected K,B, got {self.sweep_steps!r}", source="ExperimentConfig.sweep_steps")
         for n in self.sweep_steps:

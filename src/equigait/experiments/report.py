@@ -203,7 +203,9 @@ def accounting(
     """The method paragraph, from the selection's own settings: every experiment run uses
     `OptimiseConfig`'s defaults for them (`design.RunSpec.optimise_config`) but the number of
     candidates, whether the walk checks count and the other starts, the experiment's own, so the
-    text says what the runs did and changes when the selection does."""
+    text says what the runs did and changes when the selection does. `score_frictions`,
+    `score_start_ramps`: what every search scored besides (ExperimentConfig's); a scored start is
+    one of the selection's other starts too."""
     f: dict[str, Any] = {x.name: x.default for x in fields(OptimiseConfig)}
     steps = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"])
     finer = " and ".join(f"{dt * 1000:g} ms" for dt in f["selection_timesteps"] if dt < f["timestep"])
