@@ -29,8 +29,8 @@ import numpy as np
 from equigait.errors import InputError
 from equigait.fitness import gait_fitness_terms, predict
 from equigait.fitness.walk_checks import nominal_passes
-from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
+from equigait.physics.windows import simulate_windows
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_walk import best_walk  # noqa: E402
@@ -69,7 +69,12 @@ def main() -> None:
         kp_b, kv_b = np.repeat(kp[None], len(gaits), 0), np.repeat(kv[None], len(gaits), 0)
         spec = cfg.horse.spec()
         base = SimConfig(timestep=cfg.timestep, cone=cfg.cone)
-        m = simulate(spec, gaits, kp_b, kv_b, replace(base, cycles=args.cycles)).metrics
+        # the walk checks' window and the searches' window, read from one rollout (physics/windows.py)
+        search_cycles = min(cfg.cycles, args.cycles)
+        m, searched = simulate_windows(
+            spec, gaits, kp_b, kv_b, replace(base, cycles=args.cycles),
+            [(base.warmup_cycles, args.cycles), (base.warmup_cycles, search_cycles)],
+        )  # fmt: skip
         target = float(np.ravel(predict(m.hip_height_m, cfg.gait_fitness.froude).speed_mps)[0])
         verdicts = nominal_passes(
             m, target_speed_mps=target, measured_cycles=args.cycles - base.warmup_cycles
@@ -88,14 +93,11 @@ def main() -> None:
         better += int(passes.max() > passes[own])
         if args.no_terms:
             continue
-        window = replace(base, cycles=cfg.cycles)
         terms = gait_fitness_terms(
-            simulate(spec, gaits, kp_b, kv_b, window).metrics,
-            cfg.gait_fitness,
-            cycles=int(round(cfg.cycles - base.warmup_cycles)),
+            searched, cfg.gait_fitness, cycles=int(round(search_cycles - base.warmup_cycles))
         )
         names = [k for k, v in terms.items() if np.any(np.asarray(v) != 0)]
-        print(f"\nsearch window ({cfg.cycles:g} cycles): fitness terms minus scale 1's")
+        print(f"\nsearch window ({search_cycles:g} cycles): fitness terms minus scale 1's")
         print("| period x | total | " + " | ".join(names) + " |")
         print("|---|---|" + "---|" * len(names))
         total = np.sum(np.stack(list(terms.values())), axis=0)

@@ -53,7 +53,7 @@ import numpy as np
 from equigait.anatomy import HorseSpec
 from equigait.fitness.froude import DEFAULT_FROUDE, predict
 from equigait.gait import Gait
-from equigait.physics.floor_switch import simulate_switched
+from equigait.physics.floor_switch import run_switched
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
@@ -161,7 +161,10 @@ def check_walk(
         return simulate(spec, [gait], kp_b, kv_b, replace(base, **kw)).metrics
 
     L = LIMITS
-    m = run()
+    # the nominal run and the floor switched once walking (an extra check, below) are one rollout
+    sw = min(L["grip_switch_cycle"], 0.5 * cycles)
+    switch = run_switched(spec, [gait], kp_b, kv_b, base, [(L["grip_friction"], base.cone)], switch_cycle=sw)
+    m = switch.whole
     checks: list[Check] = []
 
     def add(name: str, ok: bool, value: str) -> None:
@@ -234,10 +237,7 @@ def check_walk(
             _fmt(finest.slip_per_stance_m[0] * 100.0, "cm"),
         ),
     )
-    sw = min(L["grip_switch_cycle"], 0.5 * cycles)
-    after, (walking,) = simulate_switched(
-        spec, [gait], kp_b, kv_b, base, [(L["grip_friction"], base.cone)], switch_cycle=sw
-    )
+    after, (walking,) = switch.nominal, switch.switched
     va = abs(float(after.speed_mps[0]))
     last = Check(
         f"same walk at friction {L['grip_friction']:g} once walking",

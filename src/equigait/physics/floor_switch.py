@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
@@ -31,6 +31,7 @@ from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import set_ground_friction
 from equigait.physics.rollout import BatchSimulator, _quiet_mujoco
 from equigait.physics.sim_config import CONES, SimConfig
+from equigait.physics.windows import measure, record
 
 
 def on_floor(model: mujoco.MjModel, friction: float, cone: str) -> mujoco.MjModel:
@@ -41,6 +42,15 @@ def on_floor(model: mujoco.MjModel, friction: float, cone: str) -> mujoco.MjMode
     m.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{cone.upper()}")
     set_ground_friction(m, friction)  # on the pyramid it rescales impratio from the floor's own
     return m
+
+
+@dataclass(frozen=True)
+class SwitchedRun:
+    """One rollout on the configured floor, continued on other floors from the switch."""
+
+    whole: Metrics  # the configured floor over the config's own window [warmup_cycles, cycles]
+    nominal: Metrics  # the configured floor over [switch_cycle, cycles]
+    switched: tuple[Metrics, ...]  # each other floor over [switch_cycle, cycles]
 
 
 def simulate_switched(
@@ -56,6 +66,22 @@ def simulate_switched(
     """(nominal, [switched per floor]): every gait (kp, kv: (B, nj)) run on `config`'s floor, and
     again from `switch_cycle` of its own period on each (friction, cone) floor; all measured over
     cycles [switch_cycle, config.cycles] (a fall counts from the start, as in every run)."""
+    run = run_switched(spec_or_model, gaits, kp, kv, config, floors, switch_cycle=switch_cycle)
+    return run.nominal, list(run.switched)
+
+
+def run_switched(
+    spec_or_model: Any,
+    gaits: Sequence[Gait],
+    kp: np.ndarray,
+    kv: np.ndarray,
+    config: SimConfig,
+    floors: Sequence[tuple[float, str]],
+    *,
+    switch_cycle: float,
+) -> SwitchedRun:
+    """`simulate_switched`'s runs, and the nominal run over `config`'s own window too, read from the
+    same rollout (physics/windows.py): what a run of `config` alone measures, bit for bit."""
     if config.perturbed:
         raise ValueError("simulate_switched runs unperturbed walks (no kick or push)")
     if not 0.0 < switch_cycle < config.cycles:
@@ -64,19 +90,13 @@ def simulate_switched(
         )
     measured = replace(config, warmup_cycles=switch_cycle)
     nb = len(gaits)
-    kp_b, kv_b = np.broadcast_to(kp, (nb, np.shape(kp)[-1])), np.broadcast_to(kv, (nb, np.shape(kv)[-1]))
     with BatchSimulator(spec_or_model, measured) as sim:
-        windows, nstep = sim.schedule(gaits)
-        control = sim.control_table(gaits, nstep)
-        models = sim.models_for(np.ascontiguousarray(kp_b), np.ascontiguousarray(kv_b))
-        datas = [mujoco.MjData(models[0]) for _ in range(max(1, sim.nthread))]
-        state = np.empty((nb, nstep, sim.initial_state.size))
-        sensordata = np.empty((nb, nstep, sim.model.nsensordata))
-        with _quiet_mujoco():
-            mj_rollout.rollout(
-                models, datas, sim.initial_state[None], control, state=state, sensordata=sensordata
-            )
+        rec = record(sim, gaits, kp, kv)
+        windows, nstep, control = rec.windows, rec.nstep, rec.control
+        state, sensordata = rec.state, rec.sensordata
         nominal = sim.metrics_of(sensordata, state, control, windows)
+        whole = measure(sim, rec, gaits, config)
+        datas = [mujoco.MjData(rec.models[0]) for _ in range(max(1, sim.nthread))]
         k = windows.start  # the switch: the first measured sample, step k starts from state row k - 1
         n2 = int(nstep - k.min())
         start = state[np.arange(nb), k - 1]
@@ -89,7 +109,7 @@ def simulate_switched(
             after_sd = np.empty((nb, n2, sensordata.shape[2]))
             with _quiet_mujoco():
                 mj_rollout.rollout(
-                    [on_floor(m, friction, cone) for m in models], datas, start, rest,
+                    [on_floor(m, friction, cone) for m in rec.models], datas, start, rest,
                     state=after, sensordata=after_sd,
                 )  # fmt: skip
             st, sd = state.copy(), sensordata.copy()
@@ -97,4 +117,4 @@ def simulate_switched(
                 n = nstep - int(k[i])
                 st[i, k[i] :], sd[i, k[i] :] = after[i, :n], after_sd[i, :n]
             switched.append(sim.metrics_of(sd, st, control, windows))
-    return nominal, switched
+    return SwitchedRun(whole=whole, nominal=nominal, switched=tuple(switched))

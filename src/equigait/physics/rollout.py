@@ -173,12 +173,14 @@ class BatchSimulator:
         self.close()
 
     # -- running ---------------------------------------------------------------------------------
-    def schedule(self, gaits: Sequence[Gait]) -> tuple[Windows, int]:
-        """Each candidate's measurement window in samples and the batch's number of steps."""
+    def schedule(self, gaits: Sequence[Gait], config: SimConfig | None = None) -> tuple[Windows, int]:
+        """Each candidate's measurement window in samples and the batch's number of steps; `config`
+        (default the simulator's) may measure another window (its warmup_cycles and cycles)."""
+        c = config or self.config
         dt = self.config.timestep
         periods = np.array([g.period_s for g in gaits], dtype=np.float64)
-        start = np.rint(self.config.warmup_cycles * periods / dt).astype(np.int64)
-        end = np.maximum(np.rint(self.config.cycles * periods / dt).astype(np.int64), start + 1)
+        start = np.rint(c.warmup_cycles * periods / dt).astype(np.int64)
+        end = np.maximum(np.rint(c.cycles * periods / dt).astype(np.int64), start + 1)
         # past the longest window by the metrics' look-ahead, so every candidate's metrics depend on
         # its own samples only, never on the batch it shares (see metrics.margin_samples)
         return Windows(start=start, end=end, period_s=periods), int(end.max()) + margin_samples(
@@ -342,17 +344,22 @@ class BatchSimulator:
         return xfrc
 
     def metrics_of(
-        self, sensordata: np.ndarray, state: np.ndarray, control: np.ndarray, windows: Windows
+        self,
+        sensordata: np.ndarray,
+        state: np.ndarray,
+        control: np.ndarray,
+        windows: Windows,
+        config: SimConfig | None = None,
     ) -> Metrics:
         """Metrics of recorded runs of this simulator's horse (from `run`, or any loop that records
-        the same state and sensor arrays)."""
+        the same state and sensor arrays); `config`: the one whose `schedule` gave `windows`."""
         return compute_metrics(
             sensordata,
             state,
             control,
             self.layout,
             windows,
-            self.config,
+            config or self.config,
             dt=self.config.timestep,
             t0=self.t0,
             mass_kg=self.mass_kg,
