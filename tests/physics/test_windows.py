@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from equigait.physics.floor_switch import run_switched
-from equigait.physics.metrics_types import Metrics
+from equigait.physics.metrics_types import Metrics, slice_metrics
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
 from equigait.physics.windows import simulate_windows
@@ -49,6 +49,18 @@ def test_windows_of_one_rollout_measure_what_their_own_runs_measure(adult_walk) 
     assert own[1].distance_m[0] < 0.6 * own[0].distance_m[0]
     for one, alone in zip(measured, own, strict=True):
         _same(one, alone)
+
+
+def test_a_walk_alone_measures_what_it_measures_in_any_batch(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    """Every figure of a candidate is its own: alone, it gets the bits it gets beside a slower walk
+    (which runs the batch longer) and a faller. Before 2026-12-25 its energy, cost of transport
+    and mechanical power differed in the last bit (a masked einsum over the batch's time axis)."""
+    spec, w = adult_walk
+    gaits, kp, kv = _batch(w)
+    batch = simulate(spec, gaits, kp, kv, CONFIG).metrics
+    for b in range(len(gaits)):
+        alone = simulate(spec, [gaits[b]], kp[b : b + 1], kv[b : b + 1], CONFIG).metrics
+        _same(alone, slice_metrics(batch, b, b + 1))
 
 
 def test_the_nominal_run_of_a_floor_switch_is_its_configs_run(adult_walk) -> None:  # type: ignore[no-untyped-def]

@@ -16,7 +16,7 @@ from scipy.ndimage import maximum_filter1d, minimum_filter1d
 from equigait.anatomy import names
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
-from equigait.physics.walk_metrics import contact_point_speed, walk_measures
+from equigait.physics.walk_metrics import contact_point_speed, walk_measures, window_sum
 
 GRAVITY = 9.81
 # Finite placeholder for the tracking error of a candidate whose simulation blew up.
@@ -83,7 +83,8 @@ class Windows:
 
 
 def _masked_mean(x: np.ndarray, mask: np.ndarray, count: np.ndarray) -> np.ndarray:
-    """Mean over the time axis (1) of x where mask, for x of shape (B, T) or (B, T, k)."""
+    """Mean over the time axis (1) of x where mask, for x of shape (B, T) or (B, T, k): for 0/1
+    flags only, whose sums are exact in any order (real values: walk_metrics.window_sum)."""
     if x.ndim == 3:
         return np.einsum("bt,btk->bk", mask, x) / count[:, None]
     return np.einsum("bt,bt->b", mask, x) / count
@@ -160,13 +161,13 @@ def _tilted(quat: np.ndarray, limit_rad: float) -> np.ndarray:
     return (np.abs(roll) > limit_rad) | (np.abs(pitch) > limit_rad)
 
 
-def _footfalls(touchdown: np.ndarray, dt: float, period_s: np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
+def _footfalls(touchdown: np.ndarray, dt: float, windows: Windows) -> tuple[np.ndarray, tuple[str, ...]]:
     """Touchdown phase of each hoof relative to LH (circular mean over the window) and the order."""
     nb, nt, _ = touchdown.shape
-    angle = (2.0 * np.pi * dt) * np.arange(nt)[None, :] / period_s[:, None]  # (B, T)
+    angle = (2.0 * np.pi * dt) * np.arange(nt)[None, :] / windows.period_s[:, None]  # (B, T)
     td = touchdown.astype(np.float64)
-    zc = np.einsum("bth,bt->bh", td, np.cos(angle))
-    zs = np.einsum("bth,bt->bh", td, np.sin(angle))
+    zc = window_sum(td, windows.start, windows.end, weight=np.cos(angle))
+    zs = window_sum(td, windows.start, windows.end, weight=np.sin(angle))
     has = td.sum(axis=1) > 0  # (B, 4)
     lh = names.HOOVES.index("LH")
     rel = np.mod(
@@ -241,7 +242,7 @@ def compute_metrics(
     touchdown = np.zeros_like(contact)
     touchdown[:, 1:] = contact[:, 1:] & ~contact[:, :-1]
     touchdown &= mask_b[:, :, None]
-    phases, orders = _footfalls(touchdown, dt, windows.period_s)
+    phases, orders = _footfalls(touchdown, dt, windows)
 
     wrench = sensordata[:, :, layout.hoof_contact].reshape(nb, nt, len(names.HOOVES), 6)
     kin = sensordata[:, :, layout.hoof_kinematics].reshape(nb, nt, len(names.HOOVES), 9)
@@ -265,7 +266,7 @@ def compute_metrics(
 
     # tracking
     err = sensordata[:, :, layout.pos] - targets
-    mse = np.einsum("bt,btj->bj", mask, err * err) / count[:, None]
+    mse = window_sum(err * err, start, end) / count[:, None]
     rms_joint = np.rad2deg(np.sqrt(mse))
     rms = np.rad2deg(np.sqrt(mse.mean(axis=1)))
 

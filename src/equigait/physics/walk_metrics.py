@@ -58,6 +58,26 @@ class WalkMeasures:
     energy_j: np.ndarray  # (B,)
 
 
+def window_sum(
+    x: np.ndarray, start: np.ndarray, end: np.ndarray, weight: np.ndarray | None = None
+) -> np.ndarray:
+    """sum over t in [start_b, end_b) of x[b, t, ...] (times weight[b, t]) per candidate, (B, ...).
+
+    Each row sums exactly its own window's samples, so its figure is the same bits in any batch:
+    a masked einsum over the batch's whole time axis sums in an order set by the operands' shapes
+    (a walk alone and in a batch differed in the last bit of its energy; tests/physics/
+    test_windows.py). Real-valued sums only: sums of 0/1 flags are exact in any order."""
+    out = np.empty((x.shape[0], *x.shape[2:]))
+    for b in range(x.shape[0]):  # B slices; the time axis stays in numpy
+        s, e = int(start[b]), int(end[b])
+        xb = x[b, s:e]
+        if weight is not None:
+            wb = weight[b, s:e]
+            xb = xb * (wb[:, None] if xb.ndim == 2 else wb)
+        out[b] = xb.sum(axis=0)
+    return out
+
+
 def contact_point_speed(
     hoof_pos: np.ndarray, hoof_linvel: np.ndarray, hoof_angvel: np.ndarray, contact_pos: np.ndarray
 ) -> np.ndarray:
@@ -147,7 +167,6 @@ def walk_measures(
     bounds = _cycle_bounds(start, period_s / dt, n_cycles)
     width = max(1, int(round(LOAD_SMOOTHING_S / dt)))
     smooth = uniform_filter1d(normal_force, width, axis=1, mode="nearest")
-    tt = np.arange(nt)[None, :]
     peaks = np.empty((nb, n_cycles, 4))
     heading_c = np.empty((nb, n_cycles))
     travel_c = np.empty((nb, n_cycles))
@@ -156,14 +175,11 @@ def walk_measures(
     for c in range(n_cycles):  # a handful of measured cycles
         lo = np.minimum(bounds[:, c], end - 1)
         hi = np.clip(bounds[:, c + 1], lo + 1, end)
-        in_c = (tt >= lo[:, None]) & (tt < hi[:, None])
         # each row's own slice: a masked max over the whole batch array costs B x T x 4 per cycle
         for b in range(nb):
             peaks[b, c] = smooth[b, lo[b] : hi[b]].max(axis=0)
-        n_in = hi - lo  # the samples in_c holds per row
-        heading_c[:, c] = np.arctan2(
-            np.einsum("bt,bt->b", in_c, sin_yaw) / n_in, np.einsum("bt,bt->b", in_c, cos_yaw) / n_in
-        )
+        n_in = hi - lo  # the samples of each row's cycle
+        heading_c[:, c] = np.arctan2(window_sum(sin_yaw, lo, hi) / n_in, window_sum(cos_yaw, lo, hi) / n_in)
         dxy = trunk_xy[rows, hi] - trunk_xy[rows, lo]
         travel_c[:, c] = np.arctan2(dxy[:, 1], dxy[:, 0])
     fore = peaks[:, :, 0:2].mean(axis=(1, 2)) / mass_kg
@@ -176,8 +192,8 @@ def walk_measures(
 
     abs_power = np.abs(joint_power).sum(axis=2)
     pos_power = np.maximum(joint_power, 0.0).sum(axis=2)
-    energy = np.einsum("bt,bt->b", mask, abs_power) * dt
-    positive = np.einsum("bt,bt->b", mask, pos_power) * dt
+    energy = window_sum(abs_power, start, end) * dt
+    positive = window_sum(pos_power, start, end) * dt
     weight_n = mass_kg * gravity
     with np.errstate(divide="ignore", invalid="ignore"):
         cot = np.where(distance_m > 0, energy / (weight_n * distance_m), np.inf)
