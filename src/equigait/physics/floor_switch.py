@@ -83,7 +83,7 @@ def run_switched(
     """`simulate_switched`'s runs, and the nominal run over `config`'s own window too, read from the
     same rollout (physics/windows.py): what a run of `config` alone measures, bit for bit."""
     if config.perturbed:
-        raise ValueError("simulate_switched runs unperturbed walks (no kick or push)")
+        raise ValueError("the floor switch runs unperturbed walks (no kick or push)")
     if not 0.0 < switch_cycle < config.cycles:
         raise ValueError(
             f"switch_cycle must be inside the run's {config.cycles:g} cycles, got {switch_cycle}"
