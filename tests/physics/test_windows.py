@@ -11,9 +11,9 @@ import pytest
 
 from equigait.physics.floor_switch import run_switched
 from equigait.physics.metrics_types import Metrics, slice_metrics
-from equigait.physics.rollout import simulate
+from equigait.physics.rollout import BatchSimulator, simulate
 from equigait.physics.sim_config import SimConfig
-from equigait.physics.windows import simulate_windows
+from equigait.physics.windows import record, simulate_windows
 
 CONFIG = SimConfig(cycles=8.0, timestep=0.001)
 
@@ -61,6 +61,22 @@ def test_a_walk_alone_measures_what_it_measures_in_any_batch(adult_walk) -> None
     for b in range(len(gaits)):
         alone = simulate(spec, [gaits[b]], kp[b : b + 1], kv[b : b + 1], CONFIG).metrics
         _same(alone, slice_metrics(batch, b, b + 1))
+
+
+def test_a_batch_measured_in_one_part_per_thread_is_the_batch_measured_whole(adult_walk) -> None:  # type: ignore[no-untyped-def]
+    """BatchSimulator.metrics_of measures a batch in one part per thread: the same recorded runs
+    measured by a one-thread and a three-thread simulator (parts of 1 candidate) agree bit for bit."""
+    spec, w = adult_walk
+    gaits, kp, kv = _batch(w)
+    with (
+        BatchSimulator(spec, replace(CONFIG, nthread=1)) as one,
+        BatchSimulator(spec, replace(CONFIG, nthread=3)) as three,
+    ):
+        rec = record(one, gaits, kp, kv)
+        _same(
+            three.metrics_of(rec.sensordata, rec.state, rec.control, rec.windows),
+            one.metrics_of(rec.sensordata, rec.state, rec.control, rec.windows),
+        )
 
 
 def test_the_nominal_run_of_a_floor_switch_is_its_configs_run(adult_walk) -> None:  # type: ignore[no-untyped-def]

@@ -18,8 +18,10 @@ candidate cost ~5 % more CPU per step, measured with bench/simulation.py's batch
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import mujoco
 import numpy as np
@@ -28,6 +30,8 @@ from mujoco import rollout as mj_rollout
 from equigait.physics.metrics import SensorLayout, Windows, divergence_step, margin_samples, trunk_down
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.sim_config import SimConfig
+
+T = TypeVar("T")
 
 # Chunk length, in the candidate's own cycles: a fallen candidate runs at most this far past its
 # fall; each chunk costs one rollout call and one fall check (~0.06 ms, against ~6 ms of stepping
@@ -111,6 +115,12 @@ class ChunkedRollout:
         self.chunk_cycles = float(chunk_cycles)
         self._local = threading.local()
         self._workers = ThreadPoolExecutor(nthread) if nthread > 1 else None
+
+    def map(self, fn: Callable[[Any], T], items: Sequence[Any]) -> list[T]:
+        """fn over items on the worker threads (in order; on this thread with one)."""
+        if self._workers is None or len(items) < 2:
+            return [fn(x) for x in items]
+        return list(self._workers.map(fn, items))
 
     def close(self) -> None:
         if self._workers is not None:

@@ -81,6 +81,10 @@ class Windows:
     end: np.ndarray  # (B,) int
     period_s: np.ndarray  # (B,)
 
+    def take(self, rows: slice) -> Windows:
+        """The windows of candidates `rows`, as a batch of their own."""
+        return Windows(self.start[rows], self.end[rows], self.period_s[rows])
+
 
 def _masked_mean(x: np.ndarray, mask: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Mean over the time axis (1) of x where mask, for x of shape (B, T) or (B, T, k): for 0/1

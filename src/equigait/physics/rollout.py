@@ -352,19 +352,21 @@ class BatchSimulator:
         config: SimConfig | None = None,
     ) -> Metrics:
         """Metrics of recorded runs of this simulator's horse (from `run`, or any loop that records
-        the same state and sensor arrays); `config`: the one whose `schedule` gave `windows`."""
-        return compute_metrics(
-            sensordata,
-            state,
-            control,
-            self.layout,
-            windows,
-            config or self.config,
-            dt=self.config.timestep,
-            t0=self.t0,
-            mass_kg=self.mass_kg,
-            hip_height_m=self.hip_height_m,
-            standing_height_m=self.standing_height_m,
+        the same state and sensor arrays); `config`: the one whose `schedule` gave `windows`. The
+        batch is measured in one part per thread: numpy releases the GIL in its array loops, and
+        a candidate's figures are the same bits in any part (walk_metrics.window_sum)."""
+        c, nb = config or self.config, state.shape[0]
+        n = max(1, min(self.nthread, nb))
+        horse = {"dt": self.config.timestep, "t0": self.t0, "mass_kg": self.mass_kg}
+        horse |= {"hip_height_m": self.hip_height_m, "standing_height_m": self.standing_height_m}
+
+        def part(r: slice) -> Metrics:
+            return compute_metrics(
+                sensordata[r], state[r], control[r], self.layout, windows.take(r), c, **horse
+            )
+
+        return concat_metrics(
+            self._chunks.map(part, [slice(i * nb // n, (i + 1) * nb // n) for i in range(n)])
         )
 
     def _with_frames(self, metrics: Metrics, state: np.ndarray, windows: Windows, nstep: int) -> BatchResult:
