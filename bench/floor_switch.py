@@ -107,7 +107,8 @@ def switch_floors(
     if not 0.0 < switch_cycle < cycles:
         raise InputError(f"expected a switch inside the run's {cycles:g} cycles", source="--switch-cycle")
     config = SimConfig(cycles=cycles, timestep=timestep)
-    nominal, switched = simulate_switched(spec, gaits, kp, kv, config, floors, switch_cycle=switch_cycle)
+    run = simulate_switched(spec, gaits, kp, kv, config, floors, switch_cycle=switch_cycle)
+    nominal, switched = run.nominal, run.switched
     nominal_fell = np.asarray(nominal.fallen, bool) | np.asarray(nominal.diverged, bool)
     out = []
     for i in range(len(gaits)):

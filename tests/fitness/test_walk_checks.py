@@ -62,9 +62,10 @@ def test_grip_check_fails_a_walk_that_changes_on_a_grippier_floor_and_passes_a_s
     assert sliding.extra[0].passed
     # and once walking (the floor switched at cycle 3 of the 6) it walks on at 1.2 at its speed, the
     # figure being the switched run's (physics/floor_switch.py)
-    nominal, (walking,) = simulate_switched(
+    run = simulate_switched(
         spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=6.0), [(1.2, "pyramidal")], switch_cycle=3.0
     )
+    nominal, (walking,) = run.nominal, run.switched
     assert sliding.extra[5].passed
     assert sliding.extra[5].value == (
         f"{walking.footfall_order[0]} speed {walking.speed_mps[0]:.3f} vs {nominal.speed_mps[0]:.3f} from cycle 3"

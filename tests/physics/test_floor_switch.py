@@ -23,10 +23,11 @@ def test_the_same_floor_continues_the_walk_and_ice_fells_it(adult_walk) -> None:
     spec, w = adult_walk
     slower = replace(w.gait, period_s=1.05 * w.gait.period_s)
     kp, kv = np.stack([w.kp, w.kp]), np.stack([w.kv, w.kv])
-    nominal, (same, ice) = simulate_switched(
+    run = simulate_switched(
         spec, [w.gait, slower], kp, kv, CONFIG, [(DEFAULT_FRICTION, DEFAULT_CONE), (0.05, "pyramidal")],
         switch_cycle=3.0,
     )  # fmt: skip
+    nominal, (same, ice) = run.nominal, run.switched
     assert not nominal.fallen.any() and np.all(nominal.speed_mps > 1.0)
     assert not same.fallen.any()
     np.testing.assert_allclose(same.speed_mps, nominal.speed_mps, rtol=0.005)
@@ -34,9 +35,10 @@ def test_the_same_floor_continues_the_walk_and_ice_fells_it(adult_walk) -> None:
     assert same.footfall_order == nominal.footfall_order
     assert ice.fallen.all()  # at friction 0.05 the hooves cannot push off
     # the slower walk alone gets the figures it got in the batch
-    alone, (alone_same,) = simulate_switched(
+    run = simulate_switched(
         spec, [slower], w.kp[None], w.kv[None], CONFIG, [(DEFAULT_FRICTION, DEFAULT_CONE)], switch_cycle=3.0
     )
+    alone, (alone_same,) = run.nominal, run.switched
     assert float(alone.speed_mps[0]) == float(nominal.speed_mps[1])
     assert float(alone_same.speed_mps[0]) == float(same.speed_mps[1])
 
@@ -52,10 +54,11 @@ def test_a_walk_that_needs_its_hooves_to_slide_changes_on_a_grippier_floor() -> 
     w = default_walk(
         spec, base_gait_file=pinned / "base_gait.toml", base_range_file=pinned / "sd_base_range.toml"
     )
-    nominal, (grip, low) = simulate_switched(
+    run = simulate_switched(
         spec, [w.gait], w.kp[None], w.kv[None], SimConfig(cycles=20.0, timestep=0.001),
         [(1.2, "pyramidal"), (0.6, "pyramidal")], switch_cycle=6.0,
     )  # fmt: skip
+    nominal, (grip, low) = run.nominal, run.switched
     assert not nominal.fallen[0] and not low.fallen[0]
     assert float(grip.speed_mps[0]) < 0.7 * float(nominal.speed_mps[0])
 

@@ -9,7 +9,7 @@ from dataclasses import fields, replace
 import numpy as np
 import pytest
 
-from equigait.physics.floor_switch import run_switched
+from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.metrics_types import Metrics, slice_metrics
 from equigait.physics.rollout import BatchSimulator, simulate
 from equigait.physics.sim_config import SimConfig
@@ -82,7 +82,7 @@ def test_a_batch_measured_in_one_part_per_thread_is_the_batch_measured_whole(adu
 def test_the_nominal_run_of_a_floor_switch_is_its_configs_run(adult_walk) -> None:  # type: ignore[no-untyped-def]
     spec, w = adult_walk
     gaits, kp, kv = _batch(w)
-    run = run_switched(spec, gaits, kp, kv, CONFIG, [(1.2, "pyramidal")], switch_cycle=3.0)
+    run = simulate_switched(spec, gaits, kp, kv, CONFIG, [(1.2, "pyramidal")], switch_cycle=3.0)
     _same(run.whole, simulate(spec, gaits, kp, kv, CONFIG).metrics)
     _same(run.nominal, simulate(spec, gaits, kp, kv, replace(CONFIG, warmup_cycles=3.0)).metrics)
 

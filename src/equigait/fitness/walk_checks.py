@@ -53,7 +53,7 @@ import numpy as np
 from equigait.anatomy import HorseSpec
 from equigait.fitness.froude import DEFAULT_FROUDE, predict
 from equigait.gait import Gait
-from equigait.physics.floor_switch import run_switched
+from equigait.physics.floor_switch import simulate_switched
 from equigait.physics.metrics_types import Metrics
 from equigait.physics.model import build_model
 from equigait.physics.rollout import simulate
@@ -163,7 +163,9 @@ def check_walk(
     L = LIMITS
     # the nominal run and the floor switched once walking (an extra check, below) are one rollout
     sw = min(L["grip_switch_cycle"], 0.5 * cycles)
-    switch = run_switched(spec, [gait], kp_b, kv_b, base, [(L["grip_friction"], base.cone)], switch_cycle=sw)
+    switch = simulate_switched(
+        spec, [gait], kp_b, kv_b, base, [(L["grip_friction"], base.cone)], switch_cycle=sw
+    )
     m = switch.whole
     checks: list[Check] = []
 

@@ -117,8 +117,8 @@ class ChunkedRollout:
         self._workers = ThreadPoolExecutor(nthread) if nthread > 1 else None
 
     def map(self, fn: Callable[[Any], T], items: Sequence[Any]) -> list[T]:
-        """fn over items on the worker threads (in order; on this thread with one)."""
-        if self._workers is None or len(items) < 2:
+        """fn over items on the worker threads, in order (on this thread when there is one thread)."""
+        if self._workers is None:
             return [fn(x) for x in items]
         return list(self._workers.map(fn, items))
 
@@ -147,8 +147,7 @@ class ChunkedRollout:
         def one(job: tuple[int, mujoco.MjModel, int, int, int]) -> int:
             return self.candidate(*job, initial_state, control, control_spec, state, sensordata)
 
-        rows = [one(j) for j in jobs] if self._workers is None else list(self._workers.map(one, jobs))
-        return np.asarray(rows, dtype=np.int64)
+        return np.asarray(self.map(one, jobs), dtype=np.int64)
 
     def candidate(
         self,

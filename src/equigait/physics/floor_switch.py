@@ -62,26 +62,12 @@ def simulate_switched(
     floors: Sequence[tuple[float, str]],
     *,
     switch_cycle: float,
-) -> tuple[Metrics, list[Metrics]]:
-    """(nominal, [switched per floor]): every gait (kp, kv: (B, nj)) run on `config`'s floor, and
-    again from `switch_cycle` of its own period on each (friction, cone) floor; all measured over
-    cycles [switch_cycle, config.cycles] (a fall counts from the start, as in every run)."""
-    run = run_switched(spec_or_model, gaits, kp, kv, config, floors, switch_cycle=switch_cycle)
-    return run.nominal, list(run.switched)
-
-
-def run_switched(
-    spec_or_model: Any,
-    gaits: Sequence[Gait],
-    kp: np.ndarray,
-    kv: np.ndarray,
-    config: SimConfig,
-    floors: Sequence[tuple[float, str]],
-    *,
-    switch_cycle: float,
 ) -> SwitchedRun:
-    """`simulate_switched`'s runs, and the nominal run over `config`'s own window too, read from the
-    same rollout (physics/windows.py): what a run of `config` alone measures, bit for bit."""
+    """Every gait (kp, kv: (B, nj)) run on `config`'s floor, and again from `switch_cycle` of its own
+    period on each (friction, cone) floor, measured over cycles [switch_cycle, config.cycles] (a
+    fall counts from the start, as in every run); and the nominal run over `config`'s own window
+    too, read from the same rollout (physics/windows.py): what a run of `config` alone measures, bit
+    for bit."""
     if config.perturbed:
         raise ValueError("the floor switch runs unperturbed walks (no kick or push)")
     if not 0.0 < switch_cycle < config.cycles:
@@ -96,7 +82,6 @@ def run_switched(
         state, sensordata = rec.state, rec.sensordata
         nominal = sim.metrics_of(sensordata, state, control, windows)
         whole = measure(sim, rec, gaits, config)
-        datas = [mujoco.MjData(rec.models[0]) for _ in range(max(1, sim.nthread))]
         k = windows.start  # the switch: the first measured sample, step k starts from state row k - 1
         n2 = int(nstep - k.min())
         start = state[np.arange(nb), k - 1]
@@ -109,7 +94,7 @@ def run_switched(
             after_sd = np.empty((nb, n2, sensordata.shape[2]))
             with _quiet_mujoco():
                 mj_rollout.rollout(
-                    [on_floor(m, friction, cone) for m in rec.models], datas, start, rest,
+                    [on_floor(m, friction, cone) for m in rec.models], rec.datas, start, rest,
                     state=after, sensordata=after_sd,
                 )  # fmt: skip
             st, sd = state.copy(), sensordata.copy()

@@ -37,6 +37,7 @@ class Recorded:
     state: np.ndarray  # (B, nstep, nstate): row t is the state after step t
     sensordata: np.ndarray  # (B, nstep, nsensordata): row t is the state at time t0 + t dt
     models: list[mujoco.MjModel]  # each candidate's model (its gains)
+    datas: list[mujoco.MjData]  # one per simulator thread, for runs that continue from these rows
 
 
 def record(sim: BatchSimulator, gaits: Sequence[Gait], kp: np.ndarray, kv: np.ndarray) -> Recorded:
@@ -54,7 +55,7 @@ def record(sim: BatchSimulator, gaits: Sequence[Gait], kp: np.ndarray, kv: np.nd
         mj_rollout.rollout(
             models, datas, sim.initial_state[None], control, state=state, sensordata=sensordata
         )
-    return Recorded(windows, nstep, control, state, sensordata, models)
+    return Recorded(windows, nstep, control, state, sensordata, models, datas)
 
 
 def window_config(config: SimConfig, warmup_cycles: float, cycles: float) -> SimConfig:
