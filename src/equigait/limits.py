@@ -31,6 +31,7 @@ MAX_SWEEP_STEPS = 1_000  # s-d sweep grid steps per axis (the default is 8x4)
 MAX_SELECTION_CANDIDATES = (
     10_000  # gaits the final selection re-checks (default 24), each a few validation runs
 )
+MAX_SWEEP_EXTEND_STEPS = 100  # steps the sweep grows past an edge (default 4), a row or column each
 MAX_ROUNDS = 100  # calibration rounds (the shipped calibration used 3)
 MAX_SCORE_FRICTIONS = 8  # floors each candidate is scored on (optimise --score-frictions); each one more run
 MAX_WRAPS = 1_000  # GE genome wraps (Table 1: 3); each wrap re-reads the genome, so this bounds mapping time

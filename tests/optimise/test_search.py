@@ -27,7 +27,9 @@ def _config(**kw: object) -> OptimiseConfig:
 def _check_accounting(result: dict, out: Path) -> None:
     by_kind = result["evaluations_by_kind"]
     assert set(by_kind) == KINDS and result["evaluations"] == sum(by_kind.values())
-    assert by_kind["sweep"] == 4 and by_kind["report"] == 4
+    sweep = json.loads((out / "sweep.json").read_text())  # 2 x 2, and any rows it grew
+    assert by_kind["sweep"] == len(sweep["k_multipliers"]) * len(sweep["b_multipliers"]) >= 4
+    assert by_kind["report"] == 4
     assert by_kind["search"] == sum(p["evaluations"] for p in result["phases"]) > 0
     sel = result["selection"]
     assert sel is not None and len(sel["candidates"]) > 0

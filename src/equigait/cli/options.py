@@ -108,6 +108,13 @@ Params = Annotated[
 Seed = Annotated[int, seed_option()]
 Growth = Annotated[Path | None, typer.Option("--growth", help="Growth-curve TOML of another breed.")]
 Sweep = Annotated[str, typer.Option("--sweep", help="s-d range sweep grid, k steps x b steps (e.g. 8x4).")]
+SweepExtend = Annotated[
+    int,
+    typer.Option(
+        "--sweep-extend",
+        help="Steps the sweep's grid may grow past each edge its best double sits on (0: the box alone).",
+    ),
+]
 Executor = Annotated[str, executor_option()]
 Workers = Annotated[int | None, workers_option()]
 Address = Annotated[str | None, address_option()]

@@ -33,6 +33,7 @@ from equigait.optimise.config import (
     SELECTION_CANDIDATES,
     SELECTION_KICK_CYCLE,
     SELECTION_START_RAMPS,
+    SWEEP_EXTEND_STEPS,
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
@@ -96,6 +97,7 @@ class ExperimentConfig:
     cycles: float = SCALES["quick"].cycles
     base_seed: int = 1
     sweep_steps: tuple[int, int] = (8, 4)  # the pipeline's s-d range sweep: k steps x b steps
+    sweep_extend_steps: int = SWEEP_EXTEND_STEPS  # steps it may grow past an edge (OptimiseConfig)
     fitness: FitnessConfigs | None = None  # `--fitness FILE`; None: the documented defaults
     backend: str = "mujoco"  # every run's physics engine (OptimiseConfig.backend)
     validation_cycles: float = VALIDATION_CYCLES  # every run's final selection (OptimiseConfig)
@@ -176,6 +178,12 @@ class ExperimentConfig:
             raise InputError(f"expected K,B, got {self.sweep_steps!r}", source="ExperimentConfig.sweep_steps")
         for n in self.sweep_steps:
             _at_least(n, 1, "ExperimentConfig.sweep_steps")
+        limits.check_count(
+            self.sweep_extend_steps,
+            0,
+            limits.MAX_SWEEP_EXTEND_STEPS,
+            field="ExperimentConfig.sweep_extend_steps",
+        )
         if not isinstance(self.base_seed, int) or self.base_seed < 0:
             raise InputError(
                 f"expected a whole number >= 0, got {self.base_seed!r}", source="ExperimentConfig.base_seed"
@@ -234,6 +242,7 @@ class RunSpec:
     population: int
     cycles: float
     sweep_steps: tuple[int, int] = (8, 4)
+    sweep_extend_steps: int = SWEEP_EXTEND_STEPS
     fitness: FitnessConfigs | None = None
     backend: str = "mujoco"
     validation_cycles: float = VALIDATION_CYCLES
@@ -265,6 +274,7 @@ class RunSpec:
             cycles=self.cycles,
             sweep_k_steps=self.sweep_steps[0],
             sweep_b_steps=self.sweep_steps[1],
+            sweep_extend_steps=self.sweep_extend_steps,
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
             sd_fitness=(self.fitness or FitnessConfigs()).sd,
             backend=self.backend,
@@ -310,6 +320,7 @@ class RunSpec:
             population=int(d["population"]),
             cycles=float(d["cycles"]),
             sweep_steps=(int(d["sweep_steps"][0]), int(d["sweep_steps"][1])),
+            sweep_extend_steps=int(d.get("sweep_extend_steps", 0)),  # before the setting: the box alone
             fitness=FitnessConfigs.from_json(d["fitness"], source="manifest.json")
             if d.get("fitness")
             else None,
@@ -349,6 +360,7 @@ def run_specs(config: ExperimentConfig) -> list[RunSpec]:
             population=config.population,
             cycles=float(config.cycles),
             sweep_steps=(int(config.sweep_steps[0]), int(config.sweep_steps[1])),
+            sweep_extend_steps=int(config.sweep_extend_steps),
             fitness=config.fitness,
             backend=config.backend,
             validation_cycles=float(config.validation_cycles),

@@ -30,6 +30,7 @@ from equigait.optimise.config import (
     LEGACY_TIMESTEP_S,
     SELECTION_CANDIDATES,
     SELECTION_START_RAMPS,
+    SWEEP_EXTEND_STEPS,
     TIMESTEP_S,
     VALIDATION_CYCLES,
     OptimiseConfig,
@@ -59,6 +60,7 @@ class HerdConfig:
     selection_start_ramps: tuple[float, ...] = SELECTION_START_RAMPS  # likewise
     selection_start_same_walk: bool = True  # likewise
     sweep: tuple[int, int] = (8, 4)
+    sweep_extend_steps: int = SWEEP_EXTEND_STEPS  # every horse's sweep (OptimiseConfig)
     formats: tuple[str, ...] = DEFAULT_FORMATS
     breed_file: str | None = None  # growth-curve TOML (absolute path), None: the shipped curves
     # (s-d base range file, base gait file) of a user calibration (absolute paths), None: the shipped one
@@ -92,6 +94,7 @@ class HerdConfig:
             breed_file=self.breed_file,
             sweep_k_steps=self.sweep[0],
             sweep_b_steps=self.sweep[1],
+            sweep_extend_steps=self.sweep_extend_steps,
             base_range_file=self.calibration[0] if self.calibration else None,
             base_gait_file=self.calibration[1] if self.calibration else None,
             gait_fitness=(self.fitness or FitnessConfigs()).gait,
@@ -116,6 +119,8 @@ class HerdConfig:
             "cycles": self.cycles,
             "validation_cycles": self.validation_cycles,
             "sweep": list(self.sweep),
+            # herds made before the option swept the box alone
+            **({"sweep_extend_steps": self.sweep_extend_steps} if self.sweep_extend_steps else {}),
             "formats": list(self.formats),
             "breed_file": self.breed_file,
             "breed_file_sha256": breed_digest,
@@ -216,6 +221,9 @@ def check_herd(cfg: HerdConfig) -> None:
     limits.check_timestep(cfg.timestep, field="HerdConfig.timestep")
     limits.check_count(
         cfg.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="HerdConfig.selection_candidates"
+    )
+    limits.check_count(
+        cfg.sweep_extend_steps, 0, limits.MAX_SWEEP_EXTEND_STEPS, field="HerdConfig.sweep_extend_steps"
     )
     check_score_frictions(cfg.score_frictions, field="HerdConfig.score_frictions")
     check_start_ramps(

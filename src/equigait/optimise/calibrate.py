@@ -134,6 +134,7 @@ def calibrate(
         cycles=cycles,
         sweep_k_steps=11,
         sweep_b_steps=4,
+        sweep_extend_steps=0,  # the wide box: a best on its edge fails the calibration loudly (above)
         timestep=timestep,
         cone=cone,
         validation_cycles=validation_cycles,

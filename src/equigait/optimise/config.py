@@ -44,11 +44,15 @@ LEGACY_TIMESTEP_S = 0.002  # the timestep of every run, herd and experiment made
 # 2026-12-19 could all fall
 SELECTION_CANDIDATES = 24
 LEGACY_SELECTION_CANDIDATES = 8  # what every run, herd and experiment made before the setting checked
+# steps the s-d range sweep may grow its grid past each edge its best double sits on (sweep.py, why
+# there): 4 of the shipped box's 8 k steps reach x2.37 above it, omega*dt still about 0.45 at 1 ms
+SWEEP_EXTEND_STEPS = 4
 # settings left out of config.json at the value every run had before the setting existed (its
 # default then; added after run folders existed: see above), and read back as that value when absent
 OMITTED_AT_DEFAULT = {
     "backend": "mujoco",
     "selection_candidates": LEGACY_SELECTION_CANDIDATES,
+    "sweep_extend_steps": 0,
     "selection_walk_checks": False,
     "selection_push_n": 300.0,
     "selection_timesteps": (0.001, 0.0005),
@@ -85,6 +89,10 @@ class OptimiseConfig:
     breed_file: str | None = None
     sweep_k_steps: int = 8
     sweep_b_steps: int = 4
+    # The sweep grows its grid up to this many steps past each edge its best double sits on, so that
+    # the best is the horse's optimum, not the box's (optimise/sweep.py); k never past omega*dt 1.
+    # Runs made before the setting swept the box alone (read back as 0).
+    sweep_extend_steps: int = SWEEP_EXTEND_STEPS
     gait_fitness: GaitFitnessConfig = field(default_factory=GaitFitnessConfig)
     sd_fitness: SDFitnessConfig = field(default_factory=SDFitnessConfig)
     base_gait_file: str | None = None
@@ -179,6 +187,7 @@ class OptimiseConfig:
         limits.check_count(
             self.selection_candidates, 1, limits.MAX_SELECTION_CANDIDATES, field="--selection-candidates"
         )
+        limits.check_count(self.sweep_extend_steps, 0, limits.MAX_SWEEP_EXTEND_STEPS, field="--sweep-extend")
         if not isinstance(self.selection_start_same_walk, bool):
             raise InputError(
                 f"expected true or false, got {self.selection_start_same_walk!r}",

@@ -53,6 +53,7 @@ from equigait.optimise.space import gait_space, sd_space
 from equigait.optimise.sweep import SweepResult, sweep
 from equigait.optimise.transfer import start_point
 from equigait.physics.sim_config import SimConfig
+from equigait.physics.stability import spring_limit
 
 # Kept importable from here for the callers of the one-module pipeline.
 __all__ = ["ADULT_AGE_DAYS", "OptimiseConfig", "Pipeline", "Progress", "open_executor", "phase_plan"]
@@ -149,11 +150,12 @@ class Pipeline:
         if done is not None:
             return done
         t0 = time.perf_counter()
-        ev = self.evaluator("sd", self.base_gait, [0.0] * 12, [0.0] * 12)
-        cfg = self.config
+        ev, cfg = self.evaluator("sd", self.base_gait, [0.0] * 12, [0.0] * 12), self.config
+        limit = spring_limit(self.spec, self.start.base_kp, cfg.timestep)  # omega*dt 1: grow k no further
         result = sweep(
             ev, self.base_gait, self.start.base_kp, self.start.base_kv, self.base_range,
             k_steps=cfg.sweep_k_steps, b_steps=cfg.sweep_b_steps, geometric=geometric,
+            extend_steps=cfg.sweep_extend_steps, k_limit=limit,
         )  # fmt: skip
         write_json(self.dir.file(name), result.to_json())
         write_json(self.dir.file("timing.json"), {"sweep_s": time.perf_counter() - t0})

@@ -9,6 +9,15 @@ always prefers the stiffest double (position playback: it sat on the box's top k
 the gait terms give the sweep an interior optimum. The best double (lowest score, fallen and
 diverged ones last) sets the centre of the s-d grammar's ranges; `on_edge` says when it sits on the
 box's edge, which a credible calibration must avoid.
+
+An optimum on the edge may be the box's, not the horse's: a young horse's best sat on the shipped
+box's top k (x1.83 at 120 d). So a sweep given `extend_steps` grows its grid one step past the edge
+the best double sits on (a row of k or a column of b, each new double simulated; the old ones keep
+their scores, a candidate's metrics being the same bits in any batch) until the best is interior or
+that side has grown `extend_steps` steps. A step is the grid's own (even, or geometric); below the
+box, where an even step would reach zero, the multiplier halves. Above, k stops where a joint's
+spring would pass `k_limit` (omega*dt <= 1 at the run's timestep: physics.stability). Where it can
+grow no more, the best stays on the edge and `on_edge` says so.
 """
 
 from __future__ import annotations
@@ -67,6 +76,18 @@ class SweepResult:
         )
 
 
+def _grown(values: np.ndarray, low: bool, geometric: bool, limit: float) -> float | None:
+    """The multiplier one grid step past the low or high end of `values`, None where there is none
+    (a one-value axis, or past `limit` above the box)."""
+    if len(values) < 2:
+        return None
+    if low:
+        step = values[0] / values[1] * values[0] if geometric else values[0] - (values[1] - values[0])
+        return float(step if step > 0 else values[0] / 2.0)
+    up = values[-1] / values[-2] * values[-1] if geometric else values[-1] + (values[-1] - values[-2])
+    return float(up) if up <= limit else None
+
+
 def sweep(
     evaluator: PhenotypeFitness,
     gait: Gait,
@@ -78,26 +99,64 @@ def sweep(
     b_steps: int = 4,
     geometric: bool = False,
     sd_config: SDFitnessConfig | None = None,
+    extend_steps: int = 0,
+    k_limit: float = float("inf"),
 ) -> SweepResult:
     """`base_kp`/`base_kv`: the horse's own per-joint default gains that the multipliers scale.
-    Even increments (the paper's), or geometric ones for the wide calibration sweep."""
+    Even increments (the paper's), or geometric ones for the wide calibration sweep. `extend_steps`:
+    the most steps the grid grows past each edge the best double sits on (module docstring);
+    `k_limit`: the largest k multiplier it may grow to."""
     space = np.geomspace if geometric else np.linspace
     km = space(*base_range.k_multiplier, k_steps)
     bm = space(*base_range.b_multiplier, b_steps)
     k_base, b_base = joint_gains_to_channels(base_kp, base_kv)
-    cands = [Candidate(gait, k_base * a, b_base * c) for a in km for c in bm]
-    metrics = evaluator.simulate(cands).metrics
-    scores = (
-        gait_fitness(metrics, evaluator.gait_config, cycles=evaluator.measured_cycles)
-        + sd_fitness(metrics, sd_config or evaluator.sd_config)
-    ).reshape(k_steps, b_steps)
-    fallen = (np.asarray(metrics.fallen) | np.asarray(metrics.diverged)).reshape(k_steps, b_steps)
-    i, j = np.unravel_index(int(np.argmin(scores)), scores.shape)
+    scores: dict[tuple[float, float], float] = {}
+    fallen: dict[tuple[float, float], bool] = {}
+
+    def run(doubles: list[tuple[float, float]]) -> None:
+        cands = [Candidate(gait, k_base * a, b_base * c) for a, c in doubles]
+        metrics = evaluator.simulate(cands).metrics
+        s = gait_fitness(metrics, evaluator.gait_config, cycles=evaluator.measured_cycles) + sd_fitness(
+            metrics, sd_config or evaluator.sd_config
+        )
+        down = np.asarray(metrics.fallen) | np.asarray(metrics.diverged)
+        for n, d in enumerate(doubles):
+            scores[d], fallen[d] = float(s[n]), bool(down[n])
+
+    run([(float(a), float(c)) for a in km for c in bm])
+    grown = {"k_low": 0, "k_high": 0, "b_low": 0, "b_high": 0}
+    while True:
+        grid = np.array([[scores[(float(a), float(c))] for c in bm] for a in km])
+        i, j = np.unravel_index(int(np.argmin(grid)), grid.shape)
+        new_k = new_b = None
+        for side, at_edge, axis, low, limit in (
+            ("k_low", i == 0, km, True, k_limit),
+            ("k_high", i == len(km) - 1, km, False, k_limit),
+            ("b_low", j == 0, bm, True, float("inf")),
+            ("b_high", j == len(bm) - 1, bm, False, float("inf")),
+        ):
+            if (
+                at_edge
+                and grown[side] < extend_steps
+                and (v := _grown(axis, low, geometric, limit)) is not None
+            ):
+                grown[side] += 1
+                if side.startswith("k"):
+                    new_k = (v, low)
+                else:
+                    new_b = (v, low)
+        if new_k is None and new_b is None:
+            break
+        if new_k is not None:  # one side per axis per round: the best sits on one k end at a time
+            km = np.r_[new_k[0], km] if new_k[1] else np.r_[km, new_k[0]]
+        if new_b is not None:
+            bm = np.r_[new_b[0], bm] if new_b[1] else np.r_[bm, new_b[0]]
+        run([(float(a), float(c)) for a in km for c in bm if (float(a), float(c)) not in scores])
     return SweepResult(
         k_multipliers=tuple(float(x) for x in km),
         b_multipliers=tuple(float(x) for x in bm),
-        scores=tuple(tuple(float(v) for v in row) for row in scores),
-        fallen=tuple(tuple(bool(v) for v in row) for row in fallen),
+        scores=tuple(tuple(scores[(float(a), float(c))] for c in bm) for a in km),
+        fallen=tuple(tuple(fallen[(float(a), float(c))] for c in bm) for a in km),
         best=(float(km[i]), float(bm[j])),
         k=tuple(float(x) for x in k_base * km[i]),
         b=tuple(float(x) for x in b_base * bm[j]),

@@ -11,7 +11,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from equigait.anatomy import names
+from equigait.anatomy import HorseSpec, names
+from equigait.physics.model import build_model
 
 STAND_KEY = "stand"
 
@@ -27,6 +28,21 @@ def joint_inertia(model: mujoco.MjModel) -> np.ndarray:
     mujoco.mj_fullM(model, data, full)
     dof = np.array([model.joint(j).dofadr[0] for j in names.joint_names()])
     return full[dof, dof].copy()
+
+
+def max_k_multiplier(model: mujoco.MjModel, kp: np.ndarray, timestep: float, bound: float = 1.0) -> float:
+    """The largest uniform multiplier s of the springs kp (joint_names() order) that keeps every
+    joint's omega * dt <= bound: sqrt(s k / I) dt <= bound, so s <= bound^2 I / (k dt^2)."""
+    k = np.asarray(kp, dtype=np.float64)
+    live = k > 0
+    if not live.any():
+        return float("inf")
+    return float(np.min(bound**2 * joint_inertia(model)[live] / (k[live] * timestep**2)))
+
+
+def spring_limit(spec: HorseSpec, kp: np.ndarray, timestep: float) -> float:
+    """`max_k_multiplier` of the horse's own model: how far a uniform double may stiffen kp."""
+    return max_k_multiplier(build_model(spec), kp, timestep)
 
 
 def omega_dt(model: mujoco.MjModel, kp: np.ndarray, timestep: float) -> np.ndarray:
