@@ -113,3 +113,15 @@ def test_every_config_carries_the_steps_and_older_folders_read_back_the_box_alon
     ):
         with pytest.raises(InputError, match=field):
             make()
+
+
+def test_the_command_line_names_a_bad_step_count_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from equigait.cli.main import main
+
+    out = tmp_path / "run"
+    assert main(["optimise", "--age", "365", "--sweep-extend", "-1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sweep-extend" in err[0] and "[0, 100]" in err[0]
+    assert not out.exists()
