@@ -16,7 +16,12 @@ ages 4000, 700, 365 d) over windows 1-4, 2-5, 2-6 and 4-7 against cycles 4-14 an
 batch, Spearman's rho among candidates that walk both, over all, the walk/fall agreement and how
 many of the ten best are the same (about 3 min on 2 cores).
 
-    python bench/start_up.py [--ages 10000,700,365] [--ranking]
+`--phases 0,0.125,...` also starts the same default walk at each of those gait phases instead of 0
+(LH touching down; every limb phase and the neck and head curves shifted, so the walk once going is
+the same) and measures cycles 1-20: which hoof the start shortens, and how far it turns the horse
+(lateral drift per 10 cycles, heading change).
+
+    python bench/start_up.py [--ages 10000,700,365] [--ranking] [--phases 0,0.125,0.25,0.375,0.5]
 
 Last line: `start_settled=<ages whose fore and hind pairs' duty factors agree within 0.003 over
 5-25>/<ages that walk>`.
@@ -36,6 +41,7 @@ import numpy as np
 from equigait.anatomy import build_spec
 from equigait.fitness import GaitFitnessConfig
 from equigait.fitness.froude import predict
+from equigait.gait import Gait
 from equigait.optimise.default_walk import default_walk
 from equigait.physics.rollout import simulate
 from equigait.physics.sim_config import SimConfig
@@ -80,6 +86,46 @@ def walk_table(ages: list[float]) -> tuple[int, int]:
     return settled, walking
 
 
+def started_at(gait: Gait, phase: float) -> Gait:
+    """The same walk started at gait phase `phase`: targets(t) = old targets(t + phase T)."""
+    curves = dict(gait.curves)
+    for c in ("neck", "head"):  # the channels on the gait's own phase (no limb phase)
+        shift = 2.0 * np.pi * phase
+        curves[c] = replace(
+            curves[c],
+            terms=tuple(replace(t, phase_rad=t.phase_rad + shift * t.harmonic) for t in curves[c].terms),
+        )
+    phases = {h: (p - phase) % 1.0 for h, p in gait.limb_phases.items()}
+    return replace(gait, curves=curves, limb_phases=phases)
+
+
+def phase_table(ages: list[float], phases: list[float]) -> int:
+    """Cycles 1-20 of each age's default walk started at each gait phase; how many starts walk."""
+    print(
+        "\n| age d | start phase | speed m/s | duty LF RF LH RH | lowest fore | drift m / 10 cycles | heading deg |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    walking = 0
+    for age in ages:
+        spec = build_spec(age)
+        w = default_walk(spec)
+        gaits = [started_at(w.gait, p) for p in phases]
+        n = len(gaits)
+        cfg = SimConfig(cycles=21.0, warmup_cycles=1.0, timestep=0.001)
+        m = simulate(spec, gaits, np.repeat(w.kp[None], n, 0), np.repeat(w.kv[None], n, 0), cfg).metrics
+        for i, p in enumerate(phases):
+            if m.fallen[i] or m.diverged[i]:
+                print(f"| {age:g} | {p:g} | falls | | | | |")
+                continue
+            walking += 1
+            d = m.duty_factors[i]
+            print(
+                f"| {age:g} | {p:g} | {m.speed_mps[i]:.3f} | {' '.join(f'{x:.3f}' for x in d)} | {min(d[0], d[1]):.3f} | "
+                f"{m.lateral_drift_m[i]:+.3f} | {m.heading_change_deg[i]:+.2f} |"
+            )
+    return walking
+
+
 def window_scores(fit: Any, phenotypes: list[str], warmup: float, cycles: float) -> np.ndarray:
     """The search's fitness of each phenotype, measured over cycles warmup..cycles."""
     f = replace(fit, sim=replace(fit.sim, cycles=cycles, warmup_cycles=warmup))
@@ -119,10 +165,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ages", default="10000,700,365")
     ap.add_argument("--ranking", action="store_true")
+    ap.add_argument("--phases", default=None, help="gait phases to start at, e.g. 0,0.375")
     a = ap.parse_args()
-    settled, walking = walk_table([float(x) for x in a.ages.split(",")])
+    ages = [float(x) for x in a.ages.split(",")]
+    settled, walking = walk_table(ages)
     if a.ranking:
         ranking()
+    if a.phases:
+        phases = [float(x) for x in a.phases.split(",")]
+        print(f"start_phases_walking={phase_table(ages, phases)}/{len(ages) * len(phases)}")
     print(f"start_settled={settled}/{walking}")
 
 
