@@ -62,8 +62,8 @@ def test_optimise_with_mjx_writes_its_backend_and_resumes_only_on_it(
     # timesteps (each finer timestep is another step count, i.e. another XLA compile and 2-4x the
     # steps: they cost more than the rest of the run on CPU JAX); every simulation then has the same
     # step count and runs one compiled program. At 2 ms, half the steps of the 1 ms default: the
-    # engine's plumbing under test does not depend on the timestep. The sweep keeps to its box (a
-    # grown row is another batch shape, another compile; its growth is tested on C MuJoCo).
+    # engine's plumbing under test does not depend on the timestep. The sweep keeps to its box (each
+    # grown row is more padded chunks of CPU JAX's slow program; its growth is tested on C MuJoCo).
     params = replace(load_params(data_path("table1.toml")), generations=1, population_size=2, elite_size=1)
     cfg = _config(
         params=params, cycles=3.0, validation_cycles=3.0, selection_candidates=4, sweep_k_steps=2, sweep_b_steps=2, backend="mjx",
