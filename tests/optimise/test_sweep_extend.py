@@ -121,7 +121,12 @@ def test_the_command_line_names_a_bad_step_count_and_writes_nothing(
     from equigait.cli.main import main
 
     out = tmp_path / "run"
-    assert main(["optimise", "--age", "365", "--sweep-extend", "-1", "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--sweep-extend" in err[0] and "[0, 100]" in err[0]
-    assert not out.exists()
+    for argv in (
+        ["optimise", "--age", "365", "--sweep-extend", "-1"],
+        ["herd", "--count", "2", "--sweep-extend", "-1"],
+        ["experiment", "paper", "--sweep-extend", "101"],
+    ):
+        assert main([*argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("equigait: error: --sweep-extend") and "[0, 100]" in err[0]
+        assert not out.exists()

@@ -22,6 +22,7 @@ from equigait.cli.options import (
     SelectionStartSameWalk,
     SelectionWalkChecks,
     Sweep,
+    SweepExtend,
     ValidationCycles,
     address_option,
     alias,
@@ -75,6 +76,7 @@ def _design(
     selection_start_same_walk: bool = True,
     score_frictions: str | None = None,
     score_start_ramps: str = "none",
+    sweep_extend: int = 4,
 ) -> Any:
     from equigait.experiments.design import SCALES, SERIES, ExperimentConfig
     from equigait.experiments.models import parse_models
@@ -120,6 +122,7 @@ def _design(
         cycles=s.cycles if cycles is None else cycles,
         base_seed=seed,
         sweep_steps=steps,
+        sweep_extend_steps=sweep_extend,
         fitness=load_fitness(fitness) if fitness is not None else None,
         backend=parse_backend(backend),
         validation_cycles=validation_cycles,
@@ -167,6 +170,7 @@ def paper_cmd(
     population: PopulationSize = None,
     cycles: DesignCycles = None,
     sweep: Sweep = "8x4",
+    sweep_extend: SweepExtend = 4,
     seed: Annotated[
         int, seed_option("Base seed; each run's seed derives from it, its model, approach and index.")
     ] = 1,
@@ -219,7 +223,7 @@ def paper_cmd(
             selection_candidates=selection_candidates,
             selection_walk_checks=selection_walk_checks, calibration=calibration, cone=cone,
             selection_start_ramps=selection_start_ramps, selection_start_same_walk=selection_start_same_walk,
-            score_frictions=score_frictions, score_start_ramps=score_start_ramps,
+            score_frictions=score_frictions, score_start_ramps=score_start_ramps, sweep_extend=sweep_extend,
         )  # fmt: skip
     console = Console(stderr=True)
 

@@ -26,6 +26,7 @@ from equigait.cli.options import (
     SelectionStartSameWalk,
     SelectionWalkChecks,
     Sweep,
+    SweepExtend,
     ValidationCycles,
     Workers,
     alias,
@@ -81,6 +82,7 @@ def herd_config(
     score_frictions: str | None = None,
     score_start_ramps: str = "none",
     cone: str = "pyramidal",
+    sweep_extend: int = 4,
 ):  # type: ignore[no-untyped-def]
     """The HerdConfig of the command's options (every check before any simulation)."""
     from equigait.anatomy import load_growth
@@ -106,6 +108,7 @@ def herd_config(
         selection_start_ramps=parse_start_ramps(selection_start_ramps),
         selection_start_same_walk=selection_start_same_walk,
         sweep=parse_steps(sweep),
+        sweep_extend_steps=sweep_extend,
         formats=parse_formats(formats),
         breed_file=str(breed.resolve()) if breed else None,
         calibration=(str(files[0]), str(files[1])) if files else None,
@@ -163,6 +166,7 @@ def herd_command(
     selection_start_ramps: SelectionStartRamps = "0.25,1",
     selection_start_same_walk: SelectionStartSameWalk = True,
     sweep: Sweep = "8x4",
+    sweep_extend: SweepExtend = 4,
     executor: Executor = "inprocess",
     workers: Workers = None,
     address: Address = None,
@@ -210,6 +214,7 @@ def herd_command(
             score_frictions=score_frictions,
             score_start_ramps=score_start_ramps,
             cone=cone,
+            sweep_extend=sweep_extend,
         )
     from equigait.cli.checks import check_run_files, check_workers
     from equigait.herd.horse_job import HORSES_DIR
