@@ -76,7 +76,8 @@ def test_the_spring_limit_stops_k_and_zero_steps_is_the_box(tmp_path: Path) -> N
     p = _pipeline(tmp_path)
     box = BaseRange((1.2, 1.6), (0.4, 0.8))
     pinned = _sweep(p, box, extend_steps=3, k_limit=1.7)
-    assert max(pinned.k_multipliers) == 1.6
+    # its best sits on the top k row (1.6): with room it grows a row (the test above), here it cannot
+    assert max(pinned.k_multipliers) == 1.6 and pinned.best[0] == 1.6 and pinned.on_edge
     assert _sweep(p, box, extend_steps=0) == _sweep(p, box)
 
 
@@ -87,11 +88,16 @@ def test_a_bad_step_count_is_named() -> None:
 
 
 def test_every_config_carries_the_steps_and_older_folders_read_back_the_box_alone() -> None:
+    import inspect
+
     from equigait.experiments.design import ExperimentConfig, run_specs
     from equigait.herd.config import HerdConfig
+    from equigait.optimise import library
+    from equigait.optimise.config import SWEEP_EXTEND_STEPS
 
     params = load_params(data_path("table1.toml"))
     cfg = OptimiseConfig(age_days=365.0, params=params)
+    assert inspect.signature(library.optimise).parameters["sweep_extend_steps"].default == SWEEP_EXTEND_STEPS
     assert cfg.sweep_extend_steps == 4 and cfg.to_json()["sweep_extend_steps"] == 4
     older = {k: v for k, v in cfg.to_json().items() if k != "sweep_extend_steps"}
     assert OptimiseConfig.from_json(older).sweep_extend_steps == 0  # a run folder from before

@@ -90,7 +90,8 @@ class OptimiseConfig:
     sweep_k_steps: int = 8
     sweep_b_steps: int = 4
     # The sweep grows its grid up to this many steps past each edge its best double sits on, so that
-    # the best is the horse's optimum, not the box's (optimise/sweep.py); k never past omega*dt 1.
+    # the best is the horse's optimum, not the box's (optimise/sweep.py); its k never past omega*dt 1
+    # (the s-d search then ranges around it: the walk checks check omega*dt at the gains it chose).
     # Runs made before the setting swept the box alone (read back as 0).
     sweep_extend_steps: int = SWEEP_EXTEND_STEPS
     gait_fitness: GaitFitnessConfig = field(default_factory=GaitFitnessConfig)

@@ -65,6 +65,7 @@ def optimise(
     executor: str = "inprocess",
     workers: int | None = None,
     backend: str = "mujoco",
+    sweep_extend_steps: int = 4,  # OptimiseConfig's SWEEP_EXTEND_STEPS; 0: the box alone
 ) -> Run:
     """The Fig. 2 pipeline on `horse` into the folder `out` (rerun to resume). GE parameters from
     `params` (TOML, GEVA key names; default Table 1), `generations`/`population` override them;
@@ -96,6 +97,7 @@ def optimise(
         conformation=ref.conformation,
         breed_file=ref.breed_file,
         backend=backend,
+        sweep_extend_steps=sweep_extend_steps,
     )
     ex, nthread = open_executor(executor, workers=workers)
     try:

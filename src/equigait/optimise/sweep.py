@@ -3,7 +3,7 @@
 Every joint gets the same double (k, b) of multipliers of the horse's OWN mass-scaled default
 gains (physics.model.default_gains: kp = c_j m g h, so a multiplier means the same stiffness
 relative to body weight at every age); the doubles form an even grid over the base range. Each
-double runs the base-model gait once, all doubles in one batch, scored by the gait fitness (with its
+double runs the base-model gait once, the grid's doubles in one batch, scored by the gait fitness (with its
 credible-walk terms) plus the s-d fitness, as paper Section 6.1 scores s-d values. Tracking alone
 always prefers the stiffest double (position playback: it sat on the box's top k edge at most ages);
 the gait terms give the sweep an interior optimum. The best double (lowest score, fallen and
@@ -45,7 +45,7 @@ class SweepResult:
 
     @property
     def on_edge(self) -> bool:
-        """The chosen double is on the k or b edge of the swept box."""
+        """The chosen double is on the k or b edge of the swept grid (the box and any rows it grew)."""
         km, bm = self.k_multipliers, self.b_multipliers
         return self.best[0] in (km[0], km[-1]) or self.best[1] in (bm[0], bm[-1])
 
