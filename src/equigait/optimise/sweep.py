@@ -124,33 +124,23 @@ def sweep(
             scores[d], fallen[d] = float(s[n]), bool(down[n])
 
     run([(float(a), float(c)) for a in km for c in bm])
-    grown = {"k_low": 0, "k_high": 0, "b_low": 0, "b_high": 0}
+    grown = {(axis, low): 0 for axis in "kb" for low in (True, False)}  # steps grown per side
     while True:
         grid = np.array([[scores[(float(a), float(c))] for c in bm] for a in km])
         i, j = np.unravel_index(int(np.argmin(grid)), grid.shape)
-        new_k = new_b = None
-        for side, at_edge, axis, low, limit in (
-            ("k_low", i == 0, km, True, k_limit),
-            ("k_high", i == len(km) - 1, km, False, k_limit),
-            ("b_low", j == 0, bm, True, float("inf")),
-            ("b_high", j == len(bm) - 1, bm, False, float("inf")),
-        ):
-            if (
-                at_edge
-                and grown[side] < extend_steps
-                and (v := _grown(axis, low, geometric, limit)) is not None
-            ):
-                grown[side] += 1
-                if side.startswith("k"):
-                    new_k = (v, low)
-                else:
-                    new_b = (v, low)
-        if new_k is None and new_b is None:
+        new: dict[str, np.ndarray] = {}  # an axis's grown values (the best sits on one end at a time)
+        for axis, index, values, limit in (("k", i, km, k_limit), ("b", j, bm, float("inf"))):
+            for low, at_edge in ((True, index == 0), (False, index == len(values) - 1)):
+                if (
+                    at_edge
+                    and grown[axis, low] < extend_steps
+                    and (v := _grown(values, low, geometric, limit)) is not None
+                ):
+                    grown[axis, low] += 1
+                    new[axis] = np.r_[v, values] if low else np.r_[values, v]
+        if not new:
             break
-        if new_k is not None:  # one side per axis per round: the best sits on one k end at a time
-            km = np.r_[new_k[0], km] if new_k[1] else np.r_[km, new_k[0]]
-        if new_b is not None:
-            bm = np.r_[new_b[0], bm] if new_b[1] else np.r_[bm, new_b[0]]
+        km, bm = new.get("k", km), new.get("b", bm)
         run([(float(a), float(c)) for a in km for c in bm if (float(a), float(c)) not in scores])
     return SweepResult(
         k_multipliers=tuple(float(x) for x in km),

@@ -32,12 +32,10 @@ def joint_inertia(model: mujoco.MjModel) -> np.ndarray:
 
 def max_k_multiplier(model: mujoco.MjModel, kp: np.ndarray, timestep: float, bound: float = 1.0) -> float:
     """The largest uniform multiplier s of the springs kp (joint_names() order) that keeps every
-    joint's omega * dt <= bound: sqrt(s k / I) dt <= bound, so s <= bound^2 I / (k dt^2)."""
-    k = np.asarray(kp, dtype=np.float64)
-    live = k > 0
-    if not live.any():
-        return float("inf")
-    return float(np.min(bound**2 * joint_inertia(model)[live] / (k[live] * timestep**2)))
+    joint's omega * dt <= bound: omega * dt grows as sqrt(s), so s <= (bound / omega_dt(kp))^2."""
+    w = omega_dt(model, kp, timestep)
+    live = w > 0
+    return float(np.min((bound / w[live]) ** 2)) if live.any() else float("inf")
 
 
 def spring_limit(spec: HorseSpec, kp: np.ndarray, timestep: float) -> float:
